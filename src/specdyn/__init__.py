@@ -1,0 +1,15 @@
+"""specdyn: dynamic response of linear discrete systems by the FFT-based spectral method.
+
+``M u'' + C u' + K u = f(t)``, ``u(t0) = u0``, ``u'(t0) = v0``, solved by the spectral
+analysis method (SAM) of Lee, Kim & Cho (J. Sound Vib. 288, 2005) and by exact and
+time-stepping reference methods, all through one entry point, `solve`.
+"""
+
+from specdyn.loads import PiecewiseLinear
+from specdyn.response import Response
+from specdyn.solve import METHODS, solve
+from specdyn.system import Modes, System
+
+__version__ = "0.1.0"
+
+__all__ = ["METHODS", "Modes", "PiecewiseLinear", "Response", "System", "__version__", "solve"]

@@ -1,0 +1,106 @@
+"""Exact propagation of ``x' = A x + B f(t)`` for a force that is linear on each interval.
+
+Shared by the exact time-domain methods. Over an interval of length h on which the force
+goes linearly from ``f_a`` to ``f_b``,
+
+    x(h) = Phi x(0) + Gamma0 f_a + Gamma1 (f_b - f_a),
+
+with ``Phi = exp(A h)``, ``Gamma0 = int_0^h exp(A s) ds B`` and
+``Gamma1 = int_0^h exp(A (h - s)) (s / h) ds B``, all read off one matrix exponential of
+an augmented matrix (Van Loan, 1978), so that no formula divides by an eigenvalue.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+#: Interval lengths within this relative distance share one set of coefficients.
+STEP_GROUP_RTOL = 1e-12
+
+
+def foh_coefficients(A: NDArray, B: NDArray, h: NDArray[np.float64]):
+    """Phi, Gamma0, Gamma1 for each step length in `h`.
+
+    Parameters
+    ----------
+    A : array (..., s, s)
+    B : array (..., s, p)
+    h : array (k,)
+
+    Returns
+    -------
+    Phi : array (k, ..., s, s); Gamma0, Gamma1 : arrays (k, ..., s, p)
+    """
+    s, p = B.shape[-2], B.shape[-1]
+    batch = A.shape[:-2]
+    h = np.asarray(h, dtype=float).reshape((-1,) + (1,) * (len(batch) + 2))
+    size = s + 2 * p
+    augmented = np.zeros((h.shape[0],) + batch + (size, size))
+    augmented[..., :s, :s] = A * h
+    augmented[..., :s, s : s + p] = B * h
+    augmented[..., s : s + p, s + p :] = np.eye(p)
+    exponential = scipy.linalg.expm(augmented)
+    return (
+        exponential[..., :s, :s],
+        exponential[..., :s, s : s + p],
+        exponential[..., :s, s + p :],
+    )
+
+
+def group_steps(h: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+    """Distinct step lengths (within `STEP_GROUP_RTOL`) and the index of each step's group."""
+    order = np.argsort(h)
+    sorted_h = h[order]
+    new_group = np.ones(h.size, dtype=bool)
+    new_group[1:] = np.diff(sorted_h) > STEP_GROUP_RTOL * sorted_h[1:]
+    group_of_sorted = np.cumsum(new_group) - 1
+    representatives = sorted_h[new_group]
+    index = np.empty(h.size, dtype=np.intp)
+    index[order] = group_of_sorted
+    return representatives, index
+
+
+def propagate_piecewise_linear(A, B, x0, t, load_left, load_right, breakpoints):
+    """The exact state at the times `t` for a force linear between breakpoints.
+
+    Parameters
+    ----------
+    A : array (b, s, s)
+        A batch of b independent systems (b = 1 for a single one).
+    B : array (b, s, p)
+    x0 : array (b, s)
+        State at ``t[0]``.
+    t : array (n_t,)
+        Output times, increasing.
+    load_left, load_right : callables ``times -> (b, p, len(times))``
+        Left- and right-hand values of the force (they differ only at jumps).
+    breakpoints : array or None
+        Times at which the force has a kink or a jump; None means linear between `t`.
+
+    Returns
+    -------
+    array (b, s, n_t)
+    """
+    grid = t
+    if breakpoints is not None:
+        inside = breakpoints[(breakpoints > t[0]) & (breakpoints < t[-1])]
+        grid = np.union1d(t, inside)
+    h = np.diff(grid)
+    steps, step_index = group_steps(h)
+    phi, gamma0, gamma1 = foh_coefficients(A, B, steps)
+    start = load_right(grid[:-1])  # (b, p, n_intervals)
+    end = load_left(grid[1:])
+    # Input term of every interval at once: (n_intervals, b, s)
+    drive = np.einsum("jbsp,bpj->jbs", gamma0[step_index], start) + np.einsum(
+        "jbsp,bpj->jbs", gamma1[step_index], end - start
+    )
+    states = np.empty((grid.size, x0.shape[0], x0.shape[1]))
+    states[0] = x0
+    state = x0
+    for j in range(h.size):
+        state = np.einsum("bij,bj->bi", phi[step_index[j]], state) + drive[j]
+        states[j + 1] = state
+    keep = np.searchsorted(grid, t)
+    return np.moveaxis(states[keep], 0, -1)

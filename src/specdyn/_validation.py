@@ -1,0 +1,122 @@
+"""Input checks shared by every entry point.
+
+Every check raises ``ValueError`` (or ``TypeError``) with a message that names the
+argument in backticks and says what is wrong, so that a bad input never turns into a
+silent wrong answer.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+#: Relative tolerance on the spacing of ``t`` (relative to the mean step).
+TIME_STEP_RTOL = 1e-9
+#: Relative tolerance for the symmetry of M, K (and C where it must be symmetric).
+SYMMETRY_RTOL = 1e-10
+
+
+def as_finite_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    """Return `value` as a float array, refusing NaN, inf and non-numeric entries."""
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"`{name}` must be numeric: {exc}") from None
+    if not np.all(np.isfinite(array)):
+        bad = np.argwhere(~np.isfinite(array))[0]
+        where = f" at index {tuple(int(i) for i in bad)}" if array.ndim else ""
+        raise ValueError(f"`{name}` contains NaN or inf{where}")
+    return array
+
+
+def square_matrix(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    """A finite, square 2-D matrix (a scalar becomes 1x1)."""
+    matrix = as_finite_array(value, name)
+    if matrix.ndim == 0:
+        matrix = matrix.reshape(1, 1)
+    if matrix.ndim != 2 or matrix.shape[0] != matrix.shape[1]:
+        raise ValueError(f"`{name}` must be a square matrix; got shape {matrix.shape}")
+    return matrix
+
+
+def check_symmetric(matrix: NDArray[np.float64], name: str) -> None:
+    scale = max(np.abs(matrix).max(), np.finfo(float).tiny)
+    asym = np.abs(matrix - matrix.T).max()
+    if asym > SYMMETRY_RTOL * scale:
+        raise ValueError(
+            f"`{name}` is not symmetric: max |{name} - {name}.T| = {asym:.3g} "
+            f"(max |{name}| = {scale:.3g})"
+        )
+
+
+def check_positive_definite(matrix: NDArray[np.float64], name: str) -> None:
+    try:
+        np.linalg.cholesky(matrix)
+    except np.linalg.LinAlgError:
+        smallest = np.linalg.eigvalsh(matrix).min()
+        raise ValueError(
+            f"`{name}` is not positive definite (smallest eigenvalue {smallest:.3g})"
+        ) from None
+
+
+def check_positive_semidefinite(matrix: NDArray[np.float64], name: str) -> None:
+    eigenvalues = np.linalg.eigvalsh(matrix)
+    scale = max(np.abs(eigenvalues).max(), np.finfo(float).tiny)
+    if eigenvalues.min() < -1e-10 * scale:
+        raise ValueError(
+            f"`{name}` is not positive semi-definite (smallest eigenvalue "
+            f"{eigenvalues.min():.3g}, largest {eigenvalues.max():.3g})"
+        )
+
+
+def time_grid(t: ArrayLike) -> tuple[NDArray[np.float64], float]:
+    """Check that `t` is 1-D, increasing and equally spaced; return it and its step."""
+    times = as_finite_array(t, "t")
+    if times.ndim != 1:
+        raise ValueError(f"`t` must be 1-D; got shape {times.shape}")
+    if times.size < 2:
+        raise ValueError(f"`t` needs at least 2 samples; got {times.size}")
+    dt = (times[-1] - times[0]) / (times.size - 1)
+    if not dt > 0:
+        raise ValueError("`t` must be increasing")
+    steps = np.diff(times)
+    tolerance = TIME_STEP_RTOL * dt + 8 * np.finfo(float).eps * np.abs(times).max()
+    deviation = np.abs(steps - dt)
+    worst = int(np.argmax(deviation))
+    if deviation[worst] > tolerance:
+        raise ValueError(
+            f"`t` is not equally spaced: step {worst} (from t={times[worst]:.6g} to "
+            f"t={times[worst + 1]:.6g}) is {steps[worst]:.6g}, mean step is {dt:.6g}"
+        )
+    return times, float(dt)
+
+
+def initial_vector(value: ArrayLike | None, name: str, n_dof: int) -> NDArray[np.float64]:
+    if value is None:
+        return np.zeros(n_dof)
+    vector = as_finite_array(value, name)
+    if vector.ndim == 0 and n_dof == 1:
+        vector = vector.reshape(1)
+    if vector.shape != (n_dof,):
+        raise ValueError(
+            f"`{name}` has shape {vector.shape}; expected ({n_dof},) from `system` ({n_dof} dof)"
+        )
+    return vector
+
+
+def check_options(method: str, options: dict, allowed: tuple[str, ...]) -> None:
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        takes = ", ".join(f"`{a}`" for a in allowed) if allowed else "no options"
+        raise TypeError(
+            f"method {method!r} got unexpected option(s) {', '.join(map(repr, unknown))}; "
+            f"it takes {takes}"
+        )
+
+
+def check_choice(value: object, name: str, valid: tuple[str, ...]) -> str:
+    if value not in valid:
+        raise ValueError(
+            f"unknown `{name}` {value!r}; valid values are {', '.join(map(repr, valid))}"
+        )
+    return value  # type: ignore[return-value]

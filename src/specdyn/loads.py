@@ -1,0 +1,180 @@
+"""Loads: sampled force records, callables and exact piecewise-linear forces.
+
+Every solver sees a load through the same small interface:
+
+- ``at(times)``: the force at the given times, the right-hand value at a jump;
+- ``left(times)``: the left-hand value (differs from ``at`` only at jumps);
+- ``breakpoints``: the times where the force has a kink or a jump (``None`` if unknown);
+- ``as_piecewise_linear()``: a `PiecewiseLinear` that the exact methods can integrate.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from specdyn import _validation as check
+
+
+class PiecewiseLinear:
+    """A force that is linear between breakpoints, with jumps where a time repeats.
+
+    Parameters
+    ----------
+    times : array_like (n_b,)
+        Non-decreasing breakpoint times. A time given twice is a jump: the first value
+        is the left-hand limit, the second the value from that time on.
+    values : array_like (n_dof, n_b) or (n_b,)
+        Force at each breakpoint (one row per dof; a 1-D array is one dof).
+
+    Notes
+    -----
+    Before ``times[0]`` and after ``times[-1]`` the end values hold.
+
+    Examples
+    --------
+    The paper's load, 4 N on dof 3 until t = 1.2 s and zero after:
+
+    >>> import numpy as np
+    >>> load = PiecewiseLinear([0, 1.2, 1.2, 5], [[0, 0, 0, 0], [0, 0, 0, 0], [4, 4, 0, 0]])
+    >>> load.at(np.array([1.0, 1.2]))[2].tolist()
+    [4.0, 0.0]
+    """
+
+    def __init__(self, times: ArrayLike, values: ArrayLike) -> None:
+        times = check.as_finite_array(times, "times")
+        values = check.as_finite_array(values, "values")
+        if times.ndim != 1 or times.size < 1:
+            raise ValueError(
+                f"`times` must be 1-D with at least one entry; got shape {times.shape}"
+            )
+        if np.any(np.diff(times) < 0):
+            raise ValueError("`times` must be non-decreasing")
+        if values.ndim == 1:
+            values = values[np.newaxis, :]
+        if values.ndim != 2 or values.shape[1] != times.size:
+            raise ValueError(
+                f"`values` has shape {values.shape}; expected (n_dof, {times.size}) "
+                f"to match `times` ({times.size},)"
+            )
+        for array in (times, values):
+            array.setflags(write=False)
+        self.times, self.values = times, values
+
+    @property
+    def n_dof(self) -> int:
+        return self.values.shape[0]
+
+    @property
+    def breakpoints(self) -> NDArray[np.float64]:
+        return np.unique(self.times)
+
+    @property
+    def jumps(self) -> NDArray[np.float64]:
+        """Times at which the force jumps (a repeated time with different values)."""
+        repeated = np.flatnonzero(np.diff(self.times) == 0)
+        differs = np.any(self.values[:, repeated] != self.values[:, repeated + 1], axis=0)
+        return np.unique(self.times[repeated[differs]])
+
+    def at(self, times: ArrayLike) -> NDArray[np.float64]:
+        """The force at `times` (n_dof, len(times)); the later value at a jump."""
+        return self._evaluate(np.asarray(times, dtype=float), side="right")
+
+    def left(self, times: ArrayLike) -> NDArray[np.float64]:
+        """The left-hand limit of the force at `times`."""
+        return self._evaluate(np.asarray(times, dtype=float), side="left")
+
+    def _evaluate(self, times: NDArray[np.float64], side: str) -> NDArray[np.float64]:
+        knots, values = self.times, self.values
+        if knots.size == 1:
+            return np.repeat(values, times.size, axis=1)
+        # Segment i runs from knots[i] to knots[i + 1]; `side` picks the segment at a knot,
+        # so that a zero-length segment (a jump) gives its later value on the right side.
+        i = np.clip(np.searchsorted(knots, times, side=side) - 1, 0, knots.size - 2)
+        span = knots[i + 1] - knots[i]
+        jump_value = 1.0 if side == "right" else 0.0
+        with np.errstate(invalid="ignore", divide="ignore"):
+            w = np.where(span > 0, (times - knots[i]) / np.where(span > 0, span, 1.0), jump_value)
+        w = np.clip(w, 0.0, 1.0)
+        result = values[:, i] * (1 - w) + values[:, i + 1] * w
+        result[:, times < knots[0]] = values[:, :1]
+        result[:, times > knots[-1]] = values[:, -1:]
+        return result
+
+    def as_piecewise_linear(self) -> PiecewiseLinear:
+        return self
+
+    def __repr__(self) -> str:
+        return f"PiecewiseLinear(n_dof={self.n_dof}, breakpoints={self.times.size})"
+
+
+class SampledLoad:
+    """Force samples at the solution grid ``t``; read as linear between samples."""
+
+    def __init__(self, t: NDArray[np.float64], samples: NDArray[np.float64]) -> None:
+        self.t, self.samples = t, samples
+        self.n_dof = samples.shape[0]
+        self._linear = PiecewiseLinear(t, samples)
+
+    breakpoints = property(lambda self: self.t)
+
+    def at(self, times: ArrayLike) -> NDArray[np.float64]:
+        return self._linear.at(times)
+
+    def left(self, times: ArrayLike) -> NDArray[np.float64]:
+        return self._linear.left(times)
+
+    def as_piecewise_linear(self) -> PiecewiseLinear:
+        return self._linear
+
+
+class CallableLoad:
+    """A force given as ``f(times) -> (n_dof, len(times))``."""
+
+    breakpoints = None
+
+    def __init__(self, func: Callable, n_dof: int, t: NDArray[np.float64]) -> None:
+        self.func, self.n_dof, self.t = func, n_dof, t
+
+    def at(self, times: ArrayLike) -> NDArray[np.float64]:
+        times = np.atleast_1d(np.asarray(times, dtype=float))
+        values = check.as_finite_array(self.func(times), "force(t)")
+        if values.ndim == 1 and self.n_dof == 1 and values.shape == times.shape:
+            values = values[np.newaxis, :]
+        if values.shape != (self.n_dof, times.size):
+            raise ValueError(
+                f"`force` callable returned shape {values.shape}; expected "
+                f"({self.n_dof}, {times.size}) for {times.size} times"
+            )
+        return values
+
+    left = at
+
+    def as_piecewise_linear(self) -> PiecewiseLinear:
+        """The callable sampled at the solution grid and read as linear between samples."""
+        return PiecewiseLinear(self.t, self.at(self.t))
+
+
+def as_load(force: object, n_dof: int, t: NDArray[np.float64]):
+    """Wrap the user's `force` argument in one of the load classes, checking its shape."""
+    if isinstance(force, PiecewiseLinear):
+        if force.n_dof != n_dof:
+            raise ValueError(
+                f"`force` (PiecewiseLinear) has {force.n_dof} rows; expected {n_dof} "
+                f"from `system` ({n_dof} dof)"
+            )
+        return force
+    if callable(force):
+        return CallableLoad(force, n_dof, t)
+    samples = check.as_finite_array(force, "force")
+    if samples.ndim == 1 and n_dof == 1:
+        samples = samples[np.newaxis, :]
+    if samples.shape != (n_dof, t.size):
+        raise ValueError(
+            f"`force` has shape {samples.shape}; expected ({n_dof}, {t.size}) from "
+            f"`system` ({n_dof} dof) and `t` ({t.size},)"
+        )
+    samples.setflags(write=False)
+    return SampledLoad(t, samples)

@@ -1,0 +1,70 @@
+"""Exact modal superposition in the time domain (the paper's "exact analytical" reference)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from specdyn._exact import propagate_piecewise_linear
+from specdyn.response import Response
+from specdyn.system import System
+
+
+def solve_modal(
+    system: System,
+    t: NDArray[np.float64],
+    load,
+    u0: NDArray[np.float64],
+    v0: NDArray[np.float64],
+) -> Response:
+    """Exact response by superposition of the classical normal modes.
+
+    Each modal equation ``q'' + c_k q' + omega_k^2 q = phi_k^T f(t)`` is integrated exactly
+    over every interval on which the force is linear (matrix exponential of the mode's
+    2x2 state matrix), so every kind of mode is exact: under-, critically and over-damped,
+    undamped and rigid-body.
+
+    The force is read as piecewise linear: a `PiecewiseLinear` load exactly, with its
+    breakpoints and jumps anywhere (on or off the grid); array samples (and a callable,
+    sampled at `t`) as straight lines between samples, the reading of
+    ``scipy.signal.lsim`` with ``interp=True``.
+
+    Raises
+    ------
+    ValueError
+        If the damping is not classical.
+    """
+    modes = system.modes
+    if not modes.classical:
+        raise ValueError(
+            "method 'modal' needs classical damping (C M^-1 K = K M^-1 C); this `system` "
+            "is not classically damped"
+        )
+    shapes = modes.shapes
+    n_modes = shapes.shape[1]
+    A = np.zeros((n_modes, 2, 2))
+    A[:, 0, 1] = 1.0
+    A[:, 1, 0] = -(modes.omega**2)
+    A[:, 1, 1] = -np.diag(modes.modal_damping)
+    B = np.zeros((n_modes, 2, 1))
+    B[:, 1, 0] = 1.0
+    x0 = np.stack([shapes.T @ system.M @ u0, shapes.T @ system.M @ v0], axis=1)
+    linear = load.as_piecewise_linear()
+
+    def modal_force(values):
+        return (shapes.T @ values)[:, np.newaxis, :]
+
+    states = propagate_piecewise_linear(
+        A,
+        B,
+        x0,
+        t,
+        lambda times: modal_force(linear.left(times)),
+        lambda times: modal_force(linear.at(times)),
+        linear.breakpoints,
+    )
+    u = shapes @ states[:, 0, :]
+    v = shapes @ states[:, 1, :]
+    a = system.acceleration(linear.at(t), u, v)
+    info = {"interpolation": "piecewise linear", "natural_frequencies": modes.omega}
+    return Response(t, u, v, a, "modal", info)

@@ -1,0 +1,63 @@
+"""Figures (matplotlib is imported here, only when a figure is asked for)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+QUANTITY_NAMES = {"u": "displacement", "v": "velocity", "a": "acceleration"}
+
+
+def _pyplot():
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise ImportError(
+            "figures need matplotlib: pip install 'specdyn[plot]' (or matplotlib)"
+        ) from None
+    return plt
+
+
+def quantity_unit(quantity: str, units: dict | None) -> str:
+    units = units or {}
+    length, time = units.get("length", "m"), units.get("time", "s")
+    return {"u": length, "v": f"{length}/{time}", "a": f"{length}/{time}²"}[quantity]
+
+
+def plot_response(response, quantities="uva", dofs=None, units=None, scale=1.0):
+    """One panel per quantity, one line per dof, against time."""
+    plt = _pyplot()
+    dofs = range(response.n_dof) if dofs is None else dofs
+    time_unit = (units or {}).get("time", "s")
+    fig, axes = plt.subplots(len(quantities), 1, sharex=True, figsize=(8, 2.6 * len(quantities)))
+    axes = np.atleast_1d(axes)
+    for ax, quantity in zip(axes, quantities):
+        values = getattr(response, quantity)
+        for dof in dofs:
+            ax.plot(response.t, scale * values[dof], label=f"dof {dof + 1}", lw=1)
+        ax.set_ylabel(f"{QUANTITY_NAMES[quantity]} [{quantity_unit(quantity, units)}]")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize="small")
+    axes[-1].set_xlabel(f"time [{time_unit}]")
+    axes[0].set_title(f"response ({response.method})")
+    fig.tight_layout()
+    return fig
+
+
+def plot_comparison(panels, path, title):
+    """Write a figure of stacked panels: each a (ylabel, [(t, y, label, style), ...])."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(panels), 1, sharex=True, figsize=(8, 2.5 * len(panels)))
+    for ax, (ylabel, lines) in zip(np.atleast_1d(axes), panels):
+        for t, y, label, style in lines:
+            ax.plot(t, y, style, label=label, lw=1.2)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize="small")
+    np.atleast_1d(axes)[-1].set_xlabel("t [s]")
+    np.atleast_1d(axes)[0].set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,99 @@
+"""One entry point, `solve`, and the registry of methods behind it."""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Callable
+
+from numpy.typing import ArrayLike
+
+from specdyn import _validation as check
+from specdyn import modal, runge_kutta, spectral
+from specdyn.loads import as_load
+from specdyn.response import Response
+from specdyn.system import System
+
+#: Method name -> solver ``f(system, t, load, u0, v0, **options) -> Response``.
+METHODS: dict[str, Callable[..., Response]] = {
+    "sam": spectral.solve_sam,
+    "modal": modal.solve_modal,
+    "rk4": runge_kutta.solve_rk4,
+    "rk45": runge_kutta.solve_rk45,
+}
+
+
+def solve(
+    system: System,
+    t: ArrayLike,
+    force: object,
+    u0: ArrayLike | None = None,
+    v0: ArrayLike | None = None,
+    *,
+    method: str = "sam",
+    **options,
+) -> Response:
+    """Response of ``M u'' + C u' + K u = f(t)`` with ``u(t[0]) = u0``, ``u'(t[0]) = v0``.
+
+    Parameters
+    ----------
+    system : System
+        The matrices M, C, K.
+    t : array_like (n_t,)
+        Equally spaced output times; the initial conditions hold at ``t[0]``.
+    force : array_like (n_dof, n_t), PiecewiseLinear, or callable
+        Samples at `t` (shape (n_t,) for one dof), an exact piecewise-linear force, or
+        ``f(times) -> (n_dof, len(times))``.
+    u0, v0 : array_like (n_dof,), optional
+        Initial displacement and velocity (zeros by default).
+    method : {"sam", "modal", "rk4", "rk45"}
+        ``"sam"``: the FFT-based spectral analysis method of Lee, Kim & Cho (2005);
+        ``"modal"``: exact modal superposition (piecewise-linear force);
+        ``"rk4"``: fixed-step Runge-Kutta; ``"rk45"``: `scipy.integrate.solve_ivp`.
+    **options
+        Options of the method (see each method's documentation).
+
+    Returns
+    -------
+    Response
+
+    Raises
+    ------
+    ValueError
+        For an unknown method, or inputs of the wrong shape, non-finite, or a `t` that is
+        not equally spaced.
+    TypeError
+        For an option the method does not take.
+
+    References
+    ----------
+    U. Lee, S. Kim, J. Cho, "Dynamic analysis of the linear discrete dynamic systems
+    subjected to the initial conditions by using an FFT-based spectral analysis method",
+    J. Sound Vib. 288 (2005) 293-306.
+
+    Examples
+    --------
+    >>> import numpy as np, specdyn as sd
+    >>> system = sd.System(1.0, 0.1, 4.0)
+    >>> t = np.linspace(0.0, 10.0, 256, endpoint=False)
+    >>> res = sd.solve(system, t, np.zeros(256), u0=[1.0])
+    >>> bool(abs(res.u[0, 0] - 1.0) < 1e-12)
+    True
+    """
+    if not isinstance(system, System):
+        raise TypeError(f"`system` must be a specdyn.System; got {type(system).__name__}")
+    if method not in METHODS:
+        raise ValueError(
+            f"unknown `method` {method!r}; valid methods are {', '.join(map(repr, METHODS))}"
+        )
+    solver = METHODS[method]
+    allowed = tuple(
+        name
+        for name, p in inspect.signature(solver).parameters.items()
+        if p.kind is inspect.Parameter.KEYWORD_ONLY
+    )
+    check.check_options(method, options, allowed)
+    times, _ = check.time_grid(t)
+    load = as_load(force, system.n_dof, times)
+    initial_u = check.initial_vector(u0, "u0", system.n_dof)
+    initial_v = check.initial_vector(v0, "v0", system.n_dof)
+    return solver(system, times, load, initial_u, initial_v, **options)

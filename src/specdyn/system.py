@@ -1,0 +1,215 @@
+"""The linear discrete system M u'' + C u' + K u = f(t) and its modal data."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike, NDArray
+
+from specdyn import _validation as check
+
+#: Damping is classical when ||C M^-1 K - K M^-1 C|| <= CLASSICAL_RTOL (||C M^-1 K|| + ||K M^-1 C||).
+CLASSICAL_RTOL = 1e-8
+#: A mode is rigid when Omega^2 <= RIGID_RTOL * max(Omega^2).
+RIGID_RTOL = 1e-10
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Real normal modes of (K, M), mass-normalised (the paper's eq. 39).
+
+    Attributes
+    ----------
+    omega : ndarray (n_modes,)
+        Natural frequencies in rad/s, ascending; exactly 0 for rigid-body modes.
+    shapes : ndarray (n_dof, n_modes)
+        Mode shapes Phi with Phi.T M Phi = I and Phi.T K Phi = diag(omega**2).
+    modal_damping : ndarray (n_modes, n_modes)
+        Phi.T C Phi; diagonal (to round-off) when the damping is classical.
+    zeta : ndarray (n_modes,)
+        Damping ratios c_kk / (2 omega_k); NaN for rigid-body modes.
+    classical : bool
+        Whether C M^-1 K = K M^-1 C (within `CLASSICAL_RTOL`).
+    """
+
+    omega: NDArray[np.float64]
+    shapes: NDArray[np.float64]
+    modal_damping: NDArray[np.float64]
+    zeta: NDArray[np.float64]
+    classical: bool
+
+    @property
+    def rigid(self) -> NDArray[np.bool_]:
+        return self.omega == 0.0
+
+
+class System:
+    """A linear discrete system ``M u'' + C u' + K u = f(t)``.
+
+    Parameters
+    ----------
+    M, C, K : array_like (n, n) or scalars
+        Mass (symmetric positive definite), damping (symmetric) and stiffness
+        (symmetric positive semi-definite) matrices. Three scalars make a 1-dof system.
+
+    Raises
+    ------
+    ValueError
+        If a matrix is not square, the sizes differ, an entry is NaN or inf, M is not
+        symmetric positive definite, or K or C is not symmetric.
+
+    Examples
+    --------
+    >>> import specdyn as sd
+    >>> system = sd.System(10.0, 40.0, 1000.0)
+    >>> system.n_dof
+    1
+    >>> round(float(system.natural_frequencies[0]), 6)
+    10.0
+    """
+
+    def __init__(self, M: ArrayLike, C: ArrayLike, K: ArrayLike) -> None:
+        mass = check.square_matrix(M, "M")
+        damping = check.square_matrix(C, "C")
+        stiffness = check.square_matrix(K, "K")
+        if not mass.shape == damping.shape == stiffness.shape:
+            raise ValueError(
+                f"`M`, `C` and `K` must have the same shape; got {mass.shape}, "
+                f"{damping.shape} and {stiffness.shape}"
+            )
+        check.check_symmetric(mass, "M")
+        check.check_positive_definite(mass, "M")
+        check.check_symmetric(stiffness, "K")
+        check.check_positive_semidefinite(stiffness, "K")
+        check.check_symmetric(damping, "C")
+        for matrix in (mass, damping, stiffness):
+            matrix.setflags(write=False)
+        self.M, self.C, self.K = mass, damping, stiffness
+
+    @classmethod
+    def rayleigh(cls, M: ArrayLike, K: ArrayLike, alpha: float, beta: float) -> System:
+        """A system with Rayleigh damping ``C = alpha M + beta K``."""
+        mass = check.square_matrix(M, "M")
+        stiffness = check.square_matrix(K, "K")
+        return cls(mass, alpha * mass + beta * stiffness, stiffness)
+
+    @classmethod
+    def modal_damping(cls, M: ArrayLike, K: ArrayLike, zetas: ArrayLike) -> System:
+        """A system whose mode k has damping ratio ``zetas[k]`` (one value: all modes).
+
+        ``C = M Phi diag(2 zeta_k omega_k) Phi.T M`` with the mass-normalised modes Phi
+        of (K, M); rigid-body modes get no damping.
+        """
+        undamped = cls(M, np.zeros_like(check.square_matrix(M, "M")), K)
+        modes = undamped.modes
+        ratios = check.as_finite_array(zetas, "zetas")
+        ratios = np.broadcast_to(ratios, modes.omega.shape) if ratios.ndim == 0 else ratios
+        if ratios.shape != modes.omega.shape:
+            raise ValueError(
+                f"`zetas` has {ratios.size} values; expected 1 or {modes.omega.size} (one per mode)"
+            )
+        if np.any(ratios < 0):
+            raise ValueError("`zetas` must be non-negative")
+        mphi = undamped.M @ modes.shapes
+        damping = mphi @ np.diag(2 * ratios * modes.omega) @ mphi.T
+        return cls(undamped.M, (damping + damping.T) / 2, undamped.K)
+
+    @property
+    def n_dof(self) -> int:
+        return self.M.shape[0]
+
+    @cached_property
+    def modes(self) -> Modes:
+        """The real normal modes and modal damping (see `Modes`)."""
+        omega2, shapes = scipy.linalg.eigh(self.K, self.M)
+        scale = max(np.abs(omega2).max(), np.finfo(float).tiny)
+        omega2[omega2 <= RIGID_RTOL * scale] = 0.0
+        classical = self._damping_is_classical()
+        modal_c = shapes.T @ self.C @ shapes
+        if classical:
+            shapes, modal_c = _diagonalise_in_degenerate_groups(omega2, shapes, modal_c)
+        omega = np.sqrt(omega2)
+        diag = np.diag(modal_c).copy()
+        with np.errstate(divide="ignore", invalid="ignore"):
+            zeta = np.where(omega > 0, diag / (2 * np.where(omega > 0, omega, 1.0)), np.nan)
+        for array in (omega, shapes, modal_c, zeta):
+            array.setflags(write=False)
+        return Modes(omega, shapes, modal_c, zeta, classical)
+
+    def _damping_is_classical(self) -> bool:
+        mk = np.linalg.solve(self.M, self.K)
+        mc = np.linalg.solve(self.M, self.C)
+        left, right = self.C @ mk, self.K @ mc
+        size = np.linalg.norm(left) + np.linalg.norm(right)
+        return bool(np.linalg.norm(left - right) <= CLASSICAL_RTOL * size)
+
+    @property
+    def natural_frequencies(self) -> NDArray[np.float64]:
+        """Undamped natural frequencies in rad/s, ascending (0 for rigid-body modes)."""
+        return self.modes.omega
+
+    @property
+    def natural_frequencies_hz(self) -> NDArray[np.float64]:
+        return self.modes.omega / (2 * np.pi)
+
+    @property
+    def damping_ratios(self) -> NDArray[np.float64]:
+        """Modal damping ratios (NaN for rigid-body modes)."""
+        return self.modes.zeta
+
+    @property
+    def is_classically_damped(self) -> bool:
+        return self.modes.classical
+
+    @property
+    def n_rigid_modes(self) -> int:
+        return int(np.count_nonzero(self.modes.rigid))
+
+    @cached_property
+    def state_matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(A, B)`` of the first-order form ``x' = A x + B f`` with ``x = [u; v]``."""
+        n = self.n_dof
+        minv_k = np.linalg.solve(self.M, self.K)
+        minv_c = np.linalg.solve(self.M, self.C)
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-minv_k, -minv_c]])
+        B = np.vstack([np.zeros((n, n)), np.linalg.inv(self.M)])
+        A.setflags(write=False)
+        B.setflags(write=False)
+        return A, B
+
+    def acceleration(
+        self, f: NDArray[np.float64], u: NDArray[np.float64], v: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """``a = M^-1 (f - C v - K u)``, the equation of motion at the given samples."""
+        return scipy.linalg.cho_solve(self._mass_cholesky, f - self.C @ v - self.K @ u)
+
+    @cached_property
+    def _mass_cholesky(self):
+        return scipy.linalg.cho_factor(self.M)
+
+    def __repr__(self) -> str:
+        kind = "classical" if self.is_classically_damped else "non-classical"
+        return f"System(n_dof={self.n_dof}, damping={kind}, rigid_modes={self.n_rigid_modes})"
+
+
+def _diagonalise_in_degenerate_groups(omega2, shapes, modal_c):
+    """Rotate modes of a repeated frequency so that they also diagonalise Phi.T C Phi.
+
+    `eigh` picks any basis of a repeated eigenvalue's eigenspace; when C commutes with
+    M^-1 K, one basis of that space also diagonalises the modal damping.
+    """
+    scale = max(omega2.max(), np.finfo(float).tiny)
+    rotation = np.eye(omega2.size)
+    start = 0
+    while start < omega2.size:
+        stop = start + 1
+        while stop < omega2.size and omega2[stop] - omega2[start] <= 1e-8 * scale:
+            stop += 1
+        if stop - start > 1:
+            block = modal_c[start:stop, start:stop]
+            _, rotation[start:stop, start:stop] = np.linalg.eigh((block + block.T) / 2)
+        start = stop
+    return shapes @ rotation, rotation.T @ modal_c @ rotation

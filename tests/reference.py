@@ -1,0 +1,135 @@
+"""Independent references for the tests: none of this calls specdyn's solvers.
+
+- the real trigonometric interpolant of samples (Nyquist term a cosine), written out;
+- `solve_ivp(DOP853)` at tight tolerance on the state equations built here from M, C, K;
+- closed-form single-dof responses;
+- matrix-exponential propagation for loads that are constant between breakpoints;
+- `scipy.signal.lsim` on the state-space model built here.
+"""
+
+import numpy as np
+import scipy.integrate
+import scipy.linalg
+import scipy.signal
+
+
+def state_space(M, C, K):
+    M, C, K = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (M, C, K))
+    n = M.shape[0]
+    Minv = np.linalg.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
+    B = np.vstack([np.zeros((n, n)), Minv])
+    return A, B
+
+
+def trig_interpolant(t, samples):
+    """f(tau) = (1/N) sum over signed n of F_n exp(i w_n (tau - t0)), Nyquist as a cosine."""
+    samples = np.atleast_2d(samples)
+    N = samples.shape[1]
+    dt = t[1] - t[0]
+    F = np.fft.fft(samples, axis=1)
+    n_pos = (N - 1) // 2
+    w = 2 * np.pi * np.arange(1, n_pos + 1) / (N * dt)
+
+    def f(tau):
+        tau = np.atleast_1d(tau) - t[0]
+        phase = np.exp(1j * np.outer(w, tau))  # (n_pos, n_tau)
+        value = F[:, :1].real + 2 * (F[:, 1 : n_pos + 1] @ phase).real
+        if N % 2 == 0:
+            value = value + F[:, N // 2 : N // 2 + 1].real * np.cos(np.pi * tau / dt)[None, :]
+        return value / N
+
+    return f
+
+
+def dop853(M, C, K, t, force, u0, v0, rtol=1e-12, atol=1e-14):
+    """u, v at `t` from DOP853 driven by the callable `force(tau) -> (n, len(tau))`."""
+    A, B = state_space(M, C, K)
+    n = A.shape[0] // 2
+    x0 = np.concatenate([np.atleast_1d(u0), np.atleast_1d(v0)]).astype(float)
+    sol = scipy.integrate.solve_ivp(
+        lambda tau, x: A @ x + B @ force(np.array([tau]))[:, 0],
+        (t[0], t[-1]),
+        x0,
+        method="DOP853",
+        t_eval=t,
+        rtol=rtol,
+        atol=atol,
+    )
+    assert sol.success
+    return sol.y[:n], sol.y[n:]
+
+
+def sdof_free(m, c, k, u0, v0, t, velocity=False):
+    """Closed-form free vibration of m u'' + c u' + k u = 0 (every damping regime).
+
+    Returns u, or (u, v) with `velocity`.
+    """
+    wn = np.sqrt(k / m)
+    zeta = c / (2 * np.sqrt(k * m))
+    if zeta == 1.0:
+        # critical: u = (u0 + b t) exp(-wn t), b = v0 + wn u0
+        b = v0 + wn * u0
+        u = (u0 + b * t) * np.exp(-wn * t)
+        v = (b - wn * (u0 + b * t)) * np.exp(-wn * t)
+    elif zeta < 1:
+        wd = wn * np.sqrt(1 - zeta**2)
+        b = (v0 + zeta * wn * u0) / wd
+        e = np.exp(-zeta * wn * t)
+        u = e * (u0 * np.cos(wd * t) + b * np.sin(wd * t))
+        v = -zeta * wn * u + e * wd * (-u0 * np.sin(wd * t) + b * np.cos(wd * t))
+    else:
+        s = wn * np.sqrt(zeta**2 - 1)
+        l1, l2 = -zeta * wn + s, -zeta * wn - s
+        a1 = (v0 - l2 * u0) / (l1 - l2)
+        a2 = (l1 * u0 - v0) / (l1 - l2)
+        u = a1 * np.exp(l1 * t) + a2 * np.exp(l2 * t)
+        v = a1 * l1 * np.exp(l1 * t) + a2 * l2 * np.exp(l2 * t)
+    return (u, v) if velocity else u
+
+
+def sdof_step(m, c, k, p0, t, velocity=False):
+    """Closed form: response to a constant force p0 from rest (every damping regime)."""
+    u, v = sdof_free(m, c, k, p0 / k, 0.0, t, velocity=True)
+    return (p0 / k - u, -v) if velocity else p0 / k - u
+
+
+def sdof_harmonic(m, c, k, p0, w, t):
+    """Closed form: p0 cos(w t) from rest = steady state + the free vibration that cancels it."""
+    H = 1.0 / (k - m * w**2 + 1j * c * w)
+    steady = (p0 * H * np.exp(1j * w * t)).real
+    u_s0 = (p0 * H).real
+    v_s0 = (1j * w * p0 * H).real
+    return steady + sdof_free(m, c, k, -u_s0, -v_s0, t)
+
+
+def expm_piecewise_constant(M, C, K, t, times, values, u0, v0):
+    """Exact response for a force constant between `times` (value `values[:, i]` from
+    `times[i]` on), by the matrix exponential evaluated directly at each output time."""
+    A, B = state_space(M, C, K)
+    n = A.shape[0] // 2
+    x = np.concatenate([u0, v0]).astype(float)
+    out = np.empty((2 * n, t.size))
+    edges = list(times) + [np.inf]
+    start = t[0]
+    for i in range(len(times)):
+        b = B @ values[:, i]
+        x_static = -np.linalg.solve(A, b)  # A x + b = 0
+        seg = (t >= max(edges[i], t[0])) & (t < edges[i + 1])
+        for j in np.flatnonzero(seg):
+            out[:, j] = scipy.linalg.expm(A * (t[j] - start)) @ (x - x_static) + x_static
+        if edges[i + 1] < np.inf:
+            x = scipy.linalg.expm(A * (edges[i + 1] - start)) @ (x - x_static) + x_static
+            start = edges[i + 1]
+    return out[:n], out[n:]
+
+
+def lsim(M, C, K, t, samples, u0, v0, interp=True):
+    """lsim from t[0] (lsim itself starts its state at time 0)."""
+    A, B = state_space(M, C, K)
+    n = A.shape[0] // 2
+    sys = scipy.signal.StateSpace(A, B, np.eye(2 * n), np.zeros((2 * n, n)))
+    _, y, _ = scipy.signal.lsim(
+        sys, np.atleast_2d(samples).T, t - t[0], X0=np.concatenate([u0, v0]), interp=interp
+    )
+    return y[:, :n].T, y[:, n:].T
