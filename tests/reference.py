@@ -133,3 +133,29 @@ def lsim(M, C, K, t, samples, u0, v0, interp=True):
         sys, np.atleast_2d(samples).T, t - t[0], X0=np.concatenate([u0, v0]), interp=interp
     )
     return y[:, :n].T, y[:, n:].T
+
+
+def trig_exact_statespace(M, C, K, t, samples, u0, v0):
+    """Exact IVP solution for the samples' trigonometric interpolant, in physical state space.
+
+    Each harmonic's particular solution by a dense solve with (i w I - A), the homogeneous
+    part by the matrix exponential at each sample. Needs A nonsingular (no rigid modes) and
+    no undamped mode on a bin.
+    """
+    A, B = state_space(M, C, K)
+    n = A.shape[0] // 2
+    samples = np.atleast_2d(samples)
+    N = samples.shape[1]
+    dt = t[1] - t[0]
+    tau = t - t[0]
+    F = np.fft.fft(samples, axis=1)
+    x_p = np.zeros((2 * n, N))
+    for k in range(N // 2 + 1):
+        w = 2 * np.pi * k / (N * dt)
+        response = np.linalg.solve(1j * w * np.eye(2 * n) - A, B @ F[:, k]) / N
+        weight = 1.0 if k == 0 or (N % 2 == 0 and k == N // 2) else 2.0
+        x_p += weight * (response[:, None] * np.exp(1j * w * tau)[None, :]).real
+    x0 = np.concatenate([u0, v0]) - x_p[:, 0]
+    x_h = np.stack([scipy.linalg.expm(A * s) @ x0 for s in tau], axis=1)
+    x = x_p + x_h
+    return x[:n], x[n:]

@@ -45,7 +45,18 @@ def test_undamped_mode_on_a_bin_gives_n_not_nan():
 def test_eq58_constants_equal_the_direct_formula(lam):
     # a + a* = dx and lam a + lam* a* = dv  (eq. 23) solved directly
     dx, dv = 0.7, -1.3
-    direct = np.linalg.solve(np.array([[1, 1], [lam, np.conj(lam)]]), np.array([dx, dv]))[0]
-    x_bar = geometric_dft(np.array([lam]), full_bins(), DT, N).sum(axis=1)
-    a = transient_constants(np.array([lam]), np.array([N * dx]), np.array([N * dv]), x_bar)
-    np.testing.assert_allclose(a[0], direct, rtol=1e-12)
+    direct = np.linalg.solve(np.array([[1, 1], [lam, np.conj(lam)]]), np.array([dx, dv]))
+    x_bar = geometric_dft(np.array([lam]), full_bins(), DT, N).sum(axis=1)[0]
+    d, v = N * dx, N * dv
+    # the paper's eq. (58)-(60) as printed
+    paper = 0.5j * (np.conj(lam) * d - v) / (lam.imag * x_bar)
+    a1, a2 = transient_constants(np.array([lam]), np.array([np.conj(lam)]), d, v, x_bar)
+    np.testing.assert_allclose([a1[0], a2[0]], direct, rtol=1e-12)
+    np.testing.assert_allclose(paper, direct[0], rtol=1e-12)
+
+
+def test_constants_for_two_real_values_meet_the_initial_conditions():
+    lam1, lam2 = np.array([-0.5]), np.array([-7.0])
+    a1, a2 = transient_constants(lam1, lam2, N * 0.3, N * 2.0, float(N))
+    np.testing.assert_allclose(a1 + a2, 0.3, rtol=1e-14)
+    np.testing.assert_allclose(lam1 * a1 + lam2 * a2, 2.0, rtol=1e-14)

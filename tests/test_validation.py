@@ -26,7 +26,6 @@ F = np.zeros((3, 50))
         (np.diag([1.0, -1.0, 1.0]), 0.1 * K3, K3, r"`M` is not positive definite"),
         (np.array([[1.0, 0.5, 0], [0, 1, 0], [0, 0, 1]]), 0.1 * K3, K3, r"`M` is not symmetric"),
         (I3, 0.1 * K3, K3 + np.triu(np.ones((3, 3)), 1), r"`K` is not symmetric"),
-        (I3, np.triu(np.ones((3, 3))), K3, r"`C` is not symmetric"),
         (I3, 0.1 * K3, -K3, r"`K` is not positive semi-definite"),
         (I3 * np.nan, 0.1 * K3, K3, r"`M` contains NaN or inf at index \(0, 0\)"),
         (I3, 0.1 * K3, np.full((3, 3), np.inf), r"`K` contains NaN or inf"),
@@ -124,16 +123,6 @@ def test_bad_substeps():
 def test_system_must_be_a_system():
     with pytest.raises(TypeError, match=r"`system` must be a specdyn.System; got tuple"):
         sd.solve((I3, I3, I3), T, F)
-
-
-def test_sam_refuses_non_classical_and_non_underdamped():
-    C = np.diag([1.0, 0.0, 0.0])
-    with pytest.raises(ValueError, match=r"not classically damped"):
-        sd.solve(sd.System(I3, C, K3), T, F)
-    with pytest.raises(ValueError, match=r"mode 1 is over- or critically damped"):
-        sd.solve(sd.System(1.0, 10.0, 1.0), T, np.zeros(50))
-    with pytest.raises(ValueError, match=r"mode 1 is rigid-body"):
-        sd.solve(sd.System(1.0, 0.0, 0.0), T, np.zeros(50))
 
 
 @pytest.mark.parametrize(

@@ -37,7 +37,7 @@ def foh_coefficients(A: NDArray, B: NDArray, h: NDArray[np.float64]):
     batch = A.shape[:-2]
     h = np.asarray(h, dtype=float).reshape((-1,) + (1,) * (len(batch) + 2))
     size = s + 2 * p
-    augmented = np.zeros((h.shape[0],) + batch + (size, size))
+    augmented = np.zeros((h.shape[0],) + batch + (size, size), dtype=np.result_type(A, B, float))
     augmented[..., :s, :s] = A * h
     augmented[..., :s, s : s + p] = B * h
     augmented[..., s : s + p, s + p :] = np.eye(p)

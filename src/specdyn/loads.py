@@ -4,8 +4,9 @@ Every solver sees a load through the same small interface:
 
 - ``at(times)``: the force at the given times, the right-hand value at a jump;
 - ``left(times)``: the left-hand value (differs from ``at`` only at jumps);
-- ``breakpoints``: the times where the force has a kink or a jump (``None`` if unknown);
-- ``as_piecewise_linear()``: a `PiecewiseLinear` that the exact methods can integrate.
+
+The exact methods integrate a `PiecewiseLinear` force: `held_piecewise_linear` gives the
+one that a load and an interpolation (zero- or first-order hold, or exact) stand for.
 """
 
 from __future__ import annotations
@@ -103,9 +104,6 @@ class PiecewiseLinear:
         result[:, times > knots[-1]] = values[:, -1:]
         return result
 
-    def as_piecewise_linear(self) -> PiecewiseLinear:
-        return self
-
     def __repr__(self) -> str:
         return f"PiecewiseLinear(n_dof={self.n_dof}, breakpoints={self.times.size})"
 
@@ -118,22 +116,15 @@ class SampledLoad:
         self.n_dof = samples.shape[0]
         self._linear = PiecewiseLinear(t, samples)
 
-    breakpoints = property(lambda self: self.t)
-
     def at(self, times: ArrayLike) -> NDArray[np.float64]:
         return self._linear.at(times)
 
     def left(self, times: ArrayLike) -> NDArray[np.float64]:
         return self._linear.left(times)
 
-    def as_piecewise_linear(self) -> PiecewiseLinear:
-        return self._linear
-
 
 class CallableLoad:
     """A force given as ``f(times) -> (n_dof, len(times))``."""
-
-    breakpoints = None
 
     def __init__(self, func: Callable, n_dof: int, t: NDArray[np.float64]) -> None:
         self.func, self.n_dof, self.t = func, n_dof, t
@@ -151,10 +142,6 @@ class CallableLoad:
         return values
 
     left = at
-
-    def as_piecewise_linear(self) -> PiecewiseLinear:
-        """The callable sampled at the solution grid and read as linear between samples."""
-        return PiecewiseLinear(self.t, self.at(self.t))
 
 
 def as_load(force: object, n_dof: int, t: NDArray[np.float64]):
@@ -178,3 +165,35 @@ def as_load(force: object, n_dof: int, t: NDArray[np.float64]):
         )
     samples.setflags(write=False)
     return SampledLoad(t, samples)
+
+
+HOLDS = ("foh", "zoh", "exact")
+
+
+def held_piecewise_linear(load, t: NDArray[np.float64], interpolation: str | None):
+    """The `PiecewiseLinear` force that a time-domain exact method integrates.
+
+    ``"exact"``: a `PiecewiseLinear` load itself (the default for one); ``"foh"``: straight
+    lines between the samples at `t` (the default otherwise); ``"zoh"``: each sample held
+    until the next.
+    """
+    if interpolation is None:
+        interpolation = "exact" if isinstance(load, PiecewiseLinear) else "foh"
+    check.check_choice(interpolation, "interpolation", HOLDS)
+    if interpolation == "exact":
+        if not isinstance(load, PiecewiseLinear):
+            raise ValueError(
+                "`interpolation` 'exact' needs a PiecewiseLinear force; for array samples use "
+                "'foh' (straight lines between samples) or 'zoh' (held values)"
+            )
+        return load, interpolation
+    samples = load.at(t)
+    if interpolation == "foh":
+        return PiecewiseLinear(t, samples), interpolation
+    # zero-order hold: f_j on [t_j, t_j+1), a jump at every sample
+    times = np.concatenate([t[:1], np.repeat(t[1:], 2)])
+    values = np.empty((samples.shape[0], times.size))
+    values[:, 0] = samples[:, 0]
+    values[:, 1::2] = samples[:, :-1]
+    values[:, 2::2] = samples[:, 1:]
+    return PiecewiseLinear(times, values), interpolation

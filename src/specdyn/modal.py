@@ -6,6 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from specdyn._exact import propagate_piecewise_linear
+from specdyn.loads import held_piecewise_linear
 from specdyn.response import Response
 from specdyn.system import System
 
@@ -16,6 +17,8 @@ def solve_modal(
     load,
     u0: NDArray[np.float64],
     v0: NDArray[np.float64],
+    *,
+    interpolation: str | None = None,
 ) -> Response:
     """Exact response by superposition of the classical normal modes.
 
@@ -24,21 +27,24 @@ def solve_modal(
     2x2 state matrix), so every kind of mode is exact: under-, critically and over-damped,
     undamped and rigid-body.
 
-    The force is read as piecewise linear: a `PiecewiseLinear` load exactly, with its
-    breakpoints and jumps anywhere (on or off the grid); array samples (and a callable,
-    sampled at `t`) as straight lines between samples, the reading of
-    ``scipy.signal.lsim`` with ``interp=True``.
+    Options
+    -------
+    interpolation : {"foh", "zoh", "exact"}, optional
+        ``"exact"`` (the default for a `PiecewiseLinear` load): the load itself, with its
+        breakpoints and jumps anywhere; ``"foh"`` (the default for array samples and
+        callables, sampled at `t`): straight lines between samples, the reading of
+        ``scipy.signal.lsim(interp=True)``; ``"zoh"``: each sample held until the next.
 
     Raises
     ------
     ValueError
-        If the damping is not classical.
+        If the damping is not classical (use "sam" or "statespace").
     """
     modes = system.modes
     if not modes.classical:
         raise ValueError(
             "method 'modal' needs classical damping (C M^-1 K = K M^-1 C); this `system` "
-            "is not classically damped"
+            "is not classically damped: use method 'sam' or 'statespace'"
         )
     shapes = modes.shapes
     n_modes = shapes.shape[1]
@@ -49,7 +55,7 @@ def solve_modal(
     B = np.zeros((n_modes, 2, 1))
     B[:, 1, 0] = 1.0
     x0 = np.stack([shapes.T @ system.M @ u0, shapes.T @ system.M @ v0], axis=1)
-    linear = load.as_piecewise_linear()
+    linear, interpolation = held_piecewise_linear(load, t, interpolation)
 
     def modal_force(values):
         return (shapes.T @ values)[:, np.newaxis, :]
@@ -66,5 +72,5 @@ def solve_modal(
     u = shapes @ states[:, 0, :]
     v = shapes @ states[:, 1, :]
     a = system.acceleration(linear.at(t), u, v)
-    info = {"interpolation": "piecewise linear", "natural_frequencies": modes.omega}
+    info = {"interpolation": interpolation, "natural_frequencies": modes.omega}
     return Response(t, u, v, a, "modal", info)

@@ -8,7 +8,7 @@ from collections.abc import Callable
 from numpy.typing import ArrayLike
 
 from specdyn import _validation as check
-from specdyn import modal, runge_kutta, spectral
+from specdyn import modal, runge_kutta, spectral, statespace
 from specdyn.loads import as_load
 from specdyn.response import Response
 from specdyn.system import System
@@ -19,6 +19,7 @@ METHODS: dict[str, Callable[..., Response]] = {
     "modal": modal.solve_modal,
     "rk4": runge_kutta.solve_rk4,
     "rk45": runge_kutta.solve_rk45,
+    "statespace": statespace.solve_statespace,
 }
 
 
@@ -45,9 +46,10 @@ def solve(
         ``f(times) -> (n_dof, len(times))``.
     u0, v0 : array_like (n_dof,), optional
         Initial displacement and velocity (zeros by default).
-    method : {"sam", "modal", "rk4", "rk45"}
-        ``"sam"``: the FFT-based spectral analysis method of Lee, Kim & Cho (2005);
-        ``"modal"``: exact modal superposition (piecewise-linear force);
+    method : {"sam", "modal", "statespace", "rk4", "rk45"}
+        ``"sam"``: the FFT-based spectral analysis method of Lee, Kim & Cho (2005), for any
+        viscous damping; ``"modal"``: exact modal superposition (classical damping);
+        ``"statespace"``: exact matrix-exponential discretisation (any damping);
         ``"rk4"``: fixed-step Runge-Kutta; ``"rk45"``: `scipy.integrate.solve_ivp`.
     **options
         Options of the method (see each method's documentation).

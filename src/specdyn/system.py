@@ -52,14 +52,15 @@ class System:
     Parameters
     ----------
     M, C, K : array_like (n, n) or scalars
-        Mass (symmetric positive definite), damping (symmetric) and stiffness
-        (symmetric positive semi-definite) matrices. Three scalars make a 1-dof system.
+        Mass (symmetric positive definite), damping (any real matrix: non-symmetric
+        gyroscopic or other damping is allowed) and stiffness (symmetric positive
+        semi-definite) matrices. Three scalars make a 1-dof system.
 
     Raises
     ------
     ValueError
         If a matrix is not square, the sizes differ, an entry is NaN or inf, M is not
-        symmetric positive definite, or K or C is not symmetric.
+        symmetric positive definite, or K is not symmetric positive semi-definite.
 
     Examples
     --------
@@ -84,7 +85,6 @@ class System:
         check.check_positive_definite(mass, "M")
         check.check_symmetric(stiffness, "K")
         check.check_positive_semidefinite(stiffness, "K")
-        check.check_symmetric(damping, "C")
         for matrix in (mass, damping, stiffness):
             matrix.setflags(write=False)
         self.M, self.C, self.K = mass, damping, stiffness
@@ -95,6 +95,27 @@ class System:
         mass = check.square_matrix(M, "M")
         stiffness = check.square_matrix(K, "K")
         return cls(mass, alpha * mass + beta * stiffness, stiffness)
+
+    @classmethod
+    def rayleigh_from_ratios(
+        cls,
+        M: ArrayLike,
+        K: ArrayLike,
+        first: tuple[float, float],
+        second: tuple[float, float],
+    ) -> "System":
+        """Rayleigh damping that gives ratio zeta_i at frequency omega_i (rad/s), i = 1, 2.
+
+        ``zeta(omega) = alpha / (2 omega) + beta omega / 2`` through the two (omega, zeta) pairs.
+        """
+        (w1, z1), (w2, z2) = first, second
+        if not (w1 > 0 and w2 > 0 and w1 != w2):
+            raise ValueError(
+                "the two Rayleigh target frequencies must be positive and different; "
+                f"got {w1!r} and {w2!r}"
+            )
+        alpha, beta = np.linalg.solve([[0.5 / w1, 0.5 * w1], [0.5 / w2, 0.5 * w2]], [z1, z2])
+        return cls.rayleigh(M, K, alpha, beta)
 
     @classmethod
     def modal_damping(cls, M: ArrayLike, K: ArrayLike, zetas: ArrayLike) -> System:
@@ -169,6 +190,67 @@ class System:
         return int(np.count_nonzero(self.modes.rigid))
 
     @cached_property
+    def rigid_modes_free_of_damping(self) -> bool:
+        """Whether C Phi_r = 0 = C^T Phi_r for the rigid-body modes Phi_r (dampers between masses).
+
+        Then the rigid-body modes decouple from the elastic ones whatever the damping.
+        """
+        modes = self.modes
+        phi_r = modes.shapes[:, modes.rigid]
+        if phi_r.shape[1] == 0:
+            return False
+        bound = 1e-10 * max(np.linalg.norm(self.C), np.finfo(float).tiny) * np.linalg.norm(phi_r)
+        return bool(
+            np.linalg.norm(self.C @ phi_r) <= bound and np.linalg.norm(self.C.T @ phi_r) <= bound
+        )
+
+    @cached_property
+    def state_eigenvalues(self) -> NDArray[np.complex128]:
+        """The 2 n eigenvalues of the first-order form (the characteristic values).
+
+        Sorted by modulus, then imaginary part. An under-damped mode gives a pair
+        ``-zeta w +- i w sqrt(1 - zeta^2)``, an over-damped mode two negative reals, a rigid
+        mode 0 and -c (two zeros when no damping acts on it). Classical damping: from each
+        mode's (omega, c) in closed form; otherwise from the first-order form of the elastic
+        modes (rigid modes free of damping are exact zeros).
+        """
+        modes = self.modes
+        if modes.classical:
+            values = np.concatenate(
+                characteristic_values(modes.omega, np.diag(modes.modal_damping))
+            )
+        else:
+            keep = ~modes.rigid if self.rigid_modes_free_of_damping else np.ones_like(modes.rigid)
+            e = int(np.count_nonzero(keep))
+            modal_c = modes.modal_damping[np.ix_(keep, keep)]
+            A = np.block(
+                [[np.zeros((e, e)), np.eye(e)], [-np.diag(modes.omega[keep] ** 2), -modal_c]]
+            )
+            values = np.concatenate([scipy.linalg.eigvals(A), np.zeros(2 * (self.n_dof - e))])
+        scale = max(np.abs(values).max(), np.finfo(float).tiny)
+        values = np.where(np.abs(values) <= 1e-12 * scale, 0.0, values)
+        values = np.where(np.abs(values.imag) <= 1e-12 * scale, values.real + 0j, values)
+        values = values[np.lexsort((values.imag, np.round(np.abs(values), 12)))]
+        values.setflags(write=False)
+        return values
+
+    def summary(self) -> str:
+        """A text table of the modes: what kind of system this is."""
+        modes = self.modes
+        lines = [
+            f"{self.n_dof} dof, damping {'classical' if modes.classical else 'non-classical'}, "
+            f"{self.n_rigid_modes} rigid-body mode(s)",
+            "mode  omega [rad/s]   f [Hz]        zeta (modal)",
+        ]
+        for k, (w, z) in enumerate(zip(modes.omega, modes.zeta)):
+            ratio = "rigid" if w == 0 else f"{z:.6g}"
+            lines.append(f"{k + 1:4d}  {w:<14.6g}  {w / (2 * np.pi):<12.6g}  {ratio}")
+        if not modes.classical:
+            lines.append("state-space eigenvalues (non-classical damping):")
+            lines += [f"  {value:.6g}" for value in self.state_eigenvalues if value.imag >= 0]
+        return "\n".join(lines)
+
+    @cached_property
     def state_matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(A, B)`` of the first-order form ``x' = A x + B f`` with ``x = [u; v]``."""
         n = self.n_dof
@@ -193,6 +275,18 @@ class System:
     def __repr__(self) -> str:
         kind = "classical" if self.is_classically_damped else "non-classical"
         return f"System(n_dof={self.n_dof}, damping={kind}, rigid_modes={self.n_rigid_modes})"
+
+
+def characteristic_values(omega, c):
+    """lam1, lam2 = -c/2 +- sqrt(c^2/4 - omega^2), the roots of s^2 + c s + omega^2 (eq. 42).
+
+    lam1 has Im >= 0 (and is the larger real value for an over-damped mode).
+    """
+    omega, c = np.asarray(omega, dtype=float), np.asarray(c, dtype=float)
+    mean = -0.5 * c
+    delta = np.sqrt((mean**2 - omega**2).astype(complex))
+    delta = np.where(delta.imag < 0, -delta, delta)
+    return mean + delta, mean - delta
 
 
 def _diagonalise_in_degenerate_groups(omega2, shapes, modal_c):

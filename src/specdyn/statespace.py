@@ -1,0 +1,52 @@
+"""Exact discretisation of the first-order form with the matrix exponential."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from specdyn._exact import propagate_piecewise_linear
+from specdyn.loads import held_piecewise_linear
+from specdyn.response import Response
+from specdyn.system import System
+
+
+def solve_statespace(
+    system: System,
+    t: NDArray[np.float64],
+    load,
+    u0: NDArray[np.float64],
+    v0: NDArray[np.float64],
+    *,
+    interpolation: str | None = None,
+) -> Response:
+    """Exact response of ``x' = A x + B f`` for any damping, by matrix exponentials.
+
+    Over each interval on which the force is linear the state advances by
+    ``Phi x + Gamma0 f_a + Gamma1 (f_b - f_a)``, all from one matrix exponential of an
+    augmented matrix (the discretisation behind ``scipy.signal.lsim``); the input terms of
+    all intervals are computed at once, then the recursion runs.
+
+    Options
+    -------
+    interpolation : {"foh", "zoh", "exact"}, optional
+        ``"foh"``: straight lines between samples (the default for arrays and callables);
+        ``"zoh"``: each sample held; ``"exact"``: a `PiecewiseLinear` force with its
+        breakpoints anywhere (the default for one).
+    """
+    linear, interpolation = held_piecewise_linear(load, t, interpolation)
+    A, B = system.state_matrices
+    x0 = np.concatenate([u0, v0])[np.newaxis, :]
+    states = propagate_piecewise_linear(
+        A[np.newaxis],
+        B[np.newaxis],
+        x0,
+        t,
+        lambda times: linear.left(times)[np.newaxis],
+        lambda times: linear.at(times)[np.newaxis],
+        linear.breakpoints,
+    )[0]
+    n = system.n_dof
+    u, v = states[:n], states[n:]
+    a = system.acceleration(load.at(t), u, v)
+    return Response(t, u, v, a, "statespace", {"interpolation": interpolation})

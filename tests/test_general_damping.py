@@ -1,0 +1,234 @@
+"""Any viscous damping and every kind of mode, against independent references."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import reference as ref
+import specdyn as sd
+
+M3 = np.diag([1.0, 2.0, 1.5])
+K_CHAIN = np.array([[300.0, -100, 0], [-100, 200, -100], [0, -100, 100]])  # fixed at dof 1
+K_FREE = np.array([[100.0, -100, 0], [-100, 200, -100], [0, -100, 100]])  # free-free
+C_DAMPER = np.diag([5.0, 0.0, 0.0])  # one discrete damper to ground at dof 1
+C_BETWEEN = np.zeros((3, 3))
+C_BETWEEN[:2, :2] = 3.0 * np.array([[1.0, -1.0], [-1.0, 1.0]])  # a damper between dofs 1, 2
+GYRO = np.array([[0.0, 2.0, 0.0], [-2.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+
+
+def sdof(zeta, m=2.0, k=50.0):
+    return m, 2 * zeta * np.sqrt(m * k), k
+
+
+SYSTEMS = {
+    "non-proportional chain, one damper": (M3, C_DAMPER, K_CHAIN),
+    "sdof over-damped": sdof(3.0),
+    "sdof critically damped": sdof(1.0),
+    "sdof zeta = 1 - 1e-9": sdof(1 - 1e-9),
+    "sdof zeta = 1 + 1e-9": sdof(1 + 1e-9),
+    "sdof lightly damped": sdof(0.002),
+    "over- and under-damped modes": (
+        M3,
+        sd.System.modal_damping(M3, K_CHAIN, [0.05, 2.0, 1.0]).C,
+        K_CHAIN,
+    ),
+    "over- and under-damped, non-classical": (M3, np.diag([60.0, 0, 0]) + 0.001 * K_CHAIN, K_CHAIN),
+    "free-free chain, damper between masses": (M3, C_BETWEEN, K_FREE),
+    "free-free chain, Rayleigh (damped rigid mode)": (M3, 0.3 * M3 + 0.01 * K_FREE, K_FREE),
+    "free-free chain, damper to ground too": (M3, C_BETWEEN + np.diag([0, 0, 0.7]), K_FREE),
+    "rigid sdof": (2.0, 0.0, 0.0),
+    "undamped chain": (M3, np.zeros((3, 3)), K_CHAIN),
+    "gyroscopic and damped": (M3, GYRO + C_DAMPER, K_CHAIN),
+}
+
+
+def case(name, n_samples=97, seed=0):
+    M, C, K = SYSTEMS[name]
+    n = np.atleast_2d(M).shape[0]
+    rng = np.random.default_rng(seed)
+    t = 0.1 + np.arange(n_samples) * 0.05
+    f = rng.standard_normal((n, n_samples)) + 0.4  # non-zero mean force
+    u0 = 0.01 * np.arange(1, n + 1)
+    v0 = 0.1 * np.ones(n)
+    return M, C, K, t, f, u0, v0
+
+
+@pytest.mark.parametrize("n_samples", [96, 97])
+@pytest.mark.parametrize("name", list(SYSTEMS))
+def test_sam_is_exact_for_the_trigonometric_interpolant(name, n_samples):
+    M, C, K, t, f, u0, v0 = case(name, n_samples)
+    res = sd.solve(sd.System(M, C, K), t, f, u0, v0, method="sam")
+    u, v = ref.dop853(M, C, K, t, ref.trig_interpolant(t, f), u0, v0)
+    np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
+    np.testing.assert_allclose(res.v, v, rtol=0, atol=1e-8 * np.abs(v).max())
+
+
+@pytest.mark.parametrize("interpolation", ["foh", "zoh"])
+@pytest.mark.parametrize("name", list(SYSTEMS))
+def test_statespace_equals_lsim(name, interpolation):
+    M, C, K, t, f, u0, v0 = case(name)
+    res = sd.solve(
+        sd.System(M, C, K), t, f, u0, v0, method="statespace", interpolation=interpolation
+    )
+    u, v = ref.lsim(M, C, K, t, f, u0, v0, interp=interpolation == "foh")
+    np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
+    np.testing.assert_allclose(res.v, v, rtol=0, atol=1e-9 * np.abs(v).max())
+
+
+def test_statespace_piecewise_linear_is_exact_at_breakpoints_anywhere():
+    t = 0.5 + np.arange(300) * 0.01
+    times = [0.2, 0.2, 0.733, 0.733, 1.5001, 1.5001, 2.9]
+    values = np.array([[0, 2, 2, -1, -1, 3, 3], [0, 0, 0, 1, 1, 1, 1], [0, 0, 0, 0, 0, 0, 0.0]])
+    u0, v0 = np.array([0.01, 0, 0]), np.array([0, 0.1, 0])
+    res = sd.solve(
+        sd.System(M3, GYRO + C_DAMPER, K_CHAIN),
+        t,
+        sd.PiecewiseLinear(times, values),
+        u0,
+        v0,
+        method="statespace",
+    )
+    u, _ = ref.expm_piecewise_constant(
+        M3, GYRO + C_DAMPER, K_CHAIN, t, [0.5, 0.733, 1.5001], values[:, [2, 4, 6]], u0, v0
+    )
+    np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-12 * np.abs(u).max())
+
+
+def test_rigid_body_drift_is_quadratic_in_time():
+    # a free mass under a constant force: u = u0 + v0 t + f t^2 / (2 m), exactly
+    t = np.arange(64) * 0.1
+    res = sd.solve(sd.System(2.0, 0.0, 0.0), t, np.full(64, 3.0), [0.5], [-1.0])
+    np.testing.assert_allclose(res.u[0], 0.5 - t + 3.0 * t**2 / 4.0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(res.v[0], -1.0 + 3.0 * t / 2.0, rtol=0, atol=1e-12)
+
+
+def test_undamped_mode_on_a_bin_is_refused_for_non_classical_damping_too():
+    # mode 2 of the free-free chain with a damper at dof 3 only... use an undamped mode
+    # left undamped by a damper at its node: two equal masses, damper at the middle node
+    M = np.eye(3)
+    K = np.array([[1.0, -1, 0], [-1, 2, -1], [0, -1, 1]]) * 100
+    C = np.diag([0.0, 2.0, 0.0])  # dof 2 is the node of the antisymmetric mode (w = 10)
+    n, dt = 100, 0.02 * np.pi  # T = 2 pi: bin 10 at w = 10
+    with pytest.raises(
+        ValueError,
+        match=r"DFT bin n=10 .* coincides with the undamped natural "
+        r"frequency of complex mode",
+    ):
+        sd.solve(sd.System(M, C, K), np.arange(n) * dt, np.zeros((3, n)))
+
+
+def test_modal_refuses_non_classical_damping_and_names_the_methods_that_handle_it():
+    with pytest.raises(
+        ValueError,
+        match=r"not classically damped: use method 'sam' or "
+        r"'statespace'",
+    ):
+        sd.solve(
+            sd.System(M3, C_DAMPER, K_CHAIN), np.arange(8) * 0.1, np.zeros((3, 8)), method="modal"
+        )
+
+
+def test_system_describes_itself():
+    system = sd.System(M3, C_BETWEEN, K_FREE)
+    assert not system.is_classically_damped
+    assert system.n_rigid_modes == 1
+    # natural frequencies: roots of det(K - w^2 M) = 0, computed independently
+    coefficients = np.poly(np.linalg.eigvals(np.linalg.solve(M3, K_FREE)))
+    w2 = np.sort(np.roots(coefficients).real)
+    np.testing.assert_allclose(system.natural_frequencies**2, np.clip(w2, 0, None), atol=1e-9)
+    np.testing.assert_allclose(
+        system.natural_frequencies_hz, system.natural_frequencies / (2 * np.pi)
+    )
+    # state-space eigenvalues: roots of det(M s^2 + C s + K) = 0
+    s = system.state_eigenvalues
+    for value in s:
+        assert (
+            abs(np.linalg.det(M3 * value**2 + C_BETWEEN * value + K_FREE))
+            < 1e-6 * np.linalg.det(M3) * max(1, abs(value)) ** 6
+        )
+    assert np.count_nonzero(s == 0) == 2
+    text = system.summary()
+    assert "non-classical" in text and "1 rigid-body mode" in text
+
+
+def test_sdof_state_eigenvalues_and_damping_ratio():
+    system = sd.System(2.0, 0.8, 50.0)
+    expected = np.roots([2.0, 0.8, 50.0])
+    np.testing.assert_allclose(np.sort_complex(system.state_eigenvalues), np.sort_complex(expected))
+    np.testing.assert_allclose(system.damping_ratios, [0.8 / (2 * np.sqrt(100.0))])
+
+
+def test_rayleigh_from_two_target_ratios():
+    system = sd.System.rayleigh_from_ratios(M3, K_CHAIN, (5.0, 0.02), (20.0, 0.05))
+    alpha, beta = np.linalg.solve([[1 / 10, 5 / 2], [1 / 40, 10]], [0.02, 0.05])
+    np.testing.assert_allclose(system.C, alpha * M3 + beta * K_CHAIN)
+    w = system.natural_frequencies
+    np.testing.assert_allclose(system.damping_ratios, alpha / (2 * w) + beta * w / 2)
+    with pytest.raises(ValueError, match="must be positive and different"):
+        sd.System.rayleigh_from_ratios(M3, K_CHAIN, (5.0, 0.02), (5.0, 0.05))
+
+
+# --- property tests over random small systems ---------------------------------------
+
+
+@st.composite
+def random_systems(draw):
+    n = draw(st.integers(1, 3))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    a = rng.standard_normal((n, n))
+    M = a @ a.T + n * np.eye(n)
+    b = rng.standard_normal((n, n))
+    K = 20.0 * (b @ b.T + 0.1 * np.eye(n))
+    c = rng.standard_normal((n, n))
+    scale = draw(st.sampled_from([0.01, 0.3, 3.0]))
+    skew = rng.standard_normal((n, n))
+    C = scale * (c @ c.T) + draw(st.sampled_from([0.0, 1.0])) * (skew - skew.T)
+    return M, C, K, rng
+
+
+@settings(max_examples=25, deadline=None)
+@given(random_systems(), st.integers(16, 40))
+def test_property_sam_equals_state_space_reference(system, n_samples):
+    M, C, K, rng = system
+    n = M.shape[0]
+    t = np.arange(n_samples) * 0.07
+    f = rng.standard_normal((n, n_samples))
+    u0, v0 = rng.standard_normal(n), rng.standard_normal(n)
+    res = sd.solve(sd.System(M, C, K), t, f, u0, v0, method="sam")
+    u, v = ref.trig_exact_statespace(M, C, K, t, f, u0, v0)
+    np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
+    np.testing.assert_allclose(res.v, v, rtol=0, atol=1e-8 * np.abs(v).max())
+
+
+@settings(max_examples=25, deadline=None)
+@given(random_systems(), st.sampled_from(["trig", "foh", "zoh"]))
+def test_property_superposition(system, interpolation):
+    M, C, K, rng = system
+    n = M.shape[0]
+    t = np.arange(32) * 0.05
+    f1, f2 = rng.standard_normal((2, n, 32))
+    u0, v0 = rng.standard_normal((2, n))
+    s = sd.System(M, C, K)
+    both = sd.solve(s, t, f1 + 2 * f2, u0, v0, interpolation=interpolation)
+    one = sd.solve(s, t, f1, u0, v0, interpolation=interpolation)
+    two = sd.solve(s, t, f2, interpolation=interpolation)
+    np.testing.assert_allclose(both.u, one.u + 2 * two.u, rtol=0, atol=1e-10 * np.abs(both.u).max())
+    zero = sd.solve(s, t, np.zeros((n, 32)), interpolation=interpolation)
+    assert np.all(zero.u == 0) and np.all(zero.v == 0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(random_systems())
+def test_property_energy_never_grows_without_force(system):
+    M, C, K, rng = system
+    n = M.shape[0]
+    t = np.arange(200) * 0.02
+    res = sd.solve(
+        sd.System(M, C, K), t, np.zeros((n, 200)), rng.standard_normal(n), rng.standard_normal(n)
+    )
+    energy = 0.5 * np.einsum("it,ij,jt->t", res.v, M, res.v) + 0.5 * np.einsum(
+        "it,ij,jt->t", res.u, K, res.u
+    )
+    assert np.all(np.diff(energy) <= 1e-9 * energy[0])
