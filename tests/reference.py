@@ -105,21 +105,27 @@ def sdof_harmonic(m, c, k, p0, w, t):
 
 def expm_piecewise_constant(M, C, K, t, times, values, u0, v0):
     """Exact response for a force constant between `times` (value `values[:, i]` from
-    `times[i]` on), by the matrix exponential evaluated directly at each output time."""
+    `times[i]` on), by the matrix exponential of [[A, B f], [0, 0]] evaluated directly at
+    each output time (no static solution, so rigid modes are fine)."""
     A, B = state_space(M, C, K)
     n = A.shape[0] // 2
+
+    def advance(x, f, duration):
+        augmented = np.zeros((2 * n + 1, 2 * n + 1))
+        augmented[: 2 * n, : 2 * n] = A
+        augmented[: 2 * n, -1] = B @ f
+        return (scipy.linalg.expm(augmented * duration) @ np.append(x, 1.0))[:-1]
+
     x = np.concatenate([u0, v0]).astype(float)
     out = np.empty((2 * n, t.size))
     edges = list(times) + [np.inf]
     start = t[0]
     for i in range(len(times)):
-        b = B @ values[:, i]
-        x_static = -np.linalg.solve(A, b)  # A x + b = 0
         seg = (t >= max(edges[i], t[0])) & (t < edges[i + 1])
         for j in np.flatnonzero(seg):
-            out[:, j] = scipy.linalg.expm(A * (t[j] - start)) @ (x - x_static) + x_static
+            out[:, j] = advance(x, values[:, i], t[j] - start)
         if edges[i + 1] < np.inf:
-            x = scipy.linalg.expm(A * (edges[i + 1] - start)) @ (x - x_static) + x_static
+            x = advance(x, values[:, i], edges[i + 1] - start)
             start = edges[i + 1]
     return out[:n], out[n:]
 

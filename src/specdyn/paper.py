@@ -19,6 +19,15 @@ PERIOD = 5.0  # s
 STEP_END = 1.2  # s: f(t) = 4 [1 - s(t - 1.2)] N on dof 3
 FORCE = 4.0  # N
 SAM_SAMPLES = (512, 1024, 2048)
+ACCURACY_SAMPLES = (256, 512, 1024, 2048, 4096, 8192)
+#: (label, options of the SAM) for the accuracy table; padding is N // 4 samples.
+READINGS = (
+    ("trig", {}),
+    ("trig+pad", {"pad": 0.25}),
+    ("zoh", {"interpolation": "zoh"}),
+    ("foh", {"interpolation": "foh"}),
+    ("exact", {"interpolation": "exact"}),
+)
 RK4_STEPS = (0.0005, 0.0001)
 REPEATS = 5
 
@@ -111,9 +120,9 @@ def table1(progress: Callable[[str], None] = lambda message: None, repeats: int 
 COLUMNS = ("method", "parameter", "cpu_time_s", "err_u1_pct", "err_u2_pct", "err_u3_pct")
 
 
-def write_table1_csv(rows, path: Path) -> None:
+def write_csv(rows, path: Path, columns=COLUMNS) -> None:
     with open(path, "w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=COLUMNS)
+        writer = csv.DictWriter(handle, fieldnames=columns)
         writer.writeheader()
         for row in rows:
             writer.writerow(
@@ -149,6 +158,82 @@ def table1_markdown(rows) -> str:
     return "\n".join(lines) + "\n"
 
 
+def accuracy_table(progress: Callable[[str], None] = lambda message: None):
+    """Time-averaged % error of the SAM on the paper's example for each reading of the force.
+
+    Rows: dict(interpolation, N, err_u1_pct, err_u2_pct, err_u3_pct).
+    """
+    system, load = paper_system(), paper_load()
+    u0, v0 = paper_initial_conditions()
+    rows = []
+    for n in ACCURACY_SAMPLES:
+        progress(f"accuracy, N = {n}")
+        t = grid(n)
+        exact = solve(system, t, load, u0, v0, method="modal").u
+        for label, options in READINGS:
+            options = dict(options)
+            if "pad" in options:
+                options["pad"] = int(options["pad"] * n)
+            u = solve(system, t, load, u0, v0, method="sam", **options).u
+            errors = time_averaged_error(u, exact)
+            rows.append(
+                {"interpolation": label, "N": n}
+                | {f"err_u{i + 1}_pct": float(e) for i, e in enumerate(errors)}
+            )
+    return rows
+
+
+ACCURACY_COLUMNS = ("interpolation", "N", "err_u1_pct", "err_u2_pct", "err_u3_pct")
+
+
+def accuracy_markdown(rows) -> str:
+    labels = [label for label, _ in READINGS]
+    lines = [
+        "| N | " + " | ".join(labels) + " |",
+        "|---|" + "---|" * len(labels),
+    ]
+    for n in ACCURACY_SAMPLES:
+        cells = [str(n)]
+        for label in labels:
+            row = next(r for r in rows if r["N"] == n and r["interpolation"] == label)
+            cells.append(f"{max(row[f'err_u{i}_pct'] for i in (1, 2, 3)):.3g}")
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "Largest time-averaged % error over u1, u2, u3 of the SAM on the paper's example "
+        "against the exact step response, for each reading of the force: trig (the paper's), "
+        "trig with N/4 padding samples, zero- and first-order hold of the samples, and the "
+        "exact piecewise-linear load.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def write_accuracy_figure(rows, path: Path) -> None:
+    from specdyn.plotting import _pyplot
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for (label, _), marker in zip(READINGS, "osv^D"):
+        points = [
+            (r["N"], max(r[f"err_u{i}_pct"] for i in (1, 2, 3)))
+            for r in rows
+            if r["interpolation"] == label
+        ]
+        n, err = zip(*points)
+        ax.loglog(n, np.maximum(err, 1e-16), marker=marker, label=label)
+    ax.set_xscale("log", base=2)
+    ax.set_xticks(ACCURACY_SAMPLES, [str(n) for n in ACCURACY_SAMPLES])
+    ax.xaxis.set_minor_locator(plt.NullLocator())
+    ax.set_xlabel("N (samples over T = 5 s)")
+    ax.set_ylabel("time-averaged error [%]")
+    ax.set_title("SAM on the paper's example: error against N")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def write_figures(curves, out_dir: Path) -> None:
     from specdyn.plotting import plot_comparison
 
@@ -179,12 +264,23 @@ def write_figures(curves, out_dir: Path) -> None:
 
 
 def run(out_dir: Path, progress: Callable[[str], None] = lambda message: None) -> list[str]:
-    """Write table1.csv, table1.md, fig1.png and fig2.png into `out_dir`; return the names."""
+    """Write Table 1, Figs. 1-2 and the accuracy table into `out_dir`; return the names."""
     out_dir.mkdir(parents=True, exist_ok=True)
     rows, curves = table1(progress)
-    write_table1_csv(rows, out_dir / "table1.csv")
+    accuracy = accuracy_table(progress)
+    write_csv(rows, out_dir / "table1.csv")
     (out_dir / "table1.md").write_text(table1_markdown(rows))
-    written = ["table1.csv", "table1.md"]
+    write_csv(accuracy, out_dir / "accuracy.csv", ACCURACY_COLUMNS)
+    (out_dir / "accuracy.md").write_text(accuracy_markdown(accuracy))
     progress("figures")
     write_figures(curves, out_dir)
-    return written + ["fig1.png", "fig2.png"]
+    write_accuracy_figure(accuracy, out_dir / "accuracy.png")
+    return [
+        "table1.csv",
+        "table1.md",
+        "fig1.png",
+        "fig2.png",
+        "accuracy.csv",
+        "accuracy.md",
+        "accuracy.png",
+    ]

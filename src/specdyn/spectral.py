@@ -257,6 +257,8 @@ def solve_sam(
     v0: NDArray[np.float64],
     *,
     interpolation: str = "trig",
+    pad: int = 0,
+    jump_average: bool = False,
 ) -> Response:
     """The spectral analysis method (SAM): the paper's, for any viscous damping and mode.
 
@@ -267,6 +269,15 @@ def solve_sam(
         interpolant (the paper's); ``"zoh"`` / ``"foh"``, held constant / linear between
         samples (the readings of ``scipy.signal.lsim``); ``"exact"``, a `PiecewiseLinear`
         force itself (breakpoints and jumps anywhere).
+    pad : int
+        ``"trig"`` only: append `pad` samples in which the force returns smoothly (a
+        half-cosine) from its last value to its first, and solve over the longer period.
+        The interpolant then has no jump at the period's end to ring into the response;
+        the result is still exact for the interpolant of the padded record.
+    jump_average : bool
+        ``"trig"`` only: at a sample that falls on a jump of a `PiecewiseLinear` force, use
+        the mean of the values before and after the jump (where a Fourier series converges)
+        instead of the later value.
 
     Notes
     -----
@@ -282,9 +293,19 @@ def solve_sam(
     """
     check.check_choice(interpolation, "interpolation", INTERPOLATIONS)
     exact_load = _exact_load(load, interpolation)
-    n_samples = t.size
-    dt = (t[-1] - t[0]) / (n_samples - 1)
+    if not isinstance(pad, (int, np.integer)) or isinstance(pad, bool) or pad < 0:
+        raise ValueError(f"`pad` must be a non-negative integer; got {pad!r}")
+    if (pad or jump_average) and interpolation != "trig":
+        raise ValueError("`pad` and `jump_average` apply to `interpolation` 'trig' only")
+    n_out = t.size
+    dt = (t[-1] - t[0]) / (n_out - 1)
     f = load.at(t)
+    if jump_average and isinstance(load, PiecewiseLinear):
+        f = 0.5 * (f + load.left(t))
+    if pad:
+        f = _padded(f, pad)
+        t = t[0] + dt * np.arange(n_out + pad)
+    n_samples = t.size
     spectrum = _Spectrum(t, dt, f, interpolation, exact_load)
     second, first = modal_forms(system)
     if second is not None:
@@ -292,20 +313,29 @@ def solve_sam(
     if first is not None:
         _add_first_order(spectrum, first, system.M @ u0, system.M @ v0)
     # Eq. (30), (36), (62): one inverse FFT of periodic part plus transient, per quantity
-    u = scipy.fft.irfft(spectrum.u, n=n_samples, axis=-1) + spectrum.u_time
-    velocity = scipy.fft.irfft(spectrum.v, n=n_samples, axis=-1) + spectrum.v_time
-    acceleration = system.acceleration(f, u, velocity)
+    u = (scipy.fft.irfft(spectrum.u, n=n_samples, axis=-1) + spectrum.u_time)[:, :n_out]
+    velocity = (scipy.fft.irfft(spectrum.v, n=n_samples, axis=-1) + spectrum.v_time)[:, :n_out]
+    acceleration = system.acceleration(f[:, :n_out], u, velocity)
     modes = system.modes
     info = {
         "N": n_samples,
         "dt": dt,
         "period": n_samples * dt,
         "interpolation": interpolation,
+        "pad": pad,
         "natural_frequencies": modes.omega,
         "damping_ratios": modes.zeta,
         "classical": modes.classical,
     }
-    return Response(t, u, velocity, acceleration, "sam", info)
+    return Response(t[:n_out], u, velocity, acceleration, "sam", info)
+
+
+def _padded(f, pad):
+    """Append `pad` samples going from the last value back to the first along a half-cosine."""
+    s = np.arange(1, pad + 1) / (pad + 1)
+    blend = 0.5 * (1 - np.cos(np.pi * s))
+    tail = f[:, -1:] + (f[:, :1] - f[:, -1:]) * blend[None, :]
+    return np.concatenate([f, tail], axis=1)
 
 
 def _exact_load(load, interpolation):
