@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from specdyn import __version__
+from specdyn.solve import METHODS
 
 
 class UsageError(Exception):
@@ -53,6 +54,43 @@ def build_parser() -> argparse.ArgumentParser:
     )
     paper.add_argument("--quiet", action="store_true", help="print nothing but errors")
     paper.set_defaults(run=run_paper)
+
+    solve = commands.add_parser(
+        "solve",
+        help="solve a model file: response as CSV/NPZ and a plot",
+        description="Read MODEL.toml (system, initial conditions, load, analysis, output; see "
+        "the README), solve it, and write the response (CSV with header t,u1..,v1..,a1.. or "
+        "NPZ) and a PNG plot. Options given here override the model file's.",
+    )
+    solve.add_argument("model", type=Path, metavar="MODEL.toml", help="the model file")
+    solve.add_argument(
+        "--out",
+        type=Path,
+        metavar="FILE",
+        help="response file (.csv or .npz); default: [output] file",
+    )
+    solve.add_argument(
+        "--plot", type=Path, metavar="FILE", help="plot file (.png); default: [output] plot"
+    )
+    solve.add_argument("--method", choices=list(METHODS), help="solution method (default: sam)")
+    solve.add_argument(
+        "--interpolation",
+        metavar="I",
+        help="how the force is read between samples: trig, zoh, foh, exact "
+        "(the methods that take it)",
+    )
+    solve.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    solve.set_defaults(run=run_solve)
+
+    info = commands.add_parser(
+        "info",
+        help="describe a model: modes, damping, and advice on dt and period",
+        description="Print the dofs, natural frequencies (rad/s and Hz), damping ratios, "
+        "whether damping is classical, the rigid-body modes, and advice on the time step and "
+        "the period for the model's record.",
+    )
+    info.add_argument("model", type=Path, metavar="MODEL.toml", help="the model file")
+    info.set_defaults(run=run_info)
     return parser
 
 
@@ -67,6 +105,118 @@ def run_paper(args: argparse.Namespace) -> int:
         print(f"wrote {', '.join(written)} to {args.out}/")
         print((args.out / "table1.md").read_text(), end="")
     return 0
+
+
+def run_solve(args: argparse.Namespace) -> int:
+    from specdyn import io
+    from specdyn.solve import method_options, solve
+
+    progress = Progress(args.quiet)
+    progress(f"reading {args.model}")
+    model = io.read_model(args.model)
+    method = args.method or model.method
+    # options of the model's method that the chosen one also takes
+    options = {k: v for k, v in model.options.items() if k in method_options(method)}
+    if args.interpolation is not None:
+        if "interpolation" not in method_options(method):
+            raise UsageError(f"--interpolation: method {method!r} does not take an interpolation")
+        options["interpolation"] = args.interpolation
+    output = args.out or model.output
+    plot = args.plot or model.plot
+    if output is None and plot is None:
+        raise UsageError(f"{args.model}: no output: give [output] file or plot, or --out/--plot")
+    for path, suffixes in ((output, (".csv", ".npz")), (plot, (".png", ".pdf", ".svg"))):
+        if path is not None and path.suffix.lower() not in suffixes:
+            raise UsageError(f"{path}: the file name must end in {' or '.join(suffixes)}")
+    progress(f"solving {model.system.n_dof} dof, {model.t.size} samples by {method}")
+    response = solve(
+        model.system, model.t, model.force, model.u0, model.v0, method=method, **options
+    )
+    dofs = model.dofs if model.dofs is not None else list(range(model.system.n_dof))
+    writers = []
+    if output is not None:
+        writers.append((output, lambda target: io.write_response(target, response, dofs)))
+    if plot is not None:
+        writers.append(
+            (
+                plot,
+                lambda target: write_plot(
+                    target, response, dofs, model.units, model.base_excitation, plot.suffix[1:]
+                ),
+            )
+        )
+    progress("writing " + ", ".join(str(path) for path, _ in writers))
+    io.write_all(writers)
+    if not args.quiet:
+        written = ", ".join(str(p) for p in (output, plot) if p is not None)
+        print(f"{method}: {model.system.n_dof} dof, {model.t.size} samples -> {written}")
+    return 0
+
+
+def write_plot(path: Path, response, dofs, units, relative: bool, file_format: str) -> None:
+    from specdyn.plotting import _pyplot, plot_response
+
+    plt = _pyplot()
+    fig = plot_response(response, quantities="uva", dofs=dofs, units=units)
+    if relative:
+        fig.axes[0].set_title(f"response relative to the ground ({response.method})")
+    try:
+        fig.savefig(path, dpi=110, format=file_format)
+    finally:
+        plt.close(fig)
+
+
+def run_info(args: argparse.Namespace) -> int:
+    from specdyn import io
+
+    model = io.read_model(args.model)
+    print(f"model: {args.model}")
+    print(model.system.summary())
+    print(advice(model))
+    return 0
+
+
+def advice(model) -> str:
+    """Advice on the time step and the period for the model's record."""
+    import numpy as np
+
+    modes = model.system.modes
+    t = model.t
+    dt = (t[-1] - t[0]) / (t.size - 1)
+    period = t.size * dt
+    nyquist = np.pi / dt
+    lines = [f"record: {t.size} samples, dt = {dt:.6g} s, period T = N dt = {period:.6g} s"]
+    highest = modes.omega.max()
+    ratio = highest / nyquist
+    verdict = (
+        "fine: at least 10 samples per period of the highest mode"
+        if highest * dt <= 2 * np.pi / 10
+        else "coarse: fewer than 10 samples per period of the highest mode, so peaks between "
+        "samples are missed and the reading of the force between samples (interpolation) "
+        "matters; a smaller dt resolves it"
+        if ratio < 1
+        else "too coarse: the highest mode is above the Nyquist frequency"
+    )
+    lines.append(
+        f"Nyquist frequency pi/dt = {nyquist:.6g} rad/s; highest natural frequency "
+        f"{highest:.6g} rad/s ({ratio:.3g} of Nyquist): {verdict}"
+    )
+    elastic = modes.omega > 0
+    if elastic.any():
+        k = int(np.argmin(np.where(elastic, modes.omega, np.inf)))
+        decay = np.exp(-np.nan_to_num(modes.zeta[k]) * modes.omega[k] * period)
+        lines.append(
+            f"slowest elastic mode {k + 1} ({modes.omega[k]:.6g} rad/s, zeta {modes.zeta[k]:.3g}) "
+            f"decays to {decay:.3g} of its amplitude over T (the SAM is exact whether or not "
+            "it decays; with interpolation 'trig', a record that ends far from its start "
+            "rings at the period's end: use pad)"
+        )
+    if model.system.n_rigid_modes:
+        lines.append(
+            f"{model.system.n_rigid_modes} rigid-body mode(s): a mean force makes them "
+            "drift like t^2 (solved exactly)"
+        )
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:

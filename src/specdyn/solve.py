@@ -23,6 +23,15 @@ METHODS: dict[str, Callable[..., Response]] = {
 }
 
 
+def method_options(method: str) -> tuple[str, ...]:
+    """The names of the options that `method` takes."""
+    return tuple(
+        name
+        for name, p in inspect.signature(METHODS[method]).parameters.items()
+        if p.kind is inspect.Parameter.KEYWORD_ONLY
+    )
+
+
 def solve(
     system: System,
     t: ArrayLike,
@@ -88,12 +97,7 @@ def solve(
             f"unknown `method` {method!r}; valid methods are {', '.join(map(repr, METHODS))}"
         )
     solver = METHODS[method]
-    allowed = tuple(
-        name
-        for name, p in inspect.signature(solver).parameters.items()
-        if p.kind is inspect.Parameter.KEYWORD_ONLY
-    )
-    check.check_options(method, options, allowed)
+    check.check_options(method, options, method_options(method))
     times, _ = check.time_grid(t)
     load = as_load(force, system.n_dof, times)
     initial_u = check.initial_vector(u0, "u0", system.n_dof)

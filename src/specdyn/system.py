@@ -94,6 +94,10 @@ class System:
         """A system with Rayleigh damping ``C = alpha M + beta K``."""
         mass = check.square_matrix(M, "M")
         stiffness = check.square_matrix(K, "K")
+        if mass.shape != stiffness.shape:
+            raise ValueError(
+                f"`M` and `K` must have the same shape; got {mass.shape} and {stiffness.shape}"
+            )
         return cls(mass, alpha * mass + beta * stiffness, stiffness)
 
     @classmethod

@@ -1,0 +1,438 @@
+"""Model files (TOML), matrices and records on disk, and response files.
+
+Every problem with a file raises `InputError` with a message that starts with the file's
+name and says what is wrong, so that the command line can print it as one line.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import tempfile
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from specdyn import _validation as check
+from specdyn.loads import PiecewiseLinear
+from specdyn.solve import METHODS, method_options
+from specdyn.system import System
+
+
+class InputError(ValueError):
+    """A problem with an input file, named in the message."""
+
+
+SECTIONS = {
+    "system": {"mass", "stiffness", "damping"},
+    "initial": {"displacement", "velocity"},
+    "load": {"file", "piecewise", "ground", "direction"},
+    "analysis": {"method", "interpolation", "dt", "duration"},
+    "output": {"file", "plot", "dofs"},
+    "units": {"length", "time"},
+}
+LOAD_KINDS = ("file", "piecewise", "ground")
+
+
+@dataclass
+class Model:
+    """What a model file asks for: the system, the load on its grid, and the outputs."""
+
+    path: Path
+    system: System
+    t: np.ndarray
+    force: object  # samples (n_dof, n_t) or a PiecewiseLinear
+    u0: np.ndarray
+    v0: np.ndarray
+    method: str
+    options: dict = field(default_factory=dict)
+    output: Path | None = None
+    plot: Path | None = None
+    dofs: list[int] | None = None  # 0-based
+    units: dict = field(default_factory=dict)
+    base_excitation: bool = False
+
+
+def read_model(path: str | os.PathLike) -> Model:
+    """Read and check a model file (see the README for the format)."""
+    path = Path(path)
+    name = str(path)
+    if not path.is_file():
+        raise InputError(f"{name}: model file not found")
+    try:
+        with open(path, "rb") as handle:
+            document = tomllib.load(handle)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{name}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{name}: not valid TOML: {exc}") from None
+    _check_keys(document, name)
+    folder = path.resolve().parent
+    system = _read_system(document.get("system"), folder, name)
+    n = system.n_dof
+    initial = document.get("initial", {})
+    u0 = _vector(initial.get("displacement"), n, f"{name}: [initial] displacement")
+    v0 = _vector(initial.get("velocity"), n, f"{name}: [initial] velocity")
+    analysis = dict(document.get("analysis", {}))
+    method = analysis.pop("method", "sam")
+    if method not in METHODS:
+        raise InputError(
+            f"{name}: [analysis] method {method!r} is unknown; valid methods are "
+            + ", ".join(map(repr, METHODS))
+        )
+    dt = analysis.pop("dt", None)
+    duration = analysis.pop("duration", None)
+    allowed = set(method_options(method))
+    unknown = sorted(set(analysis) - allowed)
+    if unknown:
+        raise InputError(
+            f"{name}: [analysis] unknown key {unknown[0]!r} for method {method!r} "
+            f"(it takes: {', '.join(sorted(allowed | {'method', 'dt', 'duration'}))})"
+        )
+    t, force, base = _read_load(document.get("load"), folder, name, system, dt, duration)
+    output = document.get("output", {})
+    dofs = output.get("dofs")
+    if dofs is not None:
+        if not isinstance(dofs, list) or not all(isinstance(d, int) and 1 <= d <= n for d in dofs):
+            raise InputError(
+                f"{name}: [output] dofs must be a list of dof numbers 1..{n}; got {dofs!r}"
+            )
+        dofs = [d - 1 for d in dofs]
+    return Model(
+        path=path,
+        system=system,
+        t=t,
+        force=force,
+        u0=u0,
+        v0=v0,
+        method=method,
+        options=analysis,
+        output=_output_path(output.get("file"), folder, name, (".csv", ".npz")),
+        plot=_output_path(output.get("plot"), folder, name, (".png", ".pdf", ".svg")),
+        dofs=dofs,
+        units=dict(document.get("units", {})),
+        base_excitation=base,
+    )
+
+
+def _check_keys(document: dict, name: str) -> None:
+    for section, value in document.items():
+        if section not in SECTIONS:
+            raise InputError(
+                f"{name}: unknown section [{section}] (valid: "
+                + ", ".join(f"[{s}]" for s in SECTIONS)
+                + ")"
+            )
+        if not isinstance(value, dict):
+            raise InputError(f"{name}: [{section}] must be a table")
+        if section == "analysis":
+            continue  # its method options are checked against the method
+        for key in value:
+            if key not in SECTIONS[section]:
+                raise InputError(
+                    f"{name}: unknown key {key!r} in [{section}] (valid: "
+                    + ", ".join(sorted(SECTIONS[section]))
+                    + ")"
+                )
+    if "system" not in document:
+        raise InputError(f"{name}: missing section [system]")
+
+
+def _read_system(table: dict, folder: Path, name: str) -> System:
+    for key in ("mass", "stiffness"):
+        if key not in table:
+            raise InputError(f"{name}: [system] needs {key!r}")
+    mass = read_matrix(table["mass"], folder, f"{name}: [system] mass")
+    stiffness = read_matrix(table["stiffness"], folder, f"{name}: [system] stiffness")
+    damping = table.get("damping", 0.0)
+    where = f"{name}: [system] damping"
+    try:
+        if isinstance(damping, dict):
+            if len(damping) != 1 or next(iter(damping)) not in ("rayleigh", "modal"):
+                raise InputError(
+                    f"{where}: a table must be {{ rayleigh = [alpha, beta] }} or "
+                    f"{{ modal = ratio or [ratios] }}; got keys {sorted(damping)}"
+                )
+            if "rayleigh" in damping:
+                coefficients = damping["rayleigh"]
+                if not (isinstance(coefficients, list) and len(coefficients) == 2):
+                    raise InputError(f"{where}: rayleigh needs [alpha, beta]; got {coefficients!r}")
+                alpha, beta = (_number(x, f"{where} rayleigh") for x in coefficients)
+                return System.rayleigh(mass, stiffness, alpha, beta)
+            return System.modal_damping(mass, stiffness, damping["modal"])
+        if isinstance(damping, (int, float)) and not isinstance(damping, bool) and damping == 0:
+            return System(mass, np.zeros_like(mass), stiffness)
+        return System(mass, read_matrix(damping, folder, where), stiffness)
+    except InputError:
+        raise
+    except ValueError as exc:
+        raise InputError(f"{name}: {_plain(exc)}") from None
+
+
+def _plain(exc: Exception) -> str:
+    """A library message in the words of a model file: `M` -> mass, and so on."""
+    text = str(exc)
+    for symbol, word in (
+        ("`M`", "mass"),
+        ("`K`", "stiffness"),
+        ("`C`", "damping"),
+        ("`zetas`", "modal damping ratios"),
+    ):
+        text = text.replace(symbol, word)
+    return text
+
+
+def _number(value, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InputError(f"{where}: {value!r} is not a finite number")
+    return float(value)
+
+
+def read_matrix(value, folder: Path, where: str) -> np.ndarray:
+    """A matrix given inline (rows, or a scalar) or as a .npy, .csv or .mtx file."""
+    if isinstance(value, str):
+        path = folder / value
+        if not path.is_file():
+            raise InputError(f"{where}: file {value!r} not found ({path})")
+        suffix = path.suffix.lower()
+        try:
+            if suffix == ".npy":
+                matrix = np.load(path, allow_pickle=False)
+            elif suffix == ".csv":
+                matrix = np.loadtxt(path, delimiter=",", ndmin=2)
+            elif suffix == ".mtx":
+                import scipy.io
+                import scipy.sparse
+
+                matrix = scipy.io.mmread(path)
+                matrix = matrix.toarray() if scipy.sparse.issparse(matrix) else np.asarray(matrix)
+            else:
+                raise InputError(
+                    f"{where}: {value!r}: unknown matrix file type (use .npy, .csv, .mtx)"
+                )
+        except InputError:
+            raise
+        except (ValueError, OSError) as exc:
+            raise InputError(f"{where}: cannot read {value!r}: {exc}") from None
+        where = f"{where} ({value})"
+    else:
+        matrix = value
+    try:
+        return check.square_matrix(matrix, "matrix")
+    except ValueError as exc:
+        raise InputError(f"{where}: {str(exc).replace('`matrix` ', '')}") from None
+
+
+def _vector(value, n: int, where: str) -> np.ndarray:
+    if value is None:
+        return np.zeros(n)
+    try:
+        vector = check.as_finite_array(value, "vector")
+    except ValueError as exc:
+        raise InputError(f"{where}: {str(exc).replace('`vector` ', '')}") from None
+    if vector.shape != (n,):
+        raise InputError(f"{where} has {vector.size} values; the system has {n} dof")
+    return vector
+
+
+def _read_load(table, folder: Path, name: str, system: System, dt, duration):
+    if table is None:
+        raise InputError(f"{name}: missing section [load] (one of: {', '.join(LOAD_KINDS)})")
+    given = [kind for kind in LOAD_KINDS if kind in table]
+    if len(given) != 1:
+        raise InputError(
+            f"{name}: [load] needs exactly one of {', '.join(LOAD_KINDS)}; got "
+            + (", ".join(given) if given else "none")
+        )
+    kind = given[0]
+    if "direction" in table and kind != "ground":
+        raise InputError(f"{name}: [load] direction goes with ground only")
+    if kind != "piecewise" and (dt is not None or duration is not None):
+        raise InputError(
+            f"{name}: [analysis] dt and duration go with a piecewise load only "
+            "(a record file sets its own time grid)"
+        )
+    n = system.n_dof
+    if kind == "file":
+        t, columns = read_record(folder / table["file"], f"{name}: [load] file")
+        force = np.zeros((n, t.size))
+        for column, values in columns.items():
+            force[_force_dof(column, n, f"{name}: [load] file {table['file']!r}")] = values
+        return t, force, False
+    if kind == "ground":
+        t, columns = read_record(folder / table["ground"], f"{name}: [load] ground")
+        if list(columns) != ["ag"]:
+            raise InputError(
+                f"{name}: [load] ground {table['ground']!r} must have the header t,ag; "
+                f"got t,{','.join(columns)}"
+            )
+        direction = _vector(table.get("direction", [1.0] * n), n, f"{name}: [load] direction")
+        # base excitation: relative response to f = -M r a_g
+        force = -(system.M @ direction)[:, None] * columns["ag"][None, :]
+        return t, force, True
+    return (*_read_piecewise(table["piecewise"], name, n, dt, duration), False)
+
+
+def _force_dof(column: str, n: int, where: str) -> int:
+    if not (column.startswith("f") and column[1:].isdigit()):
+        raise InputError(f"{where}: column {column!r} is not a force column fK (K = 1..{n})")
+    dof = int(column[1:])
+    if not 1 <= dof <= n:
+        raise InputError(
+            f"{where}: column {column!r} is a force on dof {dof}, which does not "
+            f"exist (the system has {n} dof)"
+        )
+    return dof - 1
+
+
+def _read_piecewise(table, name: str, n: int, dt, duration):
+    where = f"{name}: [load] piecewise"
+    if not isinstance(table, dict) or "times" not in table:
+        raise InputError(f"{where} needs times = [...] and columns fK = [...]")
+    if dt is None or duration is None:
+        raise InputError(f"{name}: a piecewise load needs [analysis] dt and duration")
+    dt, duration = (
+        _number(dt, f"{name}: [analysis] dt"),
+        _number(duration, f"{name}: [analysis] duration"),
+    )
+    if dt <= 0 or duration <= 0:
+        raise InputError(f"{name}: [analysis] dt and duration must be positive")
+    samples = round(duration / dt)
+    if samples < 2 or abs(samples * dt - duration) > 1e-9 * duration:
+        raise InputError(
+            f"{name}: [analysis] duration {duration} is not a multiple of dt {dt} "
+            "(at least 2 samples)"
+        )
+    times = _vector(table["times"], len(table["times"]), f"{where} times")
+    values = np.zeros((n, times.size))
+    for key, column in table.items():
+        if key == "times":
+            continue
+        dof = _force_dof(key, n, where)
+        if not isinstance(column, list) or len(column) != times.size:
+            raise InputError(f"{where}: {key} needs {times.size} values, one per time")
+        values[dof] = _vector(column, times.size, f"{where} {key}")
+    try:
+        load = PiecewiseLinear(times, values)
+    except ValueError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    return dt * np.arange(samples), load
+
+
+def read_record(path: Path, where: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """A CSV record with a header: first column t (equally spaced), then named columns."""
+    if not path.is_file():
+        raise InputError(f"{where}: file {path.name!r} not found ({path})")
+    name = f"{where} {path.name!r}"
+    with open(path, newline="") as handle:
+        rows = [row for row in csv.reader(handle) if row and any(cell.strip() for cell in row)]
+    if not rows:
+        raise InputError(f"{name}: empty file")
+    header = [cell.strip() for cell in rows[0]]
+    if header[0] != "t" or len(header) < 2:
+        raise InputError(f"{name}: the header must be t,<columns>; got {','.join(header)}")
+    if len(set(header)) != len(header):
+        raise InputError(f"{name}: repeated column in the header {','.join(header)}")
+    data = np.empty((len(rows) - 1, len(header)))
+    for i, row in enumerate(rows[1:]):
+        line = i + 2
+        if len(row) != len(header):
+            raise InputError(
+                f"{name}: line {line} has {len(row)} cells; the header has {len(header)}"
+            )
+        for j, cell in enumerate(row):
+            try:
+                value = float(cell)
+            except ValueError:
+                raise InputError(
+                    f"{name}: line {line}, column {header[j]!r}: {cell.strip()!r} is not a number"
+                ) from None
+            if not math.isfinite(value):
+                raise InputError(
+                    f"{name}: line {line}, column {header[j]!r}: {cell.strip()} (NaN or inf)"
+                )
+            data[i, j] = value
+    if data.shape[0] < 2:
+        raise InputError(f"{name}: needs at least 2 rows of data")
+    t = data[:, 0]
+    try:
+        check.time_grid(t)
+    except ValueError as exc:
+        message = str(exc).replace("`t` ", "the time column ")
+        message = (
+            message.replace("step ", "at data line ", 1)
+            if "not equally spaced" in message
+            else message
+        )
+        raise InputError(f"{name}: {message}") from None
+    return t, {column: data[:, j] for j, column in enumerate(header[1:], start=1)}
+
+
+def _output_path(value, folder: Path, name: str, suffixes) -> Path | None:
+    if value is None:
+        return None
+    if not isinstance(value, str) or Path(value).suffix.lower() not in suffixes:
+        raise InputError(
+            f"{name}: [output] {value!r} must be a file name ending in " + " or ".join(suffixes)
+        )
+    return folder / value
+
+
+def output_columns(response, dofs) -> tuple[list[str], np.ndarray]:
+    """Header t,u1..,v1..,a1.. (1-based dof numbers) and the matching (n_t, columns) data."""
+    header = ["t"]
+    columns = [response.t]
+    for quantity in "uva":
+        values = getattr(response, quantity)
+        header += [f"{quantity}{d + 1}" for d in dofs]
+        columns += [values[d] for d in dofs]
+    return header, np.column_stack(columns)
+
+
+def write_all(writers) -> None:
+    """Write each (path, write) through a temporary file beside it; rename them all only
+    when every one has been written, so that a failure leaves no partial output."""
+    for path, _ in writers:
+        if path.is_dir():
+            raise InputError(f"{path}: is a folder; give a file name")
+    staged, renamed = [], []
+    try:
+        for path, write in writers:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            handle, temporary = tempfile.mkstemp(
+                dir=path.parent, prefix=f".{path.stem}-", suffix=path.suffix
+            )
+            os.close(handle)
+            staged.append((Path(temporary), path))
+            write(Path(temporary))
+        for temporary, path in staged:
+            os.replace(temporary, path)
+            renamed.append(path)
+    except BaseException:
+        for path in renamed:
+            path.unlink(missing_ok=True)
+        raise
+    finally:
+        for temporary, _ in staged:
+            temporary.unlink(missing_ok=True)
+
+
+def write_response(path: Path, response, dofs) -> None:
+    """The response as CSV (header t,u1..,v1..,a1.., full precision) or NPZ, by suffix."""
+    if path.suffix.lower() == ".npz":
+        with open(path, "wb") as handle:
+            np.savez(
+                handle,
+                t=response.t,
+                u=response.u[dofs],
+                v=response.v[dofs],
+                a=response.a[dofs],
+                dofs=np.array(dofs) + 1,
+                method=np.array(response.method),
+            )
+        return
+    header, data = output_columns(response, dofs)
+    np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
