@@ -188,3 +188,16 @@ def test_property_energy_never_grows_without_force(system):
         "it,ij,jt->t", res.u, K, res.u
     )
     assert np.all(np.diff(energy) <= 1e-9 * energy[0])
+
+
+def test_undamped_mode_aliased_onto_a_bin_is_exact_for_the_interpolant():
+    # omega = w_3 + 2 pi / dt: the sampled transient lies exactly on bin 3 (0/0 in eq. 46)
+    n, dt = 40, 0.1
+    omega = 2 * np.pi * 3 / (n * dt) + 2 * np.pi / dt
+    t = np.arange(n) * dt
+    f = np.random.default_rng(4).standard_normal(n)
+    res = sd.solve(sd.System(1.0, 0.0, omega**2), t, f, [0.01], [0.5])
+    assert np.all(np.isfinite(res.u))
+    u, v = ref.dop853(1.0, 0.0, omega**2, t, ref.trig_interpolant(t, f), [0.01], [0.5])
+    np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
+    np.testing.assert_allclose(res.v, v, rtol=0, atol=1e-8 * np.abs(v).max())

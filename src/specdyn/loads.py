@@ -117,6 +117,8 @@ class SampledLoad:
         self._linear = PiecewiseLinear(t, samples)
 
     def at(self, times: ArrayLike) -> NDArray[np.float64]:
+        if times is self.t:  # the samples themselves: no interpolation
+            return self.samples
         return self._linear.at(times)
 
     def left(self, times: ArrayLike) -> NDArray[np.float64]:

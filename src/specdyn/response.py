@@ -34,7 +34,10 @@ class Response:
 
     def __post_init__(self) -> None:
         for name in ("t", "u", "v", "a"):
-            array = np.array(getattr(self, name), dtype=float)
+            # no copy: the solvers hand over arrays of their own
+            array = np.asarray(getattr(self, name), dtype=float)
+            if array.base is not None or array.flags.writeable:
+                array = array.view()
             array.setflags(write=False)
             object.__setattr__(self, name, array)
 

@@ -27,6 +27,7 @@ domain where the DFT-domain formulas would divide by zero.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -205,6 +206,8 @@ class _FirstOrderModes:
     vectors: NDArray[np.complex128]  # (2e, 2e): z = vectors y
     inverse: NDArray[np.complex128]  # vectors^-1
     gain: NDArray[np.complex128]  # (2e, n_dof): y' = lam y + gain f
+    omega: NDArray[np.float64]  # (e,) natural frequencies of the modal coordinates
+    damping: NDArray[np.float64]  # (e, e) modal damping Phi^T C Phi
 
 
 def modal_forms(system: System):
@@ -241,7 +244,7 @@ def modal_forms(system: System):
     lam = np.where(np.abs(lam) <= 1e-12 * np.abs(lam).max(initial=1.0), 0.0, lam)
     inverse = np.linalg.inv(vectors)
     gain = inverse[:, e:] @ phi.T
-    return second, _FirstOrderModes(phi, lam, vectors, inverse, gain)
+    return second, _FirstOrderModes(phi, lam, vectors, inverse, gain, modes.omega[keep], modal_c)
 
 
 # ---------------------------------------------------------------------------------------
@@ -259,6 +262,8 @@ def solve_sam(
     interpolation: str = "trig",
     pad: int = 0,
     jump_average: bool = False,
+    workers: int | None = None,
+    dofs=None,
 ) -> Response:
     """The spectral analysis method (SAM): the paper's, for any viscous damping and mode.
 
@@ -278,12 +283,16 @@ def solve_sam(
         ``"trig"`` only: at a sample that falls on a jump of a `PiecewiseLinear` force, use
         the mean of the values before and after the jump (where a Fourier series converges)
         instead of the later value.
+    workers : int, optional
+        Threads for `scipy.fft` (default: one).
 
     Notes
     -----
     Period ``T = n_t dt``. With ``"trig"``, ``"zoh"`` and ``"foh"`` a `PiecewiseLinear` or
     callable force is used at the samples (the right-hand value at a jump). Velocity comes
-    from the spectra, acceleration from the equation of motion at the samples.
+    from the spectra; acceleration from the equation of motion at the samples (in modal
+    coordinates, through the spectra, when only some dofs are asked for or the modes are
+    truncated). A batch of forces (B, n_dof, n_t) is solved in one vectorised pass.
 
     Raises
     ------
@@ -302,40 +311,48 @@ def solve_sam(
     f = load.at(t)
     if jump_average and isinstance(load, PiecewiseLinear):
         f = 0.5 * (f + load.left(t))
+    batched = f.ndim == 3
+    f = f if batched else f[np.newaxis]
+    u0, v0 = np.atleast_2d(u0), np.atleast_2d(v0)
     if pad:
         f = _padded(f, pad)
         t = t[0] + dt * np.arange(n_out + pad)
-    n_samples = t.size
-    spectrum = _Spectrum(t, dt, f, interpolation, exact_load)
+    out = np.arange(system.n_dof) if dofs is None else np.asarray(dofs)
+    spectrum = _Spectrum(t, dt, f, interpolation, exact_load, out, workers)
     second, first = modal_forms(system)
+    # Eq. (57c, d) use Phi^-1 = Phi^T M: the modal initial conditions need M u0, M v0
+    mu0, mv0 = u0 @ system.M.T, v0 @ system.M.T
     if second is not None:
-        _add_second_order(spectrum, second, system.M @ u0, system.M @ v0)
+        _add_second_order(spectrum, second, mu0, mv0)
     if first is not None:
-        _add_first_order(spectrum, first, system.M @ u0, system.M @ v0)
-    # Eq. (30), (36), (62): one inverse FFT of periodic part plus transient, per quantity
-    u = (scipy.fft.irfft(spectrum.u, n=n_samples, axis=-1) + spectrum.u_time)[:, :n_out]
-    velocity = (scipy.fft.irfft(spectrum.v, n=n_samples, axis=-1) + spectrum.v_time)[:, :n_out]
-    acceleration = system.acceleration(f[:, :n_out], u, velocity)
+        _add_first_order(spectrum, first, mu0, mv0)
+    u, velocity, acceleration = spectrum.finish(system, n_out)
+    if not batched:
+        u, velocity, acceleration = u[0], velocity[0], acceleration[0]
     modes = system.modes
     info = {
-        "N": n_samples,
+        "N": t.size,
         "dt": dt,
-        "period": n_samples * dt,
+        "period": t.size * dt,
         "interpolation": interpolation,
         "pad": pad,
         "natural_frequencies": modes.omega,
         "damping_ratios": modes.zeta,
         "classical": modes.classical,
+        "dofs": out,
     }
     return Response(t[:n_out], u, velocity, acceleration, "sam", info)
+
+
+solve_sam.native_batch = True
 
 
 def _padded(f, pad):
     """Append `pad` samples going from the last value back to the first along a half-cosine."""
     s = np.arange(1, pad + 1) / (pad + 1)
     blend = 0.5 * (1 - np.cos(np.pi * s))
-    tail = f[:, -1:] + (f[:, :1] - f[:, -1:]) * blend[None, :]
-    return np.concatenate([f, tail], axis=1)
+    tail = f[..., -1:] + (f[..., :1] - f[..., -1:]) * blend
+    return np.concatenate([f, tail], axis=-1)
 
 
 def _exact_load(load, interpolation):
@@ -350,53 +367,96 @@ def _exact_load(load, interpolation):
 
 
 class _Spectrum:
-    """The force's spectrum and the response spectra being accumulated (rfft bins)."""
+    """The force's spectrum and the response spectra being accumulated (rfft bins).
 
-    def __init__(self, t, dt, f, interpolation, exact_load):
+    Arrays carry a leading batch axis. The modal spectra (displacement, velocity) of each
+    group of modes are mapped to the output dofs as they are added, so that the only arrays
+    of size n_t are those of the output dofs.
+    """
+
+    def __init__(self, t, dt, f, interpolation, exact_load, out, workers):
         self.t, self.dt, self.f = t, dt, f
         self.n = t.size
         self.interpolation = interpolation
         self.exact_load = exact_load
-        self.omega = bin_frequencies(self.n, dt)
-        self.z = np.exp(1j * self.omega * dt)
-        # Eq. (31a): spectra of the force
-        self.force = scipy.fft.rfft(f, axis=-1)
+        self.out = out
+        self.workers = workers
+        # w_n, exp(-i w_n dt), its square and i w_n: shared by all modes
+        self.omega, self.back, self.back2, self.i_omega, self.trig = _bins(self.n, dt)
+        # Eq. (31a): spectra of the force, of the dofs that carry one
+        self.loaded = np.flatnonzero(np.any(f != 0, axis=(0, 2)))
+        self.force = scipy.fft.rfft(f[:, self.loaded], axis=-1, workers=workers)
         self.weights = hermitian_weights(self.n)
         self.tau = t - t[0]
-        n_dof = f.shape[0]
-        self.u = np.zeros((n_dof, self.omega.size), dtype=complex)
-        self.v = np.zeros_like(self.u)
-        self.u_time = np.zeros((n_dof, self.n))
-        self.v_time = np.zeros((n_dof, self.n))
+        # with all dofs out, a comes from the physical equation of motion at the samples;
+        # for a subset, from the modal one through the spectra (it needs no other dof)
+        self.a_needed = not np.array_equal(out, np.arange(f.shape[1]))
+        self.spectra = {"u": None, "v": None, "a": None}  # output-dof spectra, accumulated
+        self.extras = []  # time-domain terms: (shapes_out, q, q_dot, q_ddot)
 
     @property
     def held(self) -> bool:
         return self.interpolation != "trig"
 
+    def modal_force(self, projection):
+        """Spectra of the modal forces ``projection @ f`` (projection: (m, n_dof))."""
+        return np.matmul(projection[:, self.loaded], self.force)
+
     def value_at_t0(self, spectra):
         """(1/N) sum over all N bins: the value at t0 of the signal with these rfft spectra."""
-        return (spectra @ self.weights).real / self.n
+        return (spectra.real @ self.weights) / self.n
 
-    def hold_drive(self, A, B, modal_force, projection):
-        """Spectra D_n of the one-step input terms d_r of ``x_{r+1} = Phi x_r + d_r``.
+    def add_term(self, quantity, weights, basis):
+        """Add ``weights @ basis`` to a quantity's output spectra.
 
-        For a force linear from f_r to f_{r+1}: ``d_r = Gamma0 f_r + Gamma1 (f_{r+1} - f_r)``,
-        whose DFT is ``(Gamma0 + Gamma1 (z_n - 1)) F_n`` (the cyclic shift f_{r+1} -> z_n F_n;
-        the wrap-around term d_{N-1} never reaches a sample). Zero-order hold: Gamma1 = 0.
-        For ``"exact"``, the intervals with breakpoints inside get their exact terms.
-
-        A (m, s, s), B (m, s, 1), modal_force (m, n_bins) -> (m, s, n_bins), and Phi (m, s, s);
-        `projection` (m, n_dof) maps the force on the dofs to the m modal inputs.
+        weights (n_out, m) or (batch, n_out, m) (mode shapes, possibly scaled per case),
+        basis (m, bins) or (batch, m, bins) (modal spectra or per-mode factors).
         """
-        phi, gamma0, gamma1 = (x[0] for x in foh_coefficients(A, B, np.array([self.dt])))
-        slope = 0.0 if self.interpolation == "zoh" else (self.z - 1)[None, None, :]
-        drive = (gamma0 + gamma1 * slope) * modal_force[:, None, :]
-        if self.exact_load is not None:
-            drive = drive + self._exact_corrections(A, B, gamma0, gamma1, projection)
-        return drive, phi
+        if weights.ndim == 3 and weights.shape[0] == 1 and basis.ndim == 2:
+            weights = weights[0]  # a plain matrix product (BLAS) for a single case
+        term = np.matmul(weights, basis)
+        current = self.spectra[quantity]
+        if current is None:
+            self.spectra[quantity] = term if term.ndim == 3 else term[np.newaxis]
+        else:
+            current += term
 
-    def _exact_corrections(self, A, B, gamma0, gamma1, projection):
-        """DFT of (exact d_r - linear d_r) over the intervals that a breakpoint splits."""
+    def add_spectra(self, quantity, weights, basis):
+        """Add ``weights @ basis`` (batch, n_out, k) @ (batch, k, bins) to a quantity."""
+        if weights.shape[0] == 1:
+            term = np.matmul(weights[0], basis[0])[np.newaxis]  # BLAS for a single case
+        else:
+            term = np.matmul(weights, basis)
+        if self.spectra[quantity] is None:
+            self.spectra[quantity] = term
+        else:
+            self.spectra[quantity] += term
+
+    def add(self, shapes, q, q_dot, q_ddot=None):
+        """Add modal spectra q, q' (and q'') (batch, m, bins) through mode shapes (n_dof, m)."""
+        rows = shapes[self.out]
+        self.add_term("u", rows, q)
+        self.add_term("v", rows, q_dot)
+        if q_ddot is not None:
+            self.add_term("a", rows, q_ddot)
+
+    def hold_coefficients(self, A, B):
+        """Phi, Gamma0, Gamma1 of one step for a batch of modes: A (m, s, s), B (m, s, 1)."""
+        phi, gamma0, gamma1 = (x[0] for x in foh_coefficients(A, B, np.array([self.dt])))
+        if self.interpolation == "zoh":
+            gamma1 = np.zeros_like(gamma1)
+        return phi, gamma0[..., 0], gamma1[..., 0]
+
+    def exact_corrections(self, A, B, gamma0, gamma1, projection):
+        """Spectra of (exact d_r - linear d_r) over the intervals that a breakpoint splits.
+
+        The one-step input terms of a force linear from f_r to f_{r+1} are
+        ``d_r = Gamma0 f_r + Gamma1 (f_{r+1} - f_r)``; an interval with breakpoints inside
+        (or a jump at its end) gets its exact term, integrated piece by piece.
+        Returns (m, s, bins) or None.
+        """
+        if self.exact_load is None:
+            return None
         load, t = self.exact_load, self.t
         knots = load.breakpoints
         knots = knots[(knots > t[0]) & (knots <= t[-1])]
@@ -407,214 +467,467 @@ class _Spectrum:
         affected = np.unique(np.concatenate([interval[~on_sample], interval[on_sample & jump] - 1]))
         affected = affected[(affected >= 0) & (affected < t.size - 1)]
         if affected.size == 0:
-            return 0.0
-        corrections = np.zeros(gamma0.shape[:2] + (affected.size,), dtype=complex)
+            return None
+        f = self.f[0]
+        corrections = np.zeros(gamma0.shape + (affected.size,), dtype=complex)
         for column, r in enumerate(affected):
             inner = knots[(knots > t[r]) & (knots < t[r + 1])]
             edges = np.concatenate([[t[r]], inner, [t[r + 1]]])
             steps, index = group_steps(np.diff(edges))
             sub_phi, sub_g0, sub_g1 = foh_coefficients(A, B, steps)
-            state = np.zeros(gamma0.shape[:2], dtype=complex)
+            state = np.zeros(gamma0.shape, dtype=complex)
             for j, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
                 fa = projection @ load.at([a])[:, 0]
                 fb = projection @ load.left([b])[:, 0]
                 k = index[j]
                 state = np.einsum("mij,mj->mi", sub_phi[k], state)
-                state = (
-                    state + sub_g0[k][..., 0] * fa[:, None] + sub_g1[k][..., 0] * (fb - fa)[:, None]
-                )
-            fa, fb = projection @ self.f[:, r], projection @ self.f[:, r + 1]
-            linear = gamma0[..., 0] * fa[:, None] + gamma1[..., 0] * (fb - fa)[:, None]
-            corrections[..., column] = state - linear
-        phase = np.exp(-1j * np.outer(affected * self.dt, self.omega))  # (n_affected, n_bins)
+                state += sub_g0[k][..., 0] * fa[:, None] + sub_g1[k][..., 0] * (fb - fa)[:, None]
+            fa, fb = projection @ f[:, r], projection @ f[:, r + 1]
+            corrections[..., column] = state - (gamma0 * fa[:, None] + gamma1 * (fb - fa)[:, None])
+        phase = np.exp(-1j * np.outer(affected * self.dt, self.omega))  # (n_affected, bins)
         return corrections @ phase
+
+    def finish(self, system, n_out):
+        """Inverse FFTs (eq. 36, 62) plus the time-domain terms; acceleration from the EOM."""
+        batch = self.f.shape[0]
+        results = {}
+        for quantity in ("u", "v", "a"):
+            spectra = self.spectra.pop(quantity)
+            if spectra is None:
+                if quantity == "a" and not self.a_needed:
+                    continue
+                spectra = np.zeros((batch, self.out.size, self.omega.size), dtype=complex)
+            results[quantity] = scipy.fft.irfft(spectra, n=self.n, axis=-1, workers=self.workers)
+            del spectra
+        u, v = results["u"], results["v"]
+        a = results.get("a")
+        for rows, q, q_dot, q_ddot in self.extras:
+            u += np.matmul(rows, q)
+            v += np.matmul(rows, q_dot)
+            if a is not None:
+                a += np.matmul(rows, q_ddot)
+        u, v = u[..., :n_out], v[..., :n_out]
+        if a is None:
+            # the equation of motion at the samples, in physical coordinates (all dofs here)
+            a = system.acceleration(self.f[..., :n_out], u, v)
+        else:
+            a = a[..., :n_out]
+        return u, v, a
+
+
+@functools.lru_cache(maxsize=8)
+def _bins(n_samples: int, dt: float):
+    """The rfft bin frequencies and the twiddles exp(-i w_n dt): a function of (N, dt) only,
+    kept for the next call on the same grid as FFT libraries keep their plans."""
+    omega = bin_frequencies(n_samples, dt)
+    back = np.exp(-1j * omega * dt)
+    back2 = back * back
+    # cos and sin of w_n dt and 2 w_n dt, contiguous for the real arithmetic
+    trig = tuple(np.ascontiguousarray(x) for x in (back.real, -back.imag, back2.real, -back2.imag))
+    tables = (omega, back, back2, 1j * omega)
+    for table in tables + trig:
+        table.setflags(write=False)
+    return tables + (trig,)
 
 
 def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -> None:
-    """Real normal modes: periodic part, transient, and the time-domain terms of rigid modes."""
+    """Real normal modes: periodic part, transient, and the time-domain terms of rigid modes.
+
+    Each mode is q'' + c q' + omega^2 q = p(t), with characteristic values lam1, lam2
+    (eq. 42) and transition matrix Phi = exp(A dt) over one sample. The transient (and, for
+    a hold, the periodic part) is rational in w_n = exp(-i w_n dt) over the common
+    denominator ``(1 - mu1 w_n)(1 - mu2 w_n) = 1 - tr(Phi) w_n + det(Phi) w_n^2``. All
+    modal spectra go to the output dofs in one matrix product per quantity, over the basis
+    [P, P', 1/den, w/den] (P, P' the periodic parts): the transient's A/den - B w/den needs
+    no array per case and mode.
+    """
     shapes, omega_k, c = modes.shapes, modes.omega, modes.c
     rigid = modes.rigid
-    w = spectrum.omega
+    m = omega_k.size
+    w, back, dt, n = spectrum.omega, spectrum.back, spectrum.dt, spectrum.n
+    lam1, lam2 = characteristic_values(omega_k, c)
     # Eq. (38)-(39): modal force and modal initial conditions (Phi^-1 = Phi^T M)
-    modal_force = shapes.T @ spectrum.force
-    q0, q0_dot = shapes.T @ mu0, shapes.T @ mv0
-    mean_force = modal_force[:, 0].real / spectrum.n
+    p = spectrum.modal_force(shapes.T)  # (batch, m, bins)
+    batch = p.shape[0]
+    q0, q0_dot = mu0 @ shapes, mv0 @ shapes  # (batch, m)
+    phi = free_response_matrix(omega_k, c, dt)
+    p11, p12, p21, p22 = phi
+    # the basis, in this order so that u and v each use three contiguous blocks:
+    # [P, 1/den, w/den, P', p (for the modal acceleration)]
+    blocks = 5 if spectrum.a_needed else 4
+    basis = np.empty((batch, blocks * m, w.size), dtype=complex)
+    periodic_q, periodic_v = basis[:, :m], basis[:, 3 * m : 4 * m]
+    inverse = basis[0, m : 2 * m]
+    on_circle = _inverse_denominator(
+        p11 + p22, np.exp(-c * dt), lam1, lam2, spectrum, rigid, inverse
+    )
+    np.multiply(inverse, back, out=basis[0, 2 * m : 3 * m])
+    if batch > 1:
+        basis[1:, m : 3 * m] = basis[0, m : 3 * m]
+    mean_drive = None
     if spectrum.held:
-        A = np.zeros((omega_k.size, 2, 2))
-        A[:, 0, 1], A[:, 1, 0], A[:, 1, 1] = 1.0, -(omega_k**2), -c
-        B = np.zeros((omega_k.size, 2, 1))
-        B[:, 1, 0] = 1.0
-        drive, phi = spectrum.hold_drive(A, B, modal_force, shapes.T)
-        mean_drive = drive[:, :, 0].real / spectrum.n
-        drive[rigid, :, 0] = 0.0  # the mean drive of a rigid mode: time domain below
-        # periodic solution of x_{r+1} = Phi x_r + d_r: (z_n I - Phi)^-1 D_n
-        z = spectrum.z[None, :]
-        det = z**2
-        for lam in characteristic_values(omega_k, c):
-            factor = _unit_circle_factor(lam, w, spectrum.dt)
-            scale = np.abs(lam)[:, None] * spectrum.dt + 0 * factor.real
-            _check_resonance(factor, scale, rigid, w, omega_k, "mode", held=True)
-            det = det * factor
-        det[rigid, 0] = 1.0
-        p11, p12, p21, p22 = (phi[:, i, j, None] for i, j in ((0, 0), (0, 1), (1, 0), (1, 1)))
-        periodic_q = ((z - p22) * drive[:, 0] + p12 * drive[:, 1]) / det
-        periodic_v = (p21 * drive[:, 0] + (z - p11) * drive[:, 1]) / det
+        mean_drive = _held_periodic(spectrum, modes, p, phi, inverse, periodic_q, periodic_v)
     else:
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10)
-        dynamic_stiffness = omega_k[:, None] ** 2 - w[None, :] ** 2 + 1j * c[:, None] * w[None, :]
+        dynamic_stiffness = np.empty((m, w.size), dtype=complex)
+        np.subtract(omega_k[:, None] ** 2, w**2, out=dynamic_stiffness.real)
+        np.multiply(c[:, None], w, out=dynamic_stiffness.imag)
         dynamic_stiffness[rigid, 0] = 1.0  # the mean force on a rigid mode: time domain below
-        modal_force = np.where(rigid[:, None] & (np.arange(w.size) == 0), 0, modal_force)
-        scale = np.maximum(omega_k[:, None] ** 2, w[None, :] ** 2)
-        _check_resonance(dynamic_stiffness, scale, rigid, w, omega_k, "mode", held=False)
-        periodic_q = modal_force / dynamic_stiffness
+        _check_resonance_trig(lam1, w, rigid, omega_k)
+        np.divide(p, dynamic_stiffness, out=periodic_q)
+        del dynamic_stiffness
+        periodic_q[:, rigid, 0] = 0.0
         # Eq. (35): spectra of the steady-state velocity
-        periodic_v = 1j * w * periodic_q
-    # Eq. (57c, d): what the transient must supply at t0
-    n = spectrum.n
-    d = n * (q0 - spectrum.value_at_t0(periodic_q))
-    v = n * (q0_dot - spectrum.value_at_t0(periodic_v))
-    h, h_dot = _second_order_transient(spectrum, omega_k, c, d, v, rigid)
-    spectrum.u += shapes @ (periodic_q + h)
-    spectrum.v += shapes @ (periodic_v + h_dot)
+        np.multiply(periodic_q, spectrum.i_omega, out=periodic_v)
+    # Eq. (57c, d): what the transient must supply at t0 (divided by N)
+    x0 = q0 - spectrum.value_at_t0(periodic_q)
+    x0_dot = q0_dot - spectrum.value_at_t0(periodic_v)
+    # Eq. (45)-(46) over the common denominator: H = (A - B w) / den, per case and mode
+    num_a, num_b, num_a_dot, num_b_dot = _transient_numerators(
+        omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, rigid
+    )
+    rows = shapes[spectrum.out].astype(complex)
+
+    def weights(*columns):
+        return np.concatenate(
+            [np.broadcast_to(col, (batch,) + rows.shape) for col in columns], axis=-1
+        )
+
+    def scaled(coefficient):  # rows scaled per case and mode: (batch, n_out, m)
+        return rows[None] * coefficient[:, None, :]
+
+    spectrum.add_spectra("u", weights(rows, scaled(num_a), scaled(-num_b)), basis[:, : 3 * m])
+    spectrum.add_spectra(
+        "v", weights(scaled(num_a_dot), scaled(-num_b_dot), rows), basis[:, m : 4 * m]
+    )
+    if spectrum.a_needed:
+        # the modal equation of motion at the samples, bin by bin: q'' = p - c q' - omega^2 q
+        basis[:, 4 * m :] = p
+        accel_a = -c * num_a_dot - omega_k**2 * num_a
+        accel_b = -c * num_b_dot - omega_k**2 * num_b
+        spectrum.add_spectra(
+            "a",
+            weights(rows * -(omega_k**2), scaled(accel_a), scaled(-accel_b), rows * -c, rows),
+            basis,
+        )
+    del basis
+    if on_circle is not None:
+        _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, lam1, lam2, x0, x0_dot)
     if rigid.any():
-        tau = spectrum.tau
-        c_r = c[rigid, None]
-        p11, p12, p21, p22 = free_response_matrix(0.0, c_r, tau[None, :])
-        q = p11 * d[rigid, None] / n + p12 * v[rigid, None] / n
-        q_dot = p21 * d[rigid, None] / n + p22 * v[rigid, None] / n
-        if spectrum.held:
-            q_m, q_dot_m = _held_mean_response(p11, p12, p21, p22, mean_drive[rigid])
-        else:
-            # the mean force on a rigid mode: q = f_mean t^2 phi2(-c t), q' = f_mean t phi1(-c t)
-            q_m = mean_force[rigid, None] * tau**2 * phi2(-c_r * tau).real
-            q_dot_m = mean_force[rigid, None] * tau * phi1(-c_r * tau).real
-        spectrum.u_time += shapes[:, rigid] @ (q + q_m)
-        spectrum.v_time += shapes[:, rigid] @ (q_dot + q_dot_m)
+        mean_force = p[:, rigid, 0].real / n
+        held_drive = None if mean_drive is None else mean_drive[:, rigid]
+        _rigid_time_domain(
+            spectrum,
+            shapes[:, rigid],
+            c[rigid],
+            x0[:, rigid],
+            x0_dot[:, rigid],
+            mean_force,
+            held_drive,
+        )
 
 
-def _held_mean_response(p11, p12, p21, p22, mean_drive):
-    """Response of x_{r+1} = Phi x_r + d (constant d, x_0 = 0): x_r = sum_{j<r} Phi^j d."""
+def _inverse_denominator(trace, det, lam1, lam2, spectrum, rigid, out):
+    """1 / ((1 - mu1 w_n)(1 - mu2 w_n)) per mode and bin into `out`, and the (mode, bin)
+    pairs where a factor vanishes (an undamped characteristic value on a bin, or aliased).
 
-    def shifted_cumsum(x):
-        out = np.zeros_like(x)
-        out[:, 1:] = np.cumsum(x[:, :-1], axis=1)
-        return out
-
-    d0, d1 = mean_drive[:, 0, None], mean_drive[:, 1, None]
-    q = shifted_cumsum(p11 * d0 + p12 * d1)
-    q_dot = shifted_cumsum(p21 * d0 + p22 * d1)
-    return q, q_dot
-
-
-def _second_order_transient(spectrum, omega_k, c, d, v, rigid):
-    """Spectra of the modal transient q_h and of its derivative (eq. 45-46, 54).
-
-    Separated characteristic values: the paper's eigen-form a1 X(lam1) + a2 X(lam2).
-    Near-critical modes: the same DFT written as ``(I - w Phi)^-1 (I - Phi^N) c`` with
-    ``w = exp(-i w_n dt)``, which never divides by lam1 - lam2. Rigid modes: time domain.
+    The quadratic form ``1 - tr w + det w^2`` (real coefficients, so real arithmetic) is
+    cheap; where a factor is small it loses digits, and there the denominator is rebuilt
+    from the factors in expm1 form. Where a factor is (nearly) zero the common-denominator
+    form of the transient is 0/0: those pairs get 0 here and the paper's eigen-form
+    afterwards (`_transient_on_the_unit_circle`).
     """
+    w, dt = spectrum.omega, spectrum.dt
+    cos1, sin1, cos2, sin2 = spectrum.trig  # w = cos - i sin
+    shape = (trace.size, w.size)
+    real = np.multiply(trace[:, None], cos1)
+    np.subtract(1.0, real, out=real)
+    scratch = np.multiply(det[:, None], cos2)
+    real += scratch
+    imag = np.multiply(det[:, None], sin2)  # minus the imaginary part of den
+    np.multiply(trace[:, None], sin1, out=scratch)
+    imag -= scratch
+    np.multiply(real, real, out=scratch)
+    size = np.multiply(imag, imag)
+    size += scratch
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 only where fixed below
+        np.divide(real, size, out=real)
+        np.divide(imag, size, out=imag)
+    out.real, out.imag = real, imag  # conj(den) / |den|^2
+    del real, imag, size, scratch
+    on_circle = np.zeros(shape, dtype=bool)
+    for lam in (lam1, lam2):
+        for k, bins in _bins_near(lam, w, dt, 1e-3):
+            if rigid[k]:
+                continue
+            f1 = _unit_circle_factor(lam1[k], w[bins], dt)
+            f2 = _unit_circle_factor(lam2[k], w[bins], dt)
+            vanishing = np.minimum(np.abs(f1), np.abs(f2)) < UNIT_CIRCLE_GUARD
+            on_circle[k, bins] |= vanishing
+            out[..., k, bins] = np.where(vanishing, 0.0, 1.0 / np.where(vanishing, 1.0, f1 * f2))
+    out[..., rigid, 0] = 1.0
+    return on_circle if on_circle.any() else None
+
+
+def _bins_near(lam, w, dt, radius):
+    """(mode, bins) where |1 - exp((lam - i w_n) dt)| < radius, found without scanning all
+    bins: only a characteristic value within `radius` of the unit circle can come close,
+    and then only at the bins whose angle w_n dt is within about `radius` of its own."""
+    n_bins = w.size
+    step = w[1] * dt if n_bins > 1 else np.pi  # 2 pi / N
+    for k in np.flatnonzero(np.abs(lam.real) * dt < radius):
+        angle = np.mod(lam[k].imag * dt + np.pi, 2 * np.pi) - np.pi  # in (-pi, pi]
+        centre = abs(angle) / step
+        half = int(np.ceil(2 * radius / step)) + 2
+        bins = np.arange(max(0, int(centre) - half), min(n_bins, int(centre) + half + 1))
+        if bins.size == 0:
+            continue
+        bins = bins[np.abs(_unit_circle_factor(lam[k], w[bins], dt)) < radius]
+        if bins.size:
+            yield k, bins
+
+
+#: Below this |1 - mu w_n|, the DFT of a transient is taken from eq. (46) in expm1 form.
+UNIT_CIRCLE_GUARD = 1e-6
+
+
+def _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, lam1, lam2, x0, x0_dot):
+    """Eq. (45)-(46) with the stable `geometric_dft` at the pairs the fast form leaves out."""
     w, dt, n = spectrum.omega, spectrum.dt, spectrum.n
-    lam1, lam2 = characteristic_values(omega_k, c)
+    for k in np.unique(np.nonzero(on_circle)[0]):
+        bins = np.flatnonzero(on_circle[k])
+        l1, l2 = lam1[k : k + 1], lam2[k : k + 1]
+        a1, a2 = transient_constants(l1, l2, n * x0[:, k], n * x0_dot[:, k], float(n))
+        x1 = geometric_dft(l1, w[bins], dt, n)[0]
+        x2 = geometric_dft(l2, w[bins], dt, n)[0]
+        h = a1[:, None] * x1 + a2[:, None] * x2  # (batch, bins)
+        h_dot = (a1 * l1)[:, None] * x1 + (a2 * l2)[:, None] * x2
+        values = {"u": h, "v": h_dot}
+        if spectrum.a_needed:
+            values["a"] = -c[k] * h_dot - omega_k[k] ** 2 * h
+        for quantity, value in values.items():
+            spectrum.spectra[quantity][:, :, bins] += rows[None, :, k, None] * value[:, None, :]
+
+
+def _held_periodic(spectrum, modes, p, phi, inverse, periodic_q, periodic_v):
+    """Periodic solution of x_{r+1} = Phi x_r + d_r for a held force, per mode.
+
+    ``d_r = Gamma0 f_r + Gamma1 (f_{r+1} - f_r)`` has the spectrum ``(g + h z_n) p_n`` with
+    g = Gamma0 - Gamma1, h = Gamma1, z_n = exp(i w_n dt) (the cyclic shift; the wrap-around
+    term d_{N-1} never reaches a sample). With ``(z - Phi)^-1 = w (I - w adj(Phi)) / den``:
+    ``X_n = (a0 + a1 w + a2 w^2) p_n / den``, a0 = h, a1 = g - adj(Phi) h, a2 = -adj(Phi) g
+    (real coefficients: real arithmetic). Writes the displacement and velocity spectra into
+    `periodic_q`, `periodic_v` and returns the mean drive of each mode (batch, m, 2).
+    """
+    omega_k, c, rigid = modes.omega, modes.c, modes.rigid
+    w, back, dt, n = spectrum.omega, spectrum.back, spectrum.dt, spectrum.n
+    A = np.zeros((omega_k.size, 2, 2))
+    A[:, 0, 1], A[:, 1, 0], A[:, 1, 1] = 1.0, -(omega_k**2), -c
+    B = np.zeros((omega_k.size, 2, 1))
+    B[:, 1, 0] = 1.0
+    _, gamma0, gamma1 = spectrum.hold_coefficients(A, B)
+    for lam in characteristic_values(omega_k, c):
+        _check_resonance_held(lam, w, dt, rigid, omega_k)
+    p11, p12, p21, p22 = phi
+    adjugate = np.stack([np.stack([p22, -p12], -1), np.stack([-p21, p11], -1)], -2)
+    g, h = gamma0 - gamma1, gamma1
+    a0, a1, a2 = h, g - np.einsum("mij,mj->mi", adjugate, h), -np.einsum("mij,mj->mi", adjugate, g)
+    cos1, sin1, cos2, sin2 = spectrum.trig
+    for component, target in enumerate((periodic_q, periodic_v)):
+        # (a0 + a1 w + a2 w^2) / den, with w = cos - i sin
+        polynomial = np.empty(inverse.shape, dtype=complex)
+        np.multiply(a1[:, component, None], cos1, out=polynomial.real)
+        polynomial.real += a2[:, component, None] * cos2
+        polynomial.real += a0[:, component, None]
+        np.multiply(a1[:, component, None], sin1, out=polynomial.imag)
+        polynomial.imag += a2[:, component, None] * sin2
+        np.negative(polynomial.imag, out=polynomial.imag)
+        polynomial *= inverse
+        np.multiply(polynomial, p, out=target)
+        del polynomial
+    mean_drive = gamma0[None] * (p[:, :, 0].real / n)[..., None]  # (batch, m, 2)
+    corrections = spectrum.exact_corrections(A, B, gamma0, gamma1, modes.shapes.T)
+    if corrections is not None:  # (m, 2, bins): the exact terms of split intervals
+        mean_drive = mean_drive + corrections[None, :, :, 0].real / n
+        adjusted = corrections - back * np.einsum("mij,mjn->min", adjugate, corrections)
+        periodic_q += (back * adjusted[:, 0] * inverse)[None]
+        periodic_v += (back * adjusted[:, 1] * inverse)[None]
+    periodic_q[:, rigid, 0] = 0.0  # the mean drive of a rigid mode: time domain
+    periodic_v[:, rigid, 0] = 0.0
+    return mean_drive
+
+
+def _transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, rigid):
+    """A, B (displacement) and A', B' (velocity) of H = (A - B w)/den, per (case, mode).
+
+    Separated characteristic values: the paper's constants a1, a2 (eq. 58-60) and
+    X_j = (1 - mu_j^N) / (1 - mu_j w) (eq. 46), so A = a1 c1 + a2 c2 and
+    B = a1 c1 mu2 + a2 c2 mu1 with c_j = 1 - mu_j^N. Near-critical modes: the same sum
+    written with the transition matrix, ``(I - w adj(Phi)) (I - Phi^N) x_h0``, which never
+    divides by lam1 - lam2. Rigid modes: zero here (time domain).
+    """
+    p11, p12, p21, p22 = phi
     separated = (np.abs(lam1 - lam2) >= SEPARATION * omega_k) & ~rigid
     near_critical = ~separated & ~rigid
-    h = np.zeros((omega_k.size, w.size), dtype=complex)
-    h_dot = np.zeros_like(h)
+    num_a = np.zeros(x0.shape, dtype=complex)
+    num_b, num_a_dot, num_b_dot = np.zeros_like(num_a), np.zeros_like(num_a), np.zeros_like(num_a)
     if separated.any():
-        l1, l2 = lam1[separated], lam2[separated]
-        # Eq. (58)-(60), with Xbar = N; eq. (46) for X_kn, Y_kn
-        a1, a2 = transient_constants(l1, l2, d[separated], v[separated], float(n))
-        x1 = geometric_dft(l1, w, dt, n)
-        x2 = geometric_dft(l2, w, dt, n)
-        # Eq. (45)/(54)
-        h[separated] = a1[:, None] * x1 + a2[:, None] * x2
-        h_dot[separated] = (a1 * l1)[:, None] * x1 + (a2 * l2)[:, None] * x2
+        k = separated
+        l1, l2 = lam1[k], lam2[k]
+        # Eq. (58)-(60), with Xbar = N
+        a1, a2 = transient_constants(l1, l2, n * x0[:, k], n * x0_dot[:, k], float(n))
+        mu1, mu2 = np.exp(l1 * dt), np.exp(l2 * dt)
+        c1, c2 = -np.expm1(n * l1 * dt), -np.expm1(n * l2 * dt)
+        num_a[:, k] = a1 * c1 + a2 * c2
+        num_b[:, k] = a1 * c1 * mu2 + a2 * c2 * mu1
+        num_a_dot[:, k] = a1 * l1 * c1 + a2 * l2 * c2
+        num_b_dot[:, k] = a1 * l1 * c1 * mu2 + a2 * l2 * c2 * mu1
     if near_critical.any():
-        om, cc = omega_k[near_critical], c[near_critical]
-        x0, x0_dot = d[near_critical] / n, v[near_critical] / n
-        n11, n12, n21, n22 = free_response_matrix(om, cc, n * dt)
-        e0 = x0 - (n11 * x0 + n12 * x0_dot)
-        e1 = x0_dot - (n21 * x0 + n22 * x0_dot)
-        p11, p12, p21, p22 = (x[:, None] for x in free_response_matrix(om, cc, dt))
-        back = np.exp(-1j * w * dt)[None, :]
-        l1, l2 = lam1[near_critical], lam2[near_critical]
-        det = _unit_circle_factor(l1, w, dt) * _unit_circle_factor(l2, w, dt)
-        e0, e1 = e0[:, None], e1[:, None]
-        h[near_critical] = ((1 - back * p22) * e0 + back * p12 * e1) / det
-        h_dot[near_critical] = (back * p21 * e0 + (1 - back * p11) * e1) / det
-    return h, h_dot
+        k = near_critical
+        n11, n12, n21, n22 = free_response_matrix(omega_k[k], c[k], n * dt)
+        e0 = x0[:, k] - (n11 * x0[:, k] + n12 * x0_dot[:, k])
+        e1 = x0_dot[:, k] - (n21 * x0[:, k] + n22 * x0_dot[:, k])
+        num_a[:, k], num_a_dot[:, k] = e0, e1
+        num_b[:, k] = p22[k] * e0 - p12[k] * e1
+        num_b_dot[:, k] = -p21[k] * e0 + p11[k] * e1
+    return num_a, num_b, num_a_dot, num_b_dot
+
+
+def _rigid_time_domain(spectrum, shapes_r, c_r, x0, x0_dot, mean_force, held_drive):
+    """Rigid-body modes q'' + c q' = p(t): their transient and mean-force response, exactly.
+
+    The transient is exp(A tau) x_h0 with A = [[0, 1], [0, -c]]; the mean force f gives
+    ``q = f tau^2 phi2(-c tau)``, ``q' = f tau phi1(-c tau)`` (trig, a constant force), and a
+    held force's mean drive d gives ``x_r = sum_{j<r} Phi^j d`` (zoh, foh, exact).
+    """
+    tau = spectrum.tau[None, None, :]
+    c = c_r[None, :, None]
+    p11, p12, p21, p22 = free_response_matrix(0.0, c, tau)  # (1, r, N)
+    q = p11 * x0[..., None] + p12 * x0_dot[..., None]
+    q_dot = p21 * x0[..., None] + p22 * x0_dot[..., None]
+    if held_drive is None:
+        q = q + mean_force[..., None] * tau**2 * phi2(-c * tau).real
+        q_dot = q_dot + mean_force[..., None] * tau * phi1(-c * tau).real
+    else:
+        d0, d1 = held_drive[..., 0, None], held_drive[..., 1, None]
+        q = q + _sum_before(p11 * d0 + p12 * d1)
+        q_dot = q_dot + _sum_before(p21 * d0 + p22 * d1)
+    # q'' = p - c q': the force is in the spectral part, -c q' of these terms here
+    spectrum.extras.append((shapes_r[spectrum.out], q, q_dot, -c * q_dot))
+
+
+def _sum_before(x):
+    """sum_{j<r} x_j along the last axis (0 at r = 0)."""
+    out = np.zeros_like(x)
+    np.cumsum(x[..., :-1], axis=-1, out=out[..., 1:])
+    return out
 
 
 def _unit_circle_factor(lam, w, dt):
-    """1 - exp((lam - i w_n) dt), to full relative accuracy (reduced argument, expm1)."""
-    alpha = (lam[:, None] - 1j * w[None, :]) * dt
+    """1 - exp((lam - i w_n) dt), to full relative accuracy (reduced argument, expm1).
+
+    `lam` (m,) and `w` (bins,) give (m, bins); a scalar `lam` gives (bins,).
+    """
+    lam, w = np.asarray(lam), np.asarray(w)
+    if lam.ndim == 1:
+        lam = lam[:, None]
+    alpha = (lam - 1j * w) * dt
     alpha = alpha - 2j * np.pi * np.round(alpha.imag / (2 * np.pi))
     return -np.expm1(alpha)
 
 
 def _add_first_order(spectrum: _Spectrum, modes: _FirstOrderModes, mu0, mv0) -> None:
     """Complex modes of the first-order form: periodic part and transient (non-classical)."""
-    w, n = spectrum.omega, spectrum.n
+    w, back, dt, n = spectrum.omega, spectrum.back, spectrum.dt, spectrum.n
     lam, vectors = modes.lam, modes.vectors
     e = modes.shapes.shape[1]
     zero = lam == 0
-    modal_force = modes.gain @ spectrum.force  # (2e, n_bins)
+    drive = spectrum.modal_force(modes.gain)  # (batch, 2e, bins): y' = lam y + g f
     if spectrum.held:
         A = lam[:, None, None]
         B = np.ones((lam.size, 1, 1))
-        drive, phi = spectrum.hold_drive(A, B, modal_force, modes.gain)
-        drive = drive[:, 0, :]
-        mean_drive = drive[:, 0] / n
-        factor = _unit_circle_factor(lam, w, spectrum.dt)
-        scale = np.abs(lam)[:, None] * spectrum.dt + 0 * factor.real
-        _check_resonance(factor, scale, zero, w, np.abs(lam), "complex mode", held=True)
-        denominator = spectrum.z[None, :] * factor  # z_n - mu = z_n (1 - mu / z_n)
-        drive[zero, 0] = 0.0
-        denominator[zero, 0] = 1.0
-        periodic = drive / denominator
+        _, gamma0, gamma1 = spectrum.hold_coefficients(A, B)
+        _check_resonance_held(lam, w, dt, zero, np.abs(lam), "complex mode")
+        factor = _unit_circle_factor(lam, w, dt)
+        # d_r = (g + h z_n) y-input, and (z - mu)^-1 = w / (1 - mu w)
+        drive = drive * (gamma0 - gamma1 + gamma1 / back[None, :])[None]
+        corrections = spectrum.exact_corrections(A, B, gamma0, gamma1, modes.gain)
+        if corrections is not None:
+            drive = drive + corrections[None, :, 0]
+        mean_drive = drive[:, :, 0] / n
+        drive[:, zero, 0] = 0.0
+        factor[zero, 0] = 1.0
+        periodic = drive * (back / factor)
     else:
         denominator = 1j * w[None, :] - lam[:, None]
-        mean_drive = modal_force[:, 0] / n
-        drive = modal_force.copy()
-        drive[zero, 0] = 0.0
+        mean_drive = drive[:, :, 0] / n
+        drive[:, zero, 0] = 0.0
         denominator[zero, 0] = 1.0
-        scale = np.maximum(np.abs(lam)[:, None], np.abs(w)[None, :])
-        _check_resonance(denominator, scale, zero, w, np.abs(lam), "complex mode", held=False)
+        _check_resonance_trig(lam, w, zero, np.abs(lam), "complex mode")
         periodic = drive / denominator
         if n % 2 == 0:
             # the Nyquist term is a cosine: half at +w and half at -w
             nyquist = w[-1]
-            periodic[:, -1] = (
-                drive[:, -1] * 0.5 * (1 / (1j * nyquist - lam) + 1 / (-1j * nyquist - lam))
+            periodic[..., -1] = (
+                drive[..., -1] * 0.5 * (1 / (1j * nyquist - lam) + 1 / (-1j * nyquist - lam))
             )
-    state_periodic = vectors @ periodic  # spectra of z = [q; q']
-    z0 = np.concatenate([modes.shapes.T @ mu0, modes.shapes.T @ mv0])
-    constants = modes.inverse @ (z0 - spectrum.value_at_t0(state_periodic))
-    transient = constants[:, None] * geometric_dft(lam, w, spectrum.dt, n)
-    state = state_periodic + vectors @ transient
-    spectrum.u += modes.shapes @ state[:e]
-    spectrum.v += modes.shapes @ state[e:]
+    state_periodic = np.matmul(vectors, periodic)  # spectra of z = [q; q']
+    z0 = np.concatenate([mu0 @ modes.shapes, mv0 @ modes.shapes], axis=-1)
+    constants = (z0 - spectrum.value_at_t0(state_periodic)) @ modes.inverse.T  # (batch, 2e)
+    transient = constants[..., None] * geometric_dft(lam, w, dt, n)[None]
+    state = state_periodic + np.matmul(vectors, transient)
+    q, q_dot = state[:, :e], state[:, e:]
+    acceleration = None
+    if spectrum.a_needed:
+        acceleration = (
+            spectrum.modal_force(modes.shapes.T)
+            - np.matmul(modes.damping, q_dot)
+            - (modes.omega**2)[:, None] * q
+        )
+    spectrum.add(modes.shapes, q, q_dot, acceleration)
     if zero.any():
         # y' = g f with a constant mean drive: y = mean t (trig), y_r = r mean (holds)
         ramp = spectrum.tau if not spectrum.held else np.arange(n, dtype=float)
-        y = mean_drive[zero, None] * ramp[None, :]
-        z = (vectors[:, zero] @ y).real
-        spectrum.u_time += modes.shapes @ z[:e]
-        spectrum.v_time += modes.shapes @ z[e:]
+        y = mean_drive[:, zero, None] * ramp
+        z = np.matmul(vectors[:, zero], y).real
+        q_t, q_dot_t = z[:, :e], z[:, e:]
+        q_ddot_t = -np.matmul(modes.damping, q_dot_t) - (modes.omega**2)[:, None] * q_t
+        spectrum.extras.append((modes.shapes[spectrum.out], q_t, q_dot_t, q_ddot_t))
 
 
-def _check_resonance(factor, scale, skip, omega, frequency, label, held) -> None:
-    """Refuse a DFT bin on an undamped natural frequency, where the periodic part is singular.
+def _refuse_resonance(k, n, w_n, frequency, label, held):
+    alias = " or one of its aliases" if held else ""
+    raise ValueError(
+        f"DFT bin n={n} (w={w_n:.6g} rad/s){alias} coincides with the undamped natural "
+        f"frequency of {label} {k + 1} ({frequency:.6g} rad/s): the periodic steady state "
+        "does not exist; choose another period (a different number of samples)"
+    )
 
-    `factor` (modes, bins) vanishes at a resonance; `scale` (modes, bins) is its size nearby;
-    `skip` (modes,) marks zero characteristic values, whose bin 0 is handled in time domain.
+
+def _check_resonance_trig(lam, w, skip, frequency, label="mode") -> None:
+    """Refuse lam = i w_n: the steady state of the interpolant's term at bin n is unbounded.
+
+    Only bins next to Im(lam) can be close; `skip` marks zero characteristic values (their
+    bin 0 is handled in the time domain).
     """
-    small = np.abs(factor) <= RESONANCE_RTOL * scale
-    small[skip, 0] = False
-    if np.any(small):
-        k, n = np.argwhere(small)[0]
-        alias = " or one of its aliases" if held else ""
-        raise ValueError(
-            f"DFT bin n={n} (w={omega[n]:.6g} rad/s){alias} coincides with the undamped "
-            f"natural frequency of {label} {k + 1} ({frequency[k]:.6g} rad/s): the periodic "
-            "steady state does not exist; choose another period (a different number of samples)"
-        )
+    step = w[1] if w.size > 1 else np.inf
+    for k in range(lam.size):
+        if lam[k].imag < 0:
+            continue  # -i w_n = lam has no bin with w_n >= 0 but 0, checked with the partner
+        centre = lam[k].imag / step
+        for n in {int(np.floor(centre)), int(np.ceil(centre))}:
+            if not 0 <= n < w.size or (skip[k] and n == 0):
+                continue
+            if abs(1j * w[n] - lam[k]) <= RESONANCE_RTOL * max(abs(lam[k]), w[n]):
+                _refuse_resonance(k, n, w[n], frequency[k], label, held=False)
+
+
+def _check_resonance_held(lam, w, dt, skip, frequency, label="mode") -> None:
+    """Refuse exp(lam dt) = exp(i w_n dt): a held force then has no periodic response."""
+    for k, bins in _bins_near(lam, w, dt, 1e-8):
+        if skip[k]:
+            bins = bins[bins != 0]
+        bad = np.abs(_unit_circle_factor(lam[k], w[bins], dt)) <= RESONANCE_RTOL * abs(lam[k]) * dt
+        if bad.any():
+            n = int(bins[bad][0])
+            _refuse_resonance(k, n, w[n], frequency[k], label, held=True)

@@ -269,12 +269,24 @@ class System:
     def acceleration(
         self, f: NDArray[np.float64], u: NDArray[np.float64], v: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        """``a = M^-1 (f - C v - K u)``, the equation of motion at the given samples."""
-        return scipy.linalg.cho_solve(self._mass_cholesky, f - self.C @ v - self.K @ u)
+        """``a = M^-1 (f - C v - K u)``, the equation of motion at the given samples.
+
+        `f`, `u`, `v` are (n_dof, n_t), or (batch, n_dof, n_t).
+        """
+        minv, minv_c, minv_k = self._mass_inverse_products
+        a = np.matmul(minv, f)
+        scratch = np.matmul(minv_c, v)
+        a -= scratch
+        np.matmul(minv_k, u, out=scratch)
+        a -= scratch
+        return a
 
     @cached_property
-    def _mass_cholesky(self):
-        return scipy.linalg.cho_factor(self.M)
+    def _mass_inverse_products(self):
+        factor = scipy.linalg.cho_factor(self.M)
+        return tuple(
+            scipy.linalg.cho_solve(factor, x) for x in (np.eye(self.n_dof), self.C, self.K)
+        )
 
     def __repr__(self) -> str:
         kind = "classical" if self.is_classically_damped else "non-classical"
