@@ -90,10 +90,10 @@ def test_bad_initial_conditions(name):
 def test_unknown_method_lists_the_valid_ones():
     with pytest.raises(
         ValueError,
-        match=r"unknown `method` 'newmark'; valid methods are 'sam', "
-        r"'modal', 'rk4', 'rk45'",
+        match=r"unknown `method` 'euler'; valid methods are 'sam', 'modal', 'rk4', 'rk45', "
+        r"'statespace', 'newmark'",
     ):
-        sd.solve(good_system(), T, F, method="newmark")
+        sd.solve(good_system(), T, F, method="euler")
 
 
 @pytest.mark.parametrize("method", list(sd.METHODS))

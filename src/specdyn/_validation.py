@@ -91,17 +91,46 @@ def time_grid(t: ArrayLike) -> tuple[NDArray[np.float64], float]:
     return times, float(dt)
 
 
-def initial_vector(value: ArrayLike | None, name: str, n_dof: int) -> NDArray[np.float64]:
+def initial_vector(
+    value: ArrayLike | None, name: str, n_dof: int, batch: int | None = None
+) -> NDArray[np.float64]:
+    """An initial condition (n_dof,), or for a batch (batch, n_dof) ((n_dof,) broadcast)."""
+    shape = (n_dof,) if batch is None else (batch, n_dof)
     if value is None:
-        return np.zeros(n_dof)
+        return np.zeros(shape)
     vector = as_finite_array(value, name)
     if vector.ndim == 0 and n_dof == 1:
         vector = vector.reshape(1)
-    if vector.shape != (n_dof,):
+    if batch is not None and vector.shape == (n_dof,):
+        vector = np.broadcast_to(vector, shape)
+    if vector.shape != shape:
+        expected = f"({n_dof},)" if batch is None else f"({n_dof},) or ({batch}, {n_dof})"
         raise ValueError(
-            f"`{name}` has shape {vector.shape}; expected ({n_dof},) from `system` ({n_dof} dof)"
+            f"`{name}` has shape {vector.shape}; expected {expected} from `system` ({n_dof} dof)"
         )
     return vector
+
+
+def output_dofs(dofs, n_dof: int):
+    """`dofs`: None (all) or a non-empty sequence of distinct 0-based dof indices."""
+    if dofs is None:
+        return None
+    try:
+        indices = np.asarray(dofs)
+    except (TypeError, ValueError):
+        indices = np.array([], dtype=object)
+    if (
+        indices.ndim != 1
+        or indices.size == 0
+        or indices.dtype.kind not in "iu"
+        or np.any(indices < 0)
+        or np.any(indices >= n_dof)
+        or np.unique(indices).size != indices.size
+    ):
+        raise ValueError(
+            f"`dofs` must be distinct 0-based dof indices from 0 to {n_dof - 1}; got {dofs!r}"
+        )
+    return indices
 
 
 def check_options(method: str, options: dict, allowed: tuple[str, ...]) -> None:

@@ -109,12 +109,20 @@ class PiecewiseLinear:
 
 
 class SampledLoad:
-    """Force samples at the solution grid ``t``; read as linear between samples."""
+    """Force samples at the solution grid ``t``; read as linear between samples.
+
+    `samples` is (n_dof, n_t), or (batch, n_dof, n_t) for a batch of load cases.
+    """
 
     def __init__(self, t: NDArray[np.float64], samples: NDArray[np.float64]) -> None:
         self.t, self.samples = t, samples
-        self.n_dof = samples.shape[0]
-        self._linear = PiecewiseLinear(t, samples)
+        self.n_dof = samples.shape[-2]
+        self.batch = samples.shape[0] if samples.ndim == 3 else None
+        self._linear = None if self.batch else PiecewiseLinear(t, samples)
+
+    def case(self, index: int) -> "SampledLoad":
+        """One load case of a batch."""
+        return SampledLoad(self.t, self.samples[index])
 
     def at(self, times: ArrayLike) -> NDArray[np.float64]:
         if times is self.t:  # the samples themselves: no interpolation
@@ -160,12 +168,11 @@ def as_load(force: object, n_dof: int, t: NDArray[np.float64]):
     samples = check.as_finite_array(force, "force")
     if samples.ndim == 1 and n_dof == 1:
         samples = samples[np.newaxis, :]
-    if samples.shape != (n_dof, t.size):
+    if samples.shape[-2:] != (n_dof, t.size) or samples.ndim not in (2, 3):
         raise ValueError(
             f"`force` has shape {samples.shape}; expected ({n_dof}, {t.size}) from "
-            f"`system` ({n_dof} dof) and `t` ({t.size},)"
+            f"`system` ({n_dof} dof) and `t` ({t.size},), or (batch, {n_dof}, {t.size})"
         )
-    samples.setflags(write=False)
     return SampledLoad(t, samples)
 
 

@@ -54,7 +54,7 @@ def solve_modal(
     A[:, 1, 1] = -np.diag(modes.modal_damping)
     B = np.zeros((n_modes, 2, 1))
     B[:, 1, 0] = 1.0
-    x0 = np.stack([shapes.T @ system.M @ u0, shapes.T @ system.M @ v0], axis=1)
+    x0 = np.stack([shapes.T @ (system.M @ u0), shapes.T @ (system.M @ v0)], axis=1)
     linear, interpolation = held_piecewise_linear(load, t, interpolation)
 
     def modal_force(values):
@@ -69,8 +69,17 @@ def solve_modal(
         lambda times: modal_force(linear.at(times)),
         linear.breakpoints,
     )
-    u = shapes @ states[:, 0, :]
-    v = shapes @ states[:, 1, :]
-    a = system.acceleration(linear.at(t), u, v)
-    info = {"interpolation": interpolation, "natural_frequencies": modes.omega}
+    q, q_dot = states[:, 0, :], states[:, 1, :]
+    f = linear.at(t)
+    u, v = shapes @ q, shapes @ q_dot
+    # the modal equations of motion at the samples: q'' = phi^T f - c q' - omega^2 q
+    q_ddot = shapes.T @ f + A[:, 1, 1, None] * q_dot + A[:, 1, 0, None] * q
+    a = shapes @ q_ddot
+    if system.static_correction is not None:
+        u += system.static_correction(f)  # the quasi-static response of the modes left out
+    info = {
+        "interpolation": interpolation,
+        "natural_frequencies": modes.omega,
+        "modes": system.truncation,
+    }
     return Response(t, u, v, a, "modal", info)

@@ -45,6 +45,39 @@ class Response:
     def n_dof(self) -> int:
         return self.u.shape[-2]
 
+    @property
+    def batch(self) -> int | None:
+        """The number of load cases of a batch response, None for one case."""
+        return self.u.shape[0] if self.u.ndim == 3 else None
+
+    def select(self, dofs) -> "Response":
+        """The response at the given 0-based dofs only (None: unchanged)."""
+        if dofs is None:
+            return self
+        rows = np.asarray(dofs)
+        info = dict(self.info, dofs=rows)
+        return Response(
+            self.t,
+            self.u[..., rows, :],
+            self.v[..., rows, :],
+            self.a[..., rows, :],
+            self.method,
+            info,
+        )
+
+    @classmethod
+    def stack(cls, cases: list["Response"]) -> "Response":
+        """A batch response from single-case responses of the same grid."""
+        first = cases[0]
+        return cls(
+            first.t,
+            np.stack([c.u for c in cases]),
+            np.stack([c.v for c in cases]),
+            np.stack([c.a for c in cases]),
+            first.method,
+            dict(first.info, batch=len(cases)),
+        )
+
     def plot(self, quantities: str = "uva", dofs=None, units: dict | None = None, ax=None):
         """Plot the response against time (matplotlib, imported here).
 
@@ -63,10 +96,20 @@ class Response:
         """
         from specdyn.plotting import plot_response
 
+        if self.batch is not None:
+            raise ValueError("plot one case of a batch response: e.g. response.case(0).plot()")
+
         return plot_response(self, quantities=quantities, dofs=dofs, units=units)
 
+    def case(self, index: int) -> "Response":
+        """One load case of a batch response."""
+        if self.batch is None:
+            raise ValueError("this response is not a batch")
+        return Response(self.t, self.u[index], self.v[index], self.a[index], self.method, self.info)
+
     def __repr__(self) -> str:
+        batch = f"batch={self.batch}, " if self.batch is not None else ""
         return (
-            f"Response(method={self.method!r}, n_dof={self.n_dof}, n_t={self.t.size}, "
+            f"Response(method={self.method!r}, {batch}n_dof={self.n_dof}, n_t={self.t.size}, "
             f"t=[{self.t[0]:.6g}, {self.t[-1]:.6g}])"
         )

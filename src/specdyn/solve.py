@@ -8,7 +8,7 @@ from collections.abc import Callable
 from numpy.typing import ArrayLike
 
 from specdyn import _validation as check
-from specdyn import modal, runge_kutta, spectral, statespace
+from specdyn import modal, newmark, runge_kutta, spectral, statespace
 from specdyn.loads import as_load
 from specdyn.response import Response
 from specdyn.system import System
@@ -20,6 +20,7 @@ METHODS: dict[str, Callable[..., Response]] = {
     "rk4": runge_kutta.solve_rk4,
     "rk45": runge_kutta.solve_rk45,
     "statespace": statespace.solve_statespace,
+    "newmark": newmark.solve_newmark,
 }
 
 
@@ -40,6 +41,7 @@ def solve(
     v0: ArrayLike | None = None,
     *,
     method: str = "sam",
+    dofs=None,
     **options,
 ) -> Response:
     """Response of ``M u'' + C u' + K u = f(t)`` with ``u(t[0]) = u0``, ``u'(t[0]) = v0``.
@@ -52,14 +54,19 @@ def solve(
         Equally spaced output times; the initial conditions hold at ``t[0]``.
     force : array_like (n_dof, n_t), PiecewiseLinear, or callable
         Samples at `t` (shape (n_t,) for one dof), an exact piecewise-linear force, or
-        ``f(times) -> (n_dof, len(times))``.
+        ``f(times) -> (n_dof, len(times))``. A batch of load cases: (batch, n_dof, n_t);
+        the response arrays are then (batch, n_dof, n_t), each case equal to solving it
+        alone (the SAM solves the batch in one vectorised pass).
     u0, v0 : array_like (n_dof,), optional
-        Initial displacement and velocity (zeros by default).
-    method : {"sam", "modal", "statespace", "rk4", "rk45"}
+        Initial displacement and velocity (zeros by default); (batch, n_dof) for a batch.
+    method : {"sam", "modal", "statespace", "rk4", "rk45", "newmark"}
         ``"sam"``: the FFT-based spectral analysis method of Lee, Kim & Cho (2005), for any
         viscous damping; ``"modal"``: exact modal superposition (classical damping);
         ``"statespace"``: exact matrix-exponential discretisation (any damping);
-        ``"rk4"``: fixed-step Runge-Kutta; ``"rk45"``: `scipy.integrate.solve_ivp`.
+        ``"rk4"``: fixed-step Runge-Kutta; ``"rk45"``: `scipy.integrate.solve_ivp`;
+        ``"newmark"``: Newmark-beta (average acceleration by default).
+    dofs : sequence of int, optional
+        0-based dofs to return (all by default); the SAM then computes only those.
     **options
         Options of the method (see each method's documentation).
 
@@ -100,6 +107,16 @@ def solve(
     check.check_options(method, options, method_options(method))
     times, _ = check.time_grid(t)
     load = as_load(force, system.n_dof, times)
-    initial_u = check.initial_vector(u0, "u0", system.n_dof)
-    initial_v = check.initial_vector(v0, "v0", system.n_dof)
-    return solver(system, times, load, initial_u, initial_v, **options)
+    batch = getattr(load, "batch", None)
+    initial_u = check.initial_vector(u0, "u0", system.n_dof, batch)
+    initial_v = check.initial_vector(v0, "v0", system.n_dof, batch)
+    rows = check.output_dofs(dofs, system.n_dof)
+    if getattr(solver, "native_batch", False):
+        return solver(system, times, load, initial_u, initial_v, dofs=rows, **options)
+    if batch is None:
+        return solver(system, times, load, initial_u, initial_v, **options).select(rows)
+    cases = [
+        solver(system, times, load.case(b), initial_u[b], initial_v[b], **options).select(rows)
+        for b in range(batch)
+    ]
+    return Response.stack(cases)

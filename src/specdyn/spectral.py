@@ -319,14 +319,19 @@ def solve_sam(
         t = t[0] + dt * np.arange(n_out + pad)
     out = np.arange(system.n_dof) if dofs is None else np.asarray(dofs)
     spectrum = _Spectrum(t, dt, f, interpolation, exact_load, out, workers)
+    if system.truncated:
+        spectrum.a_needed = True  # the physical equation of motion needs every mode
     second, first = modal_forms(system)
     # Eq. (57c, d) use Phi^-1 = Phi^T M: the modal initial conditions need M u0, M v0
-    mu0, mv0 = u0 @ system.M.T, v0 @ system.M.T
+    mu0, mv0 = (system.M @ u0.T).T, (system.M @ v0.T).T
     if second is not None:
         _add_second_order(spectrum, second, mu0, mv0)
     if first is not None:
         _add_first_order(spectrum, first, mu0, mv0)
     u, velocity, acceleration = spectrum.finish(system, n_out)
+    if system.static_correction is not None:
+        # the quasi-static response of the modes left out
+        u += system.static_correction(f[..., :n_out])[:, out]
     if not batched:
         u, velocity, acceleration = u[0], velocity[0], acceleration[0]
     modes = system.modes
@@ -339,6 +344,7 @@ def solve_sam(
         "natural_frequencies": modes.omega,
         "damping_ratios": modes.zeta,
         "classical": modes.classical,
+        "modes": system.truncation,
         "dofs": out,
     }
     return Response(t[:n_out], u, velocity, acceleration, "sam", info)

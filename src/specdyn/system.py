@@ -7,6 +7,8 @@ from functools import cached_property
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from specdyn import _validation as check
@@ -72,10 +74,24 @@ class System:
     10.0
     """
 
-    def __init__(self, M: ArrayLike, C: ArrayLike, K: ArrayLike) -> None:
-        mass = check.square_matrix(M, "M")
-        damping = check.square_matrix(C, "C")
-        stiffness = check.square_matrix(K, "K")
+    def __init__(
+        self,
+        M: ArrayLike,
+        C: ArrayLike,
+        K: ArrayLike,
+        *,
+        modes: int | None = None,
+        cutoff: float | None = None,
+    ) -> None:
+        self.truncated = modes is not None or cutoff is not None
+        if self.truncated:
+            self.M, self.C, self.K = _sparse_matrices(M, C, K)
+            self._mode_request = _mode_request(modes, cutoff, self.M.shape[0])
+            return
+        mass, damping, stiffness = (
+            check.square_matrix(x.toarray() if scipy.sparse.issparse(x) else x, name)
+            for x, name in ((M, "M"), (C, "C"), (K, "K"))
+        )
         if not mass.shape == damping.shape == stiffness.shape:
             raise ValueError(
                 f"`M`, `C` and `K` must have the same shape; got {mass.shape}, "
@@ -146,14 +162,61 @@ class System:
     def n_dof(self) -> int:
         return self.M.shape[0]
 
+    @property
+    def truncation(self) -> str:
+        """How many modes the modal methods use, and what stands in for the rest."""
+        if not self.truncated:
+            return f"all {self.n_dof} modes"
+        modes = self.modes
+        correction = (
+            "a static correction for the truncated modes"
+            if self.static_correction is not None
+            else "no static correction (K is singular)"
+        )
+        return (
+            f"{modes.omega.size} of {self.n_dof} modes (up to {modes.omega.max():.6g} rad/s), "
+            f"{correction}"
+        )
+
+    @cached_property
+    def static_correction(self):
+        """For a truncated system: ``f -> (K^-1 - Phi Omega^-2 Phi^T) f``, the quasi-static
+        response of the modes left out; None when K is singular (or nothing is left out)."""
+        if not self.truncated:
+            return None
+        modes = self.modes
+        if np.any(modes.rigid):
+            return None
+        try:
+            solve = scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(self.K)).solve
+        except RuntimeError:
+            return None
+        shapes, inverse_w2 = modes.shapes, 1.0 / modes.omega**2
+
+        def correction(f):
+            flat = f.reshape(-1, f.shape[-2], f.shape[-1])
+            out = np.stack([solve(np.ascontiguousarray(case)) for case in flat])
+            out -= shapes @ (inverse_w2[:, None] * (shapes.T @ flat))
+            return out.reshape(f.shape)
+
+        return correction
+
     @cached_property
     def modes(self) -> Modes:
-        """The real normal modes and modal damping (see `Modes`)."""
-        omega2, shapes = scipy.linalg.eigh(self.K, self.M)
+        """The real normal modes and modal damping (see `Modes`); for a truncated system
+        the lowest ones only (`scipy.sparse.linalg.eigsh`, shift-invert)."""
+        if self.truncated:
+            omega2, shapes = _lowest_modes(self.M, self.K, *self._mode_request)
+            modal_c = shapes.T @ (self.C @ shapes)
+            off = modal_c - np.diag(np.diag(modal_c))
+            size = max(np.linalg.norm(modal_c), 1e-300)
+            classical = bool(np.linalg.norm(off) <= CLASSICAL_RTOL * size)
+        else:
+            omega2, shapes = scipy.linalg.eigh(self.K, self.M)
+            classical = self._damping_is_classical()
+            modal_c = shapes.T @ self.C @ shapes
         scale = max(np.abs(omega2).max(), np.finfo(float).tiny)
         omega2[omega2 <= RIGID_RTOL * scale] = 0.0
-        classical = self._damping_is_classical()
-        modal_c = shapes.T @ self.C @ shapes
         if classical:
             shapes, modal_c = _diagonalise_in_degenerate_groups(omega2, shapes, modal_c)
         omega = np.sqrt(omega2)
@@ -203,7 +266,12 @@ class System:
         phi_r = modes.shapes[:, modes.rigid]
         if phi_r.shape[1] == 0:
             return False
-        bound = 1e-10 * max(np.linalg.norm(self.C), np.finfo(float).tiny) * np.linalg.norm(phi_r)
+        norm_c = (
+            scipy.sparse.linalg.norm(self.C)
+            if scipy.sparse.issparse(self.C)
+            else np.linalg.norm(self.C)
+        )
+        bound = 1e-10 * max(norm_c, np.finfo(float).tiny) * np.linalg.norm(phi_r)
         return bool(
             np.linalg.norm(self.C @ phi_r) <= bound and np.linalg.norm(self.C.T @ phi_r) <= bound
         )
@@ -230,7 +298,8 @@ class System:
             A = np.block(
                 [[np.zeros((e, e)), np.eye(e)], [-np.diag(modes.omega[keep] ** 2), -modal_c]]
             )
-            values = np.concatenate([scipy.linalg.eigvals(A), np.zeros(2 * (self.n_dof - e))])
+            n_zero = 2 * (modes.omega.size - e)
+            values = np.concatenate([scipy.linalg.eigvals(A), np.zeros(n_zero)])
         scale = max(np.abs(values).max(), np.finfo(float).tiny)
         values = np.where(np.abs(values) <= 1e-12 * scale, 0.0, values)
         values = np.where(np.abs(values.imag) <= 1e-12 * scale, values.real + 0j, values)
@@ -244,6 +313,7 @@ class System:
         lines = [
             f"{self.n_dof} dof, damping {'classical' if modes.classical else 'non-classical'}, "
             f"{self.n_rigid_modes} rigid-body mode(s)",
+            f"modes used by the modal methods: {self.truncation}",
             "mode  omega [rad/s]   f [Hz]        zeta (modal)",
         ]
         for k, (w, z) in enumerate(zip(modes.omega, modes.zeta)):
@@ -257,6 +327,7 @@ class System:
     @cached_property
     def state_matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(A, B)`` of the first-order form ``x' = A x + B f`` with ``x = [u; v]``."""
+        self._require_full("the first-order form")
         n = self.n_dof
         minv_k = np.linalg.solve(self.M, self.K)
         minv_c = np.linalg.solve(self.M, self.C)
@@ -281,8 +352,17 @@ class System:
         a -= scratch
         return a
 
+    def _require_full(self, what: str) -> None:
+        if self.truncated:
+            raise ValueError(
+                f"{what} needs the full matrices; this `system` keeps {self.modes.omega.size} "
+                "modes (modes=/cutoff=): use method 'sam', 'modal' or 'newmark', or build the "
+                "System without modes="
+            )
+
     @cached_property
     def _mass_inverse_products(self):
+        self._require_full("the physical equation of motion")
         factor = scipy.linalg.cho_factor(self.M)
         return tuple(
             scipy.linalg.cho_solve(factor, x) for x in (np.eye(self.n_dof), self.C, self.K)
@@ -290,7 +370,8 @@ class System:
 
     def __repr__(self) -> str:
         kind = "classical" if self.is_classically_damped else "non-classical"
-        return f"System(n_dof={self.n_dof}, damping={kind}, rigid_modes={self.n_rigid_modes})"
+        kept = f", modes={self.modes.omega.size}" if self.truncated else ""
+        return f"System(n_dof={self.n_dof}, damping={kind}, rigid_modes={self.n_rigid_modes}{kept})"
 
 
 def characteristic_values(omega, c):
@@ -323,3 +404,88 @@ def _diagonalise_in_degenerate_groups(omega2, shapes, modal_c):
             _, rotation[start:stop, start:stop] = np.linalg.eigh((block + block.T) / 2)
         start = stop
     return shapes @ rotation, rotation.T @ modal_c @ rotation
+
+
+def _sparse_matrices(M, C, K):
+    """Check M, C, K for a truncated (large) system and keep them as CSR matrices."""
+    matrices = []
+    for value, name in ((M, "M"), (C, "C"), (K, "K")):
+        if scipy.sparse.issparse(value):
+            matrix = scipy.sparse.csr_matrix(value, dtype=float)
+            if not np.all(np.isfinite(matrix.data)):
+                raise ValueError(f"`{name}` contains NaN or inf")
+            if matrix.shape[0] != matrix.shape[1]:
+                raise ValueError(f"`{name}` must be a square matrix; got shape {matrix.shape}")
+        else:
+            matrix = scipy.sparse.csr_matrix(check.square_matrix(value, name))
+        matrices.append(matrix)
+    mass, damping, stiffness = matrices
+    if not mass.shape == damping.shape == stiffness.shape:
+        raise ValueError(
+            f"`M`, `C` and `K` must have the same shape; got {mass.shape}, {damping.shape} "
+            f"and {stiffness.shape}"
+        )
+    for matrix, name in ((mass, "M"), (stiffness, "K")):
+        asym = abs(matrix - matrix.T).max() if matrix.nnz else 0.0
+        scale = max(abs(matrix).max() if matrix.nnz else 0.0, np.finfo(float).tiny)
+        if asym > check.SYMMETRY_RTOL * scale:
+            raise ValueError(f"`{name}` is not symmetric: max |{name} - {name}.T| = {asym:.3g}")
+    # a positive definite mass: the pivots of an unpivoted LU (= LDL^T) are all positive
+    try:
+        pivots = scipy.sparse.linalg.splu(
+            scipy.sparse.csc_matrix(mass),
+            permc_spec="NATURAL",
+            diag_pivot_thresh=0,
+            options={"SymmetricMode": True},
+        ).U.diagonal()
+    except RuntimeError:
+        pivots = np.array([0.0])
+    if not np.all(pivots > 0):
+        raise ValueError("`M` is not positive definite")
+    return mass, damping, stiffness
+
+
+def _mode_request(modes, cutoff, n_dof):
+    if modes is not None:
+        whole = isinstance(modes, (int, np.integer)) and not isinstance(modes, bool)
+        if not whole or not 1 <= modes <= n_dof:
+            raise ValueError(f"`modes` must be a whole number from 1 to {n_dof}; got {modes!r}")
+    if cutoff is not None and not (np.isfinite(cutoff) and cutoff > 0):
+        raise ValueError(f"`cutoff` must be a positive frequency in rad/s; got {cutoff!r}")
+    return modes, cutoff
+
+
+def _lowest_modes(M, K, count, cutoff):
+    """The lowest modes of (K, M): `count` of them, or all up to `cutoff` rad/s."""
+    n = M.shape[0]
+    # shift-invert just below zero, so that a singular K (rigid modes) is fine
+    scale = abs(K.diagonal()).mean() / abs(M.diagonal()).mean()
+    sigma = -1e-6 * scale
+
+    def solve(k):
+        if k >= n - 1:  # eigsh needs k < n: the dense solver for (almost) all modes
+            values, vectors = scipy.linalg.eigh(K.toarray(), M.toarray())
+            return values[:k], vectors[:, :k]
+        values, vectors = scipy.sparse.linalg.eigsh(
+            K.tocsc(), k=k, M=M.tocsc(), sigma=sigma, which="LM"
+        )
+        order = np.argsort(values)
+        return values[order], vectors[:, order]
+
+    if count is not None:
+        values, vectors = solve(count)
+    else:
+        k = min(20, n)
+        while True:
+            values, vectors = solve(k)
+            if values[-1] > cutoff**2 or k >= n:
+                break
+            k = min(2 * k, n)
+        keep = values <= cutoff**2
+        keep[0] = True
+        values, vectors = values[keep], vectors[:, keep]
+    # mass-normalise (eigsh does, up to round-off), with a deterministic sign
+    norms = np.sqrt(np.einsum("ik,ik->k", vectors, M @ vectors))
+    vectors = vectors / norms
+    signs = np.sign(vectors[np.argmax(np.abs(vectors), axis=0), np.arange(vectors.shape[1])])
+    return values, vectors * signs

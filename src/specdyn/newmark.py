@@ -1,0 +1,107 @@
+"""Newmark-beta time stepping, as structural engineers (and OpenSees users) run it."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
+from numpy.typing import NDArray
+
+from specdyn.response import Response
+from specdyn.system import System
+
+
+def _step_constants(M, C, dt, beta, gamma):
+    """Chopra, Dynamics of Structures, Table 5.4.2 (in matrix form): a1, a2, a3."""
+    a1 = M / (beta * dt**2) + C * (gamma / (beta * dt))
+    a2 = M / (beta * dt) + C * (gamma / beta - 1.0)
+    a3 = M * (1.0 / (2 * beta) - 1.0) + C * (dt * (gamma / (2 * beta) - 1.0))
+    return a1, a2, a3
+
+
+def _advance(solve, a1, a2, a3, p_next, u, v, a, dt, beta, gamma):
+    """One step of Table 5.4.2: from (u, v, a) at t_i to t_{i+1}, with p_{i+1}."""
+    p_hat = p_next + a1 @ u + a2 @ v + a3 @ a  # 2.1
+    u_next = solve(p_hat)  # 2.2: k_hat u = p_hat
+    du = u_next - u
+    v_next = (gamma / (beta * dt)) * du + (1 - gamma / beta) * v + dt * (1 - gamma / (2 * beta)) * a
+    a_next = du / (beta * dt**2) - v / (beta * dt) - (1 / (2 * beta) - 1) * a  # 2.3, 2.4
+    return u_next, v_next, a_next
+
+
+def solve_newmark(
+    system: System,
+    t: NDArray[np.float64],
+    load,
+    u0: NDArray[np.float64],
+    v0: NDArray[np.float64],
+    *,
+    beta: float = 0.25,
+    gamma: float = 0.5,
+) -> Response:
+    """Newmark's method with the step dt of `t` (Chopra's Table 5.4.2, in matrix form).
+
+    The default ``beta = 1/4, gamma = 1/2`` is the average-acceleration method
+    (unconditionally stable, second-order accurate); ``beta = 1/6`` is linear acceleration.
+    The initial acceleration comes from the equation of motion, and the force is taken at
+    the samples (the right-hand value at a jump). It integrates the full M, C, K (sparse
+    ones with a sparse factorisation), whatever modes a truncated `System` keeps.
+
+    Options
+    -------
+    beta, gamma : float
+        Newmark's parameters (beta > 0, gamma >= 0).
+    """
+    for name, value, ok in (("beta", beta, beta > 0), ("gamma", gamma, gamma >= 0)):
+        if not (isinstance(value, (int, float)) and np.isfinite(value) and ok):
+            raise ValueError(
+                f"`{name}` must be a finite number {'> 0' if name == 'beta' else '>= 0'}; got {value!r}"
+            )
+    M, C, K = system.M, system.C, system.K
+    dt = (t[-1] - t[0]) / (t.size - 1)
+    f = load.at(t)
+    sparse = scipy.sparse.issparse(M)
+    a1, a2, a3 = _step_constants(M, C, dt, beta, gamma)
+    k_hat = K + a1
+    if sparse:
+        solve = scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(k_hat)).solve
+        a0 = scipy.sparse.linalg.spsolve(scipy.sparse.csc_matrix(M), f[:, 0] - C @ v0 - K @ u0)
+    else:
+        factor = scipy.linalg.lu_factor(k_hat)
+        solve = lambda rhs: scipy.linalg.lu_solve(factor, rhs)  # noqa: E731
+        a0 = np.linalg.solve(M, f[:, 0] - C @ v0 - K @ u0)  # 1.1
+    n = system.n_dof
+    u, v, a = (np.empty((n, t.size)) for _ in range(3))
+    u[:, 0], v[:, 0], a[:, 0] = u0, v0, a0
+    if sparse:
+        for i in range(t.size - 1):
+            u[:, i + 1], v[:, i + 1], a[:, i + 1] = _advance(
+                solve, a1, a2, a3, f[:, i + 1], u[:, i], v[:, i], a[:, i], dt, beta, gamma
+            )
+    else:
+        # For a linear system one step is a fixed linear map of (u, v, a) and p_{i+1}: build
+        # it once by applying the step of Table 5.4.2 to identity matrices, then recurse.
+        eye, zero = np.eye(n), np.zeros((n, n))
+        columns = [
+            _advance(solve, a1, a2, a3, *x, dt, beta, gamma)
+            for x in (
+                (zero, eye, zero, zero),
+                (zero, zero, eye, zero),
+                (zero, zero, zero, eye),
+                (eye, zero, zero, zero),
+            )
+        ]
+        # state x = [u; v; a]: x_next = R x + S p_next
+        R = np.block([[columns[j][i] for j in range(3)] for i in range(3)])
+        S = np.vstack([columns[3][i] for i in range(3)])
+        drive = (S @ f[:, 1:]).T
+        states = np.empty((t.size, 3 * n))
+        state = np.concatenate([u0, v0, a0])
+        states[0] = state
+        for i in range(t.size - 1):
+            state = R @ state + drive[i]
+            states[i + 1] = state
+        u, v, a = states[:, :n].T, states[:, n : 2 * n].T, states[:, 2 * n :].T
+    info = {"dt": dt, "beta": beta, "gamma": gamma}
+    return Response(t, u, v, a, "newmark", info)
