@@ -22,7 +22,8 @@ def as_finite_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"`{name}` must be numeric: {exc}") from None
-    if not np.all(np.isfinite(array)):
+    # max and min are NaN or infinite exactly when some entry is (and need no temporary)
+    if array.size and not (np.isfinite(array.max()) and np.isfinite(array.min())):
         bad = np.argwhere(~np.isfinite(array))[0]
         where = f" at index {tuple(int(i) for i in bad)}" if array.ndim else ""
         raise ValueError(f"`{name}` contains NaN or inf{where}")

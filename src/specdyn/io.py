@@ -27,7 +27,7 @@ class InputError(ValueError):
 
 
 SECTIONS = {
-    "system": {"mass", "stiffness", "damping"},
+    "system": {"mass", "stiffness", "damping", "modes", "cutoff"},
     "initial": {"displacement", "velocity"},
     "load": {"file", "piecewise", "ground", "direction"},
     "analysis": {"method", "interpolation", "dt", "duration"},
@@ -149,6 +149,15 @@ def _read_system(table: dict, folder: Path, name: str) -> System:
     stiffness = read_matrix(table["stiffness"], folder, f"{name}: [system] stiffness")
     damping = table.get("damping", 0.0)
     where = f"{name}: [system] damping"
+    truncation = {key: table[key] for key in ("modes", "cutoff") if key in table}
+    if "modes" in truncation and (
+        isinstance(truncation["modes"], bool) or not isinstance(truncation["modes"], int)
+    ):
+        raise InputError(
+            f"{name}: [system] modes must be a whole number; got {truncation['modes']!r}"
+        )
+    if "cutoff" in truncation:
+        truncation["cutoff"] = _number(truncation["cutoff"], f"{name}: [system] cutoff")
     try:
         if isinstance(damping, dict):
             if len(damping) != 1 or next(iter(damping)) not in ("rayleigh", "modal"):
@@ -161,11 +170,16 @@ def _read_system(table: dict, folder: Path, name: str) -> System:
                 if not (isinstance(coefficients, list) and len(coefficients) == 2):
                     raise InputError(f"{where}: rayleigh needs [alpha, beta]; got {coefficients!r}")
                 alpha, beta = (_number(x, f"{where} rayleigh") for x in coefficients)
-                return System.rayleigh(mass, stiffness, alpha, beta)
+                return System.rayleigh(mass, stiffness, alpha, beta, **truncation)
+            if truncation:
+                raise InputError(
+                    f"{where}: modal damping needs all the modes; with [system] "
+                    "modes or cutoff give rayleigh damping or a matrix"
+                )
             return System.modal_damping(mass, stiffness, damping["modal"])
         if isinstance(damping, (int, float)) and not isinstance(damping, bool) and damping == 0:
-            return System(mass, np.zeros_like(mass), stiffness)
-        return System(mass, read_matrix(damping, folder, where), stiffness)
+            return System(mass, 0 * mass, stiffness, **truncation)
+        return System(mass, read_matrix(damping, folder, where), stiffness, **truncation)
     except InputError:
         raise
     except ValueError as exc:
@@ -208,7 +222,16 @@ def read_matrix(value, folder: Path, where: str) -> np.ndarray:
                 import scipy.sparse
 
                 matrix = scipy.io.mmread(path)
-                matrix = matrix.toarray() if scipy.sparse.issparse(matrix) else np.asarray(matrix)
+                if scipy.sparse.issparse(matrix):  # kept sparse for a large model
+                    matrix = scipy.sparse.csr_matrix(matrix, dtype=float)
+                    if matrix.shape[0] != matrix.shape[1]:
+                        raise InputError(
+                            f"{where} ({value}): must be a square matrix; got shape {matrix.shape}"
+                        )
+                    if not np.all(np.isfinite(matrix.data)):
+                        raise InputError(f"{where} ({value}): contains NaN or inf")
+                    return matrix
+                matrix = np.asarray(matrix)
             else:
                 raise InputError(
                     f"{where}: {value!r}: unknown matrix file type (use .npy, .csv, .mtx)"

@@ -36,6 +36,7 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from specdyn import _validation as check
+from specdyn._blas import gemm_into, matmul_new
 from specdyn._exact import foh_coefficients, group_steps
 from specdyn.loads import PiecewiseLinear
 from specdyn.response import Response
@@ -47,6 +48,8 @@ INTERPOLATIONS = ("trig", "zoh", "foh", "exact")
 SEPARATION = 0.1
 #: |D(w_n)| (or |det(z_n - Phi)|) below this fraction of its scale is a resonance.
 RESONANCE_RTOL = 1e-10
+#: A batch of load cases is solved in chunks whose spectra take about this many bytes.
+CHUNK_BYTES = 2**21
 #: The eigenvector matrix of the first-order form may have at most this condition number.
 MAX_EIGENVECTOR_CONDITION = 1e8
 
@@ -318,17 +321,27 @@ def solve_sam(
         f = _padded(f, pad)
         t = t[0] + dt * np.arange(n_out + pad)
     out = np.arange(system.n_dof) if dofs is None else np.asarray(dofs)
-    spectrum = _Spectrum(t, dt, f, interpolation, exact_load, out, workers)
-    if system.truncated:
-        spectrum.a_needed = True  # the physical equation of motion needs every mode
     second, first = modal_forms(system)
     # Eq. (57c, d) use Phi^-1 = Phi^T M: the modal initial conditions need M u0, M v0
     mu0, mv0 = (system.M @ u0.T).T, (system.M @ v0.T).T
-    if second is not None:
-        _add_second_order(spectrum, second, mu0, mv0)
-    if first is not None:
-        _add_first_order(spectrum, first, mu0, mv0)
-    u, velocity, acceleration = spectrum.finish(system, n_out)
+    # a batch goes through in chunks of about CHUNK_BYTES of spectra, which stay in cache
+    chunk = max(1, CHUNK_BYTES // (16 * f.shape[1] * t.size))
+    if chunk < f.shape[0]:
+        u, velocity, acceleration = (np.empty((f.shape[0], out.size, n_out)) for _ in range(3))
+    for start in range(0, f.shape[0], chunk):
+        cases = slice(start, start + chunk)
+        spectrum = _Spectrum(t, dt, f[cases], interpolation, exact_load, out, workers)
+        if system.truncated:
+            spectrum.a_needed = True  # the physical equation of motion needs every mode
+        if second is not None:
+            _add_second_order(spectrum, second, mu0[cases], mv0[cases])
+        if first is not None:
+            _add_first_order(spectrum, first, mu0[cases], mv0[cases])
+        if chunk >= f.shape[0]:
+            u, velocity, acceleration = spectrum.finish(system, n_out)
+        else:
+            u[cases], velocity[cases], acceleration[cases] = spectrum.finish(system, n_out)
+        del spectrum
     if system.static_correction is not None:
         # the quasi-static response of the modes left out
         u += system.static_correction(f[..., :n_out])[:, out]
@@ -375,9 +388,10 @@ def _exact_load(load, interpolation):
 class _Spectrum:
     """The force's spectrum and the response spectra being accumulated (rfft bins).
 
-    Arrays carry a leading batch axis. The modal spectra (displacement, velocity) of each
-    group of modes are mapped to the output dofs as they are added, so that the only arrays
-    of size n_t are those of the output dofs.
+    Layout: modes or dofs first, then the batch of load cases, then bins (or samples), so
+    that mapping modes to dofs is one matrix product over all cases. The modal spectra of
+    each group of modes are mapped to the output dofs as they are added, so that the only
+    arrays of size n_t are those of the output dofs.
     """
 
     def __init__(self, t, dt, f, interpolation, exact_load, out, workers):
@@ -390,8 +404,13 @@ class _Spectrum:
         # w_n, exp(-i w_n dt), its square and i w_n: shared by all modes
         self.omega, self.back, self.back2, self.i_omega, self.trig = _bins(self.n, dt)
         # Eq. (31a): spectra of the force, of the dofs that carry one
-        self.loaded = np.flatnonzero(np.any(f != 0, axis=(0, 2)))
-        self.force = scipy.fft.rfft(f[:, self.loaded], axis=-1, workers=workers)
+        by_dof = np.moveaxis(f, 0, 1)  # (n_dof, batch, n_t), a view
+        carries = (by_dof.max(axis=(1, 2)) != 0) | (by_dof.min(axis=(1, 2)) != 0)
+        self.loaded = np.flatnonzero(carries)
+        self.batch = f.shape[0]
+        if self.loaded.size < carries.size:
+            by_dof = by_dof[self.loaded]
+        self.force = scipy.fft.rfft(by_dof, axis=-1, workers=workers)  # (loaded, batch, bins)
         self.weights = hermitian_weights(self.n)
         self.tau = t - t[0]
         # with all dofs out, a comes from the physical equation of motion at the samples;
@@ -405,46 +424,51 @@ class _Spectrum:
         return self.interpolation != "trig"
 
     def modal_force(self, projection):
-        """Spectra of the modal forces ``projection @ f`` (projection: (m, n_dof))."""
-        return np.matmul(projection[:, self.loaded], self.force)
+        """Spectra of the modal forces ``projection @ f`` (projection: (m, n_dof)): (m, batch, bins)."""
+        force = self.force.reshape(self.loaded.size, self.batch * self.omega.size)
+        modal = matmul_new(projection[:, self.loaded], force, complex)
+        return modal.reshape(projection.shape[0], self.batch, self.omega.size)
 
     def value_at_t0(self, spectra):
-        """(1/N) sum over all N bins: the value at t0 of the signal with these rfft spectra."""
-        return (spectra.real @ self.weights) / self.n
+        """(1/N) sum over all N bins: the value at t0 of the signal with these rfft spectra.
 
-    def add_term(self, quantity, weights, basis):
-        """Add ``weights @ basis`` to a quantity's output spectra.
-
-        weights (n_out, m) or (batch, n_out, m) (mode shapes, possibly scaled per case),
-        basis (m, bins) or (batch, m, bins) (modal spectra or per-mode factors).
+        spectra (m, batch, bins) -> (batch, m).
         """
-        if weights.ndim == 3 and weights.shape[0] == 1 and basis.ndim == 2:
-            weights = weights[0]  # a plain matrix product (BLAS) for a single case
-        term = np.matmul(weights, basis)
-        current = self.spectra[quantity]
-        if current is None:
-            self.spectra[quantity] = term if term.ndim == 3 else term[np.newaxis]
-        else:
-            current += term
+        flat = spectra.reshape(-1, spectra.shape[-1])  # 2-D, so that the product is BLAS
+        return (np.dot(flat.real, self.weights) / self.n).reshape(spectra.shape[:-1]).T
 
-    def add_spectra(self, quantity, weights, basis):
-        """Add ``weights @ basis`` (batch, n_out, k) @ (batch, k, bins) to a quantity."""
-        if weights.shape[0] == 1:
-            term = np.matmul(weights[0], basis[0])[np.newaxis]  # BLAS for a single case
-        else:
-            term = np.matmul(weights, basis)
+    def mean_force(self, projection):
+        """The mean over the record of the modal forces ``projection @ f``: (batch, m)."""
+        return (projection[:, self.loaded] @ self.force[:, :, 0].real).T / self.n
+
+    def add_spectra(self, quantity, term):
+        """Add output-dof spectra (n_out, batch, bins) to a quantity."""
         if self.spectra[quantity] is None:
             self.spectra[quantity] = term
         else:
             self.spectra[quantity] += term
 
-    def add(self, shapes, q, q_dot, q_ddot=None):
-        """Add modal spectra q, q' (and q'') (batch, m, bins) through mode shapes (n_dof, m)."""
-        rows = shapes[self.out]
-        self.add_term("u", rows, q)
-        self.add_term("v", rows, q_dot)
-        if q_ddot is not None:
-            self.add_term("a", rows, q_ddot)
+    def project(self, rows, modal, coefficients=None, factors=None):
+        """``rows @ modal`` plus, per case, ``sum_k rows[:, k] coefficients[b, j, k] factors[j, k]``.
+
+        rows (n_out, m) mode shapes at the output dofs; modal (m, batch, bins) spectra of each
+        case; coefficients (batch, J, m) and factors (J, m, bins): per-case multiples of
+        per-mode factors shared by all cases (the transient's 1/den and w/den). Returns
+        (n_out, batch, bins), by one matrix product for a single case and two for a batch.
+        """
+        m, batch, bins = modal.shape
+        n_out = rows.shape[0]
+        term = matmul_new(rows, modal.reshape(m, batch * bins), complex)
+        if coefficients is not None:
+            blocks = coefficients.shape[1]
+            # weights[o, b, (j, k)] = rows[o, k] coefficients[b, j, k]
+            weights = rows[:, None, None, :] * coefficients[None, :, :, :]
+            gemm_into(
+                term.reshape(n_out * batch, bins),
+                weights.reshape(n_out * batch, blocks * m),
+                factors.reshape(blocks * m, bins),
+            )
+        return term.reshape(n_out, batch, bins)
 
     def hold_coefficients(self, A, B):
         """Phi, Gamma0, Gamma1 of one step for a batch of modes: A (m, s, s), B (m, s, 1)."""
@@ -474,7 +498,7 @@ class _Spectrum:
         affected = affected[(affected >= 0) & (affected < t.size - 1)]
         if affected.size == 0:
             return None
-        f = self.f[0]
+        f = self.f[0]  # an exact load is a single case
         corrections = np.zeros(gamma0.shape + (affected.size,), dtype=complex)
         for column, r in enumerate(affected):
             inner = knots[(knots > t[r]) & (knots < t[r + 1])]
@@ -494,31 +518,42 @@ class _Spectrum:
         return corrections @ phase
 
     def finish(self, system, n_out):
-        """Inverse FFTs (eq. 36, 62) plus the time-domain terms; acceleration from the EOM."""
-        batch = self.f.shape[0]
+        """Inverse FFTs (eq. 36, 62) plus the time-domain terms; acceleration from the EOM.
+
+        Returns u, v, a as (batch, n_out, n_t) arrays.
+        """
         results = {}
         for quantity in ("u", "v", "a"):
             spectra = self.spectra.pop(quantity)
             if spectra is None:
                 if quantity == "a" and not self.a_needed:
                     continue
-                spectra = np.zeros((batch, self.out.size, self.omega.size), dtype=complex)
+                spectra = np.zeros((self.out.size, self.batch, self.omega.size), dtype=complex)
             results[quantity] = scipy.fft.irfft(spectra, n=self.n, axis=-1, workers=self.workers)
             del spectra
         u, v = results["u"], results["v"]
         a = results.get("a")
-        for rows, q, q_dot, q_ddot in self.extras:
-            u += np.matmul(rows, q)
-            v += np.matmul(rows, q_dot)
+        for rows, q, q_dot, q_ddot in self.extras:  # (r, batch, n_t) modal time series
+            _add_modes(u, rows, q)
+            _add_modes(v, rows, q_dot)
             if a is not None:
-                a += np.matmul(rows, q_ddot)
+                _add_modes(a, rows, q_ddot)
         u, v = u[..., :n_out], v[..., :n_out]
         if a is None:
             # the equation of motion at the samples, in physical coordinates (all dofs here)
-            a = system.acceleration(self.f[..., :n_out], u, v)
+            f = np.moveaxis(self.f[..., :n_out], 0, 1)
+            a = system.acceleration(
+                f.reshape(f.shape[0], -1), u.reshape(u.shape[0], -1), v.reshape(v.shape[0], -1)
+            ).reshape(u.shape)
         else:
             a = a[..., :n_out]
-        return u, v, a
+        return tuple(np.moveaxis(x, 0, 1) for x in (u, v, a))
+
+
+def _add_modes(out, rows, modal):
+    """out (n_out, batch, n) += rows (n_out, r) @ modal (r, batch, n), in place."""
+    r = modal.shape[0]
+    gemm_into(out.reshape(out.shape[0], -1), rows, np.ascontiguousarray(modal).reshape(r, -1))
 
 
 @functools.lru_cache(maxsize=8)
@@ -542,10 +577,9 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     Each mode is q'' + c q' + omega^2 q = p(t), with characteristic values lam1, lam2
     (eq. 42) and transition matrix Phi = exp(A dt) over one sample. The transient (and, for
     a hold, the periodic part) is rational in w_n = exp(-i w_n dt) over the common
-    denominator ``(1 - mu1 w_n)(1 - mu2 w_n) = 1 - tr(Phi) w_n + det(Phi) w_n^2``. All
-    modal spectra go to the output dofs in one matrix product per quantity, over the basis
-    [P, P', 1/den, w/den] (P, P' the periodic parts): the transient's A/den - B w/den needs
-    no array per case and mode.
+    denominator ``(1 - mu1 w_n)(1 - mu2 w_n) = 1 - tr(Phi) w_n + det(Phi) w_n^2``, so that
+    the transient of every case is a combination of two per-mode factors, 1/den and w/den,
+    and goes to the output dofs in the same matrix product as the periodic part.
     """
     shapes, omega_k, c = modes.shapes, modes.omega, modes.c
     rigid = modes.rigid
@@ -553,26 +587,31 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     w, back, dt, n = spectrum.omega, spectrum.back, spectrum.dt, spectrum.n
     lam1, lam2 = characteristic_values(omega_k, c)
     # Eq. (38)-(39): modal force and modal initial conditions (Phi^-1 = Phi^T M)
-    p = spectrum.modal_force(shapes.T)  # (batch, m, bins)
-    batch = p.shape[0]
+    p = spectrum.modal_force(shapes.T)  # (m, batch, bins)
     q0, q0_dot = mu0 @ shapes, mv0 @ shapes  # (batch, m)
     phi = free_response_matrix(omega_k, c, dt)
     p11, p12, p21, p22 = phi
-    # the basis, in this order so that u and v each use three contiguous blocks:
-    # [P, 1/den, w/den, P', p (for the modal acceleration)]
-    blocks = 5 if spectrum.a_needed else 4
-    basis = np.empty((batch, blocks * m, w.size), dtype=complex)
-    periodic_q, periodic_v = basis[:, :m], basis[:, 3 * m : 4 * m]
-    inverse = basis[0, m : 2 * m]
+    batch = p.shape[1]
+    single = batch == 1
+    if single:
+        # one case: the periodic parts and the factors in one array, in this order, so that
+        # each quantity is one matrix product over three contiguous blocks:
+        # [P, 1/den, w/den, P', p'' (the modal acceleration, when needed)]
+        stack = np.empty(((5 if spectrum.a_needed else 4) * m, 1, w.size), dtype=complex)
+        factors = stack[m : 3 * m, 0].reshape(2, m, w.size)
+        targets = (stack[:m], stack[3 * m : 4 * m])
+    else:
+        factors = np.empty((2, m, w.size), dtype=complex)  # 1/den and w/den
+        targets = (None, None)
     on_circle = _inverse_denominator(
-        p11 + p22, np.exp(-c * dt), lam1, lam2, spectrum, rigid, inverse
+        p11 + p22, np.exp(-c * dt), lam1, lam2, spectrum, rigid, factors[0]
     )
-    np.multiply(inverse, back, out=basis[0, 2 * m : 3 * m])
-    if batch > 1:
-        basis[1:, m : 3 * m] = basis[0, m : 3 * m]
+    np.multiply(factors[0], back, out=factors[1])
     mean_drive = None
     if spectrum.held:
-        mean_drive = _held_periodic(spectrum, modes, p, phi, inverse, periodic_q, periodic_v)
+        periodic_q, periodic_v, mean_drive = _held_periodic(
+            spectrum, modes, p, phi, factors[0], targets
+        )
     else:
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10)
         dynamic_stiffness = np.empty((m, w.size), dtype=complex)
@@ -580,11 +619,14 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
         np.multiply(c[:, None], w, out=dynamic_stiffness.imag)
         dynamic_stiffness[rigid, 0] = 1.0  # the mean force on a rigid mode: time domain below
         _check_resonance_trig(lam1, w, rigid, omega_k)
-        np.divide(p, dynamic_stiffness, out=periodic_q)
+        if single:
+            periodic_q = np.divide(p, dynamic_stiffness[:, None, :], out=targets[0])
+        else:  # with a batch, one division per mode and bin, then products
+            periodic_q = p * (1.0 / dynamic_stiffness)[:, None, :]
         del dynamic_stiffness
-        periodic_q[:, rigid, 0] = 0.0
+        periodic_q[rigid, :, 0] = 0.0
         # Eq. (35): spectra of the steady-state velocity
-        np.multiply(periodic_q, spectrum.i_omega, out=periodic_v)
+        periodic_v = np.multiply(periodic_q, spectrum.i_omega, out=targets[1])
     # Eq. (57c, d): what the transient must supply at t0 (divided by N)
     x0 = q0 - spectrum.value_at_t0(periodic_q)
     x0_dot = q0_dot - spectrum.value_at_t0(periodic_v)
@@ -592,35 +634,36 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     num_a, num_b, num_a_dot, num_b_dot = _transient_numerators(
         omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, rigid
     )
-    rows = shapes[spectrum.out].astype(complex)
-
-    def weights(*columns):
-        return np.concatenate(
-            [np.broadcast_to(col, (batch,) + rows.shape) for col in columns], axis=-1
-        )
-
-    def scaled(coefficient):  # rows scaled per case and mode: (batch, n_out, m)
-        return rows[None] * coefficient[:, None, :]
-
-    spectrum.add_spectra("u", weights(rows, scaled(num_a), scaled(-num_b)), basis[:, : 3 * m])
-    spectrum.add_spectra(
-        "v", weights(scaled(num_a_dot), scaled(-num_b_dot), rows), basis[:, m : 4 * m]
-    )
+    rows = shapes[spectrum.out]
+    terms = {
+        "u": (periodic_q, np.stack([num_a, -num_b], axis=1)),  # coefficients (batch, 2, m)
+        "v": (periodic_v, np.stack([num_a_dot, -num_b_dot], axis=1)),
+    }
     if spectrum.a_needed:
         # the modal equation of motion at the samples, bin by bin: q'' = p - c q' - omega^2 q
-        basis[:, 4 * m :] = p
-        accel_a = -c * num_a_dot - omega_k**2 * num_a
-        accel_b = -c * num_b_dot - omega_k**2 * num_b
-        spectrum.add_spectra(
-            "a",
-            weights(rows * -(omega_k**2), scaled(accel_a), scaled(-accel_b), rows * -c, rows),
-            basis,
-        )
-    del basis
+        p -= c[:, None, None] * periodic_v
+        p -= (omega_k**2)[:, None, None] * periodic_q
+        accel = [-c * num_a_dot - omega_k**2 * num_a, c * num_b_dot + omega_k**2 * num_b]
+        terms["a"] = (p, np.stack(accel, axis=1))
+        if single:
+            stack[4 * m :] = p
+    for quantity, (modal, coefficients) in terms.items():
+        if single:
+            first, second = rows * coefficients[0, 0], rows * coefficients[0, 1]
+            blocks = {
+                "u": (slice(0, 3 * m), [rows, first, second]),
+                "v": (slice(m, 4 * m), [first, second, rows]),
+                "a": (slice(m, 5 * m), [first, second, np.zeros_like(rows), rows]),
+            }[quantity]
+            weights = np.concatenate(blocks[1], axis=1)
+            term = matmul_new(weights, stack[blocks[0], 0], complex)[:, None, :]
+        else:
+            term = spectrum.project(rows, modal, coefficients, factors)
+        spectrum.add_spectra(quantity, term)
+    del periodic_q, periodic_v, factors
     if on_circle is not None:
         _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, lam1, lam2, x0, x0_dot)
     if rigid.any():
-        mean_force = p[:, rigid, 0].real / n
         held_drive = None if mean_drive is None else mean_drive[:, rigid]
         _rigid_time_domain(
             spectrum,
@@ -628,7 +671,7 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
             c[rigid],
             x0[:, rigid],
             x0_dot[:, rigid],
-            mean_force,
+            spectrum.mean_force(shapes.T[rigid]),
             held_drive,
         )
 
@@ -712,18 +755,18 @@ def _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, lam1, l
         if spectrum.a_needed:
             values["a"] = -c[k] * h_dot - omega_k[k] ** 2 * h
         for quantity, value in values.items():
-            spectrum.spectra[quantity][:, :, bins] += rows[None, :, k, None] * value[:, None, :]
+            spectrum.spectra[quantity][:, :, bins] += rows[:, k, None, None] * value[None, :, :]
 
 
-def _held_periodic(spectrum, modes, p, phi, inverse, periodic_q, periodic_v):
+def _held_periodic(spectrum, modes, p, phi, inverse, targets=(None, None)):
     """Periodic solution of x_{r+1} = Phi x_r + d_r for a held force, per mode.
 
     ``d_r = Gamma0 f_r + Gamma1 (f_{r+1} - f_r)`` has the spectrum ``(g + h z_n) p_n`` with
     g = Gamma0 - Gamma1, h = Gamma1, z_n = exp(i w_n dt) (the cyclic shift; the wrap-around
     term d_{N-1} never reaches a sample). With ``(z - Phi)^-1 = w (I - w adj(Phi)) / den``:
     ``X_n = (a0 + a1 w + a2 w^2) p_n / den``, a0 = h, a1 = g - adj(Phi) h, a2 = -adj(Phi) g
-    (real coefficients: real arithmetic). Writes the displacement and velocity spectra into
-    `periodic_q`, `periodic_v` and returns the mean drive of each mode (batch, m, 2).
+    (real coefficients: real arithmetic). Returns the displacement and velocity spectra
+    (m, batch, bins) and the mean drive of each mode (batch, m, 2).
     """
     omega_k, c, rigid = modes.omega, modes.c, modes.rigid
     w, back, dt, n = spectrum.omega, spectrum.back, spectrum.dt, spectrum.n
@@ -739,7 +782,8 @@ def _held_periodic(spectrum, modes, p, phi, inverse, periodic_q, periodic_v):
     g, h = gamma0 - gamma1, gamma1
     a0, a1, a2 = h, g - np.einsum("mij,mj->mi", adjugate, h), -np.einsum("mij,mj->mi", adjugate, g)
     cos1, sin1, cos2, sin2 = spectrum.trig
-    for component, target in enumerate((periodic_q, periodic_v)):
+    periodic = []
+    for component in (0, 1):
         # (a0 + a1 w + a2 w^2) / den, with w = cos - i sin
         polynomial = np.empty(inverse.shape, dtype=complex)
         np.multiply(a1[:, component, None], cos1, out=polynomial.real)
@@ -749,18 +793,19 @@ def _held_periodic(spectrum, modes, p, phi, inverse, periodic_q, periodic_v):
         polynomial.imag += a2[:, component, None] * sin2
         np.negative(polynomial.imag, out=polynomial.imag)
         polynomial *= inverse
-        np.multiply(polynomial, p, out=target)
+        periodic.append(np.multiply(p, polynomial[:, None, :], out=targets[component]))
         del polynomial
-    mean_drive = gamma0[None] * (p[:, :, 0].real / n)[..., None]  # (batch, m, 2)
+    periodic_q, periodic_v = periodic
+    mean_drive = gamma0[None] * spectrum.mean_force(modes.shapes.T)[..., None]  # (batch, m, 2)
     corrections = spectrum.exact_corrections(A, B, gamma0, gamma1, modes.shapes.T)
     if corrections is not None:  # (m, 2, bins): the exact terms of split intervals
         mean_drive = mean_drive + corrections[None, :, :, 0].real / n
         adjusted = corrections - back * np.einsum("mij,mjn->min", adjugate, corrections)
-        periodic_q += (back * adjusted[:, 0] * inverse)[None]
-        periodic_v += (back * adjusted[:, 1] * inverse)[None]
-    periodic_q[:, rigid, 0] = 0.0  # the mean drive of a rigid mode: time domain
-    periodic_v[:, rigid, 0] = 0.0
-    return mean_drive
+        periodic_q += (back * adjusted[:, 0] * inverse)[:, None, :]
+        periodic_v += (back * adjusted[:, 1] * inverse)[:, None, :]
+    periodic_q[rigid, :, 0] = 0.0  # the mean drive of a rigid mode: time domain
+    periodic_v[rigid, :, 0] = 0.0
+    return periodic_q, periodic_v, mean_drive
 
 
 def _transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, rigid):
@@ -805,17 +850,20 @@ def _rigid_time_domain(spectrum, shapes_r, c_r, x0, x0_dot, mean_force, held_dri
     The transient is exp(A tau) x_h0 with A = [[0, 1], [0, -c]]; the mean force f gives
     ``q = f tau^2 phi2(-c tau)``, ``q' = f tau phi1(-c tau)`` (trig, a constant force), and a
     held force's mean drive d gives ``x_r = sum_{j<r} Phi^j d`` (zoh, foh, exact).
+    Arrays (r, batch, n_t).
     """
     tau = spectrum.tau[None, None, :]
-    c = c_r[None, :, None]
-    p11, p12, p21, p22 = free_response_matrix(0.0, c, tau)  # (1, r, N)
-    q = p11 * x0[..., None] + p12 * x0_dot[..., None]
-    q_dot = p21 * x0[..., None] + p22 * x0_dot[..., None]
+    c = c_r[:, None, None]
+    p11, p12, p21, p22 = free_response_matrix(0.0, c, tau)  # (r, 1, N)
+    x0, x0_dot = x0.T[..., None], x0_dot.T[..., None]
+    q = p11 * x0 + p12 * x0_dot
+    q_dot = p21 * x0 + p22 * x0_dot
     if held_drive is None:
-        q = q + mean_force[..., None] * tau**2 * phi2(-c * tau).real
-        q_dot = q_dot + mean_force[..., None] * tau * phi1(-c * tau).real
+        f = mean_force.T[..., None]
+        q = q + f * tau**2 * phi2(-c * tau).real
+        q_dot = q_dot + f * tau * phi1(-c * tau).real
     else:
-        d0, d1 = held_drive[..., 0, None], held_drive[..., 1, None]
+        d0, d1 = held_drive[..., 0].T[..., None], held_drive[..., 1].T[..., None]
         q = q + _sum_before(p11 * d0 + p12 * d1)
         q_dot = q_dot + _sum_before(p21 * d0 + p22 * d1)
     # q'' = p - c q': the force is in the spectral part, -c q' of these terms here
@@ -843,12 +891,16 @@ def _unit_circle_factor(lam, w, dt):
 
 
 def _add_first_order(spectrum: _Spectrum, modes: _FirstOrderModes, mu0, mv0) -> None:
-    """Complex modes of the first-order form: periodic part and transient (non-classical)."""
+    """Complex modes of the first-order form: periodic part and transient (non-classical).
+
+    Arrays (2e, batch, bins): y' = lam y + g f for each complex mode, z = [q; q'] = V y.
+    """
     w, back, dt, n = spectrum.omega, spectrum.back, spectrum.dt, spectrum.n
     lam, vectors = modes.lam, modes.vectors
     e = modes.shapes.shape[1]
     zero = lam == 0
-    drive = spectrum.modal_force(modes.gain)  # (batch, 2e, bins): y' = lam y + g f
+    drive = spectrum.modal_force(modes.gain)  # (2e, batch, bins)
+    mean_drive = (modes.gain[:, spectrum.loaded] @ spectrum.force[:, :, 0]).T / n  # (batch, 2e)
     if spectrum.held:
         A = lam[:, None, None]
         B = np.ones((lam.size, 1, 1))
@@ -856,49 +908,54 @@ def _add_first_order(spectrum: _Spectrum, modes: _FirstOrderModes, mu0, mv0) -> 
         _check_resonance_held(lam, w, dt, zero, np.abs(lam), "complex mode")
         factor = _unit_circle_factor(lam, w, dt)
         # d_r = (g + h z_n) y-input, and (z - mu)^-1 = w / (1 - mu w)
-        drive = drive * (gamma0 - gamma1 + gamma1 / back[None, :])[None]
+        hold = gamma0 - gamma1 + gamma1 / back[None, :]  # (2e, bins)
         corrections = spectrum.exact_corrections(A, B, gamma0, gamma1, modes.gain)
+        drive = drive * hold[:, None, :]
         if corrections is not None:
-            drive = drive + corrections[None, :, 0]
-        mean_drive = drive[:, :, 0] / n
-        drive[:, zero, 0] = 0.0
+            drive = drive + corrections[:, 0][:, None, :]
+        mean_drive = drive[:, :, 0].T / n
+        drive[zero, :, 0] = 0.0
         factor[zero, 0] = 1.0
-        periodic = drive * (back / factor)
+        periodic = drive * (back / factor)[:, None, :]
     else:
         denominator = 1j * w[None, :] - lam[:, None]
-        mean_drive = drive[:, :, 0] / n
-        drive[:, zero, 0] = 0.0
+        drive[zero, :, 0] = 0.0
         denominator[zero, 0] = 1.0
         _check_resonance_trig(lam, w, zero, np.abs(lam), "complex mode")
-        periodic = drive / denominator
+        periodic = drive / denominator[:, None, :]
         if n % 2 == 0:
             # the Nyquist term is a cosine: half at +w and half at -w
             nyquist = w[-1]
-            periodic[..., -1] = (
-                drive[..., -1] * 0.5 * (1 / (1j * nyquist - lam) + 1 / (-1j * nyquist - lam))
-            )
-    state_periodic = np.matmul(vectors, periodic)  # spectra of z = [q; q']
-    z0 = np.concatenate([mu0 @ modes.shapes, mv0 @ modes.shapes], axis=-1)
+            half = 0.5 * (1 / (1j * nyquist - lam) + 1 / (-1j * nyquist - lam))
+            periodic[..., -1] = drive[..., -1] * half[:, None]
+    size = 2 * e
+
+    def to_state(x):  # vectors @ x over modes, for every case and bin
+        return (vectors @ x.reshape(size, -1)).reshape(x.shape)
+
+    state_periodic = to_state(periodic)  # spectra of z = [q; q']
+    z0 = np.concatenate([mu0 @ modes.shapes, mv0 @ modes.shapes], axis=-1)  # (batch, 2e)
     constants = (z0 - spectrum.value_at_t0(state_periodic)) @ modes.inverse.T  # (batch, 2e)
-    transient = constants[..., None] * geometric_dft(lam, w, dt, n)[None]
-    state = state_periodic + np.matmul(vectors, transient)
-    q, q_dot = state[:, :e], state[:, e:]
-    acceleration = None
+    transient = constants.T[:, :, None] * geometric_dft(lam, w, dt, n)[:, None, :]
+    state = state_periodic + to_state(transient)
+    q, q_dot = state[:e], state[e:]
+    rows = modes.shapes[spectrum.out]
+    spectrum.add_spectra("u", spectrum.project(rows, q))
+    spectrum.add_spectra("v", spectrum.project(rows, q_dot))
     if spectrum.a_needed:
-        acceleration = (
-            spectrum.modal_force(modes.shapes.T)
-            - np.matmul(modes.damping, q_dot)
-            - (modes.omega**2)[:, None] * q
-        )
-    spectrum.add(modes.shapes, q, q_dot, acceleration)
+        q_ddot = spectrum.modal_force(modes.shapes.T)
+        q_ddot -= (modes.damping @ q_dot.reshape(e, -1)).reshape(q_dot.shape)
+        q_ddot -= (modes.omega**2)[:, None, None] * q
+        spectrum.add_spectra("a", spectrum.project(rows, q_ddot))
     if zero.any():
         # y' = g f with a constant mean drive: y = mean t (trig), y_r = r mean (holds)
         ramp = spectrum.tau if not spectrum.held else np.arange(n, dtype=float)
-        y = mean_drive[:, zero, None] * ramp
-        z = np.matmul(vectors[:, zero], y).real
-        q_t, q_dot_t = z[:, :e], z[:, e:]
-        q_ddot_t = -np.matmul(modes.damping, q_dot_t) - (modes.omega**2)[:, None] * q_t
-        spectrum.extras.append((modes.shapes[spectrum.out], q_t, q_dot_t, q_ddot_t))
+        y = mean_drive.T[zero][:, :, None] * ramp  # (zeros, batch, n_t)
+        z = (vectors[:, zero] @ y.reshape(y.shape[0], -1)).real.reshape(size, y.shape[1], n)
+        q_t, q_dot_t = z[:e], z[e:]
+        q_ddot_t = -(modes.damping @ q_dot_t.reshape(e, -1)).reshape(q_dot_t.shape)
+        q_ddot_t -= (modes.omega**2)[:, None, None] * q_t
+        spectrum.extras.append((rows, q_t, q_dot_t, q_ddot_t))
 
 
 def _refuse_resonance(k, n, w_n, frequency, label, held):

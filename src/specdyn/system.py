@@ -12,6 +12,7 @@ import scipy.sparse.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from specdyn import _validation as check
+from specdyn._blas import gemm_into, matmul_new
 
 #: Damping is classical when ||C M^-1 K - K M^-1 C|| <= CLASSICAL_RTOL (||C M^-1 K|| + ||K M^-1 C||).
 CLASSICAL_RTOL = 1e-8
@@ -106,15 +107,20 @@ class System:
         self.M, self.C, self.K = mass, damping, stiffness
 
     @classmethod
-    def rayleigh(cls, M: ArrayLike, K: ArrayLike, alpha: float, beta: float) -> System:
-        """A system with Rayleigh damping ``C = alpha M + beta K``."""
-        mass = check.square_matrix(M, "M")
-        stiffness = check.square_matrix(K, "K")
+    def rayleigh(
+        cls, M: ArrayLike, K: ArrayLike, alpha: float, beta: float, **truncation
+    ) -> System:
+        """A system with Rayleigh damping ``C = alpha M + beta K`` (M, K dense or sparse;
+        `truncation`: ``modes=`` or ``cutoff=`` as for `System`)."""
+        mass, stiffness = (
+            x if scipy.sparse.issparse(x) else check.square_matrix(x, name)
+            for x, name in ((M, "M"), (K, "K"))
+        )
         if mass.shape != stiffness.shape:
             raise ValueError(
                 f"`M` and `K` must have the same shape; got {mass.shape} and {stiffness.shape}"
             )
-        return cls(mass, alpha * mass + beta * stiffness, stiffness)
+        return cls(mass, alpha * mass + beta * stiffness, stiffness, **truncation)
 
     @classmethod
     def rayleigh_from_ratios(
@@ -345,11 +351,14 @@ class System:
         `f`, `u`, `v` are (n_dof, n_t), or (batch, n_dof, n_t).
         """
         minv, minv_c, minv_k = self._mass_inverse_products
+        if f.ndim == 2 and u.ndim == 2 and v.ndim == 2:
+            a = matmul_new(minv, f, float)
+            gemm_into(a, minv_c, v, alpha=-1.0)
+            gemm_into(a, minv_k, u, alpha=-1.0)
+            return a
         a = np.matmul(minv, f)
-        scratch = np.matmul(minv_c, v)
-        a -= scratch
-        np.matmul(minv_k, u, out=scratch)
-        a -= scratch
+        a -= np.matmul(minv_c, v)
+        a -= np.matmul(minv_k, u)
         return a
 
     def _require_full(self, what: str) -> None:

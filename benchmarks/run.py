@@ -1,0 +1,343 @@
+"""specdyn against its peers, timed in the same run, with the accuracy of each.
+
+    python benchmarks/run.py            # the full run (a few minutes on 2 cores)
+    python benchmarks/run.py --quick    # smaller sizes, to check that it runs
+
+Peers: scipy.signal.lsim (first-order hold), python-control forced_response (when
+installed), scipy.integrate.solve_ivp (RK45), specdyn's RK4 and Newmark (fixed-step loops),
+and the FFT floor: one rfft and two irfft of the same force array. Accuracy is the largest
+error over the dofs against an exact reference, relative to the largest |u| of the reference.
+Each time is the median of repeated calls (at least 3, at most 7, after one warm-up call).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+import scipy
+import scipy.fft
+import scipy.integrate
+import scipy.signal
+import scipy.sparse
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "src"))
+import specdyn as sd  # noqa: E402
+from specdyn import paper  # noqa: E402
+
+try:
+    import control
+except ImportError:  # optional peer
+    control = None
+
+LINES: list[str] = []
+
+
+def say(text: str = "") -> None:
+    print(text, flush=True)
+    LINES.append(text)
+
+
+def median_time(run, budget: float = 1.0, repeats: int = 7) -> float:
+    run()  # warm-up: imports, caches, FFT plans
+    times = []
+    while len(times) < 3 or (len(times) < repeats and sum(times) < budget):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def peak_memory(run) -> int:
+    tracemalloc.start()
+    try:
+        run()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def error(u, reference) -> float:
+    return float(np.abs(u - reference).max() / np.abs(reference).max())
+
+
+def machine_line() -> str:
+    cpu = platform.processor() or "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as handle:
+            cpu = next(line.split(":", 1)[1].strip() for line in handle if "model name" in line)
+    except (OSError, StopIteration):
+        pass
+    return (
+        f"machine: {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}; "
+        f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
+        f"python-control {control.__version__ if control else 'not installed'}; "
+        f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE', 'unset')}"
+    )
+
+
+def state_space(system):
+    A, B = system.state_matrices
+    n = system.n_dof
+    return A, B, np.eye(2 * n)[:n], np.zeros((n, n))
+
+
+def fft_floor(f):
+    n = f.shape[-1]
+    spectrum = scipy.fft.rfft(f, axis=-1)
+    return scipy.fft.irfft(spectrum, n=n, axis=-1), scipy.fft.irfft(spectrum, n=n, axis=-1)
+
+
+def rk4_loop(A, B, f, dt, x0):
+    """A hand-written RK4 loop with the force linearly interpolated at the half steps."""
+    x = x0.copy()
+    out = np.empty((x0.size, f.shape[1]))
+    out[:, 0] = x
+    b = B @ f
+    for i in range(f.shape[1] - 1):
+        b0, b1 = b[:, i], b[:, i + 1]
+        bm = 0.5 * (b0 + b1)
+        k1 = A @ x + b0
+        k2 = A @ (x + 0.5 * dt * k1) + bm
+        k3 = A @ (x + 0.5 * dt * k2) + bm
+        k4 = A @ (x + dt * k3) + b1
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        out[:, i + 1] = x
+    return out
+
+
+def paper_cases(sizes, slow_up_to):
+    say("## Case 1: the paper's 3-dof system, random force on every dof")
+    say()
+    say(
+        "Force: standard normal samples on all three dofs, T = 5 s, the paper's initial "
+        "conditions. Exact reference: lsim (first-order hold is exact for straight lines "
+        "between samples); 'trig' reads the same samples as their trigonometric interpolant, "
+        "so its difference from the reference is that of the interpolation, not an error of "
+        "the solver. Ratios: peer time / specdyn time (trig, foh)."
+    )
+    say()
+    system = paper.paper_system()
+    u0, v0 = paper.paper_initial_conditions()
+    A, B, Cm, D = state_space(system)
+    lti = scipy.signal.StateSpace(A, B, np.eye(6), np.zeros((6, 3)))
+    header = (
+        "| N | sam trig (ms) | sam foh (ms) | FFT floor (ms) | trig / floor | foh / floor "
+        "| peer | peer (ms) | peer / trig | peer / foh | peer error | sam trig error "
+        "| sam foh error | sam peak memory / returned |"
+    )
+    say(header)
+    say("|" + "---|" * 14)
+    results = {}
+    for n in sizes:
+        t = np.arange(n) * (paper.PERIOD / n)
+        dt = t[1]
+        f = np.random.default_rng(n).standard_normal((3, n))
+        x0 = np.concatenate([u0, v0])
+        trig = median_time(lambda: sd.solve(system, t, f, u0, v0))
+        foh = median_time(lambda: sd.solve(system, t, f, u0, v0, interpolation="foh"))
+        floor = median_time(lambda: fft_floor(f))
+        reference = scipy.signal.lsim(lti, f.T, t, X0=x0)[1][:, :3].T
+        u_trig = sd.solve(system, t, f, u0, v0).u
+        u_foh = sd.solve(system, t, f, u0, v0, interpolation="foh").u
+        response = sd.solve(system, t, f, u0, v0)
+        returned = response.u.nbytes * 3
+        memory = peak_memory(lambda: sd.solve(system, t, f, u0, v0)) / returned
+        results[n] = {"trig": trig, "foh": foh, "floor": floor, "memory": memory}
+
+        peers = [("lsim (foh)", lambda: scipy.signal.lsim(lti, f.T, t, X0=x0)[1][:, :3].T)]
+        if control is not None and n <= slow_up_to:
+            plant = control.ss(A, B, np.eye(6), np.zeros((6, 3)))
+            peers.append(
+                (
+                    "control forced_response",
+                    lambda: control.forced_response(plant, T=t, U=f, X0=x0).outputs[:3],
+                )
+            )
+        if n <= 2**12:  # solve_ivp takes seconds per call already
+
+            def rk45():
+                def rhs(s, x):
+                    return A @ x + B @ np.array([np.interp(s, t, row) for row in f])
+
+                return scipy.integrate.solve_ivp(
+                    rhs, (t[0], t[-1]), x0, t_eval=t, rtol=1e-8, atol=1e-12
+                ).y[:3]
+
+            peers.append(("solve_ivp RK45 rtol 1e-8", rk45))
+        if n <= slow_up_to:
+            peers.append(("RK4 loop, step dt", lambda: rk4_loop(A, B, f, dt, x0)[:3]))
+            peers.append(
+                (
+                    "specdyn newmark (avg. accel.)",
+                    lambda: sd.solve(system, t, f, u0, v0, method="newmark").u,
+                )
+            )
+        for k, (name, run) in enumerate(peers):
+            seconds = median_time(run, budget=2.0, repeats=1 if name.startswith("solve_ivp") else 3)
+            u_peer = run()
+            results[n][name] = seconds
+            first = k == 0
+            cells = [
+                str(n) if first else "",
+                f"{1e3 * trig:.2f}" if first else "",
+                f"{1e3 * foh:.2f}" if first else "",
+                f"{1e3 * floor:.2f}" if first else "",
+                f"{trig / floor:.2f}" if first else "",
+                f"{foh / floor:.2f}" if first else "",
+                name,
+                f"{1e3 * seconds:.1f}",
+                f"{seconds / trig:.1f}",
+                f"{seconds / foh:.1f}",
+                f"{error(u_peer, reference):.1e}",
+                f"{error(u_trig, reference):.1e}" if first else "",
+                f"{error(u_foh, reference):.1e}" if first else "",
+                f"{memory:.2f}" if first else "",
+            ]
+            say("| " + " | ".join(cells) + " |")
+    say()
+    return results
+
+
+def batch_case(batch, samples):
+    say(f"## Case 2: a batch of {batch} records, 3 dofs, {samples} samples each")
+    say()
+    system = paper.paper_system()
+    t = np.arange(samples) * (paper.PERIOD / samples)
+    forces = np.random.default_rng(1).standard_normal((batch, 3, samples))
+    A, B, _, _ = state_space(system)
+    lti = scipy.signal.StateSpace(A, B, np.eye(6), np.zeros((6, 3)))
+    trig = median_time(lambda: sd.solve(system, t, forces))
+    foh = median_time(lambda: sd.solve(system, t, forces, interpolation="foh"))
+    floor = median_time(lambda: fft_floor(forces))
+    one_by_one = median_time(lambda: [sd.solve(system, t, f) for f in forces], repeats=3)
+    lsim_all = median_time(
+        lambda: [scipy.signal.lsim(lti, f.T, t)[1] for f in forces], budget=5.0, repeats=3
+    )
+    batched = sd.solve(system, t, forces, interpolation="foh").u
+    reference = np.stack([scipy.signal.lsim(lti, f.T, t)[1][:, :3].T for f in forces])
+    returned = batched.nbytes * 3
+    memory = peak_memory(lambda: sd.solve(system, t, forces)) / returned
+    say("| what | time (ms) | ratio |")
+    say("|---|---|---|")
+    say(f"| sam trig, batch in one pass | {1e3 * trig:.1f} | {trig / floor:.2f} x FFT floor |")
+    say(f"| sam foh, batch in one pass | {1e3 * foh:.1f} | {foh / floor:.2f} x FFT floor |")
+    say(f"| FFT floor (rfft + 2 irfft of the batch array) | {1e3 * floor:.1f} | 1 |")
+    say(
+        f"| sam trig, one record at a time | {1e3 * one_by_one:.1f} | {one_by_one / trig:.1f} x batch |"
+    )
+    say(
+        f"| lsim (foh), one record at a time | {1e3 * lsim_all:.1f} | {lsim_all / foh:.1f} x sam foh batch |"
+    )
+    say()
+    say(
+        f"sam foh batch error against lsim: {error(batched, reference):.1e}; "
+        f"peak traced memory / returned arrays: {memory:.2f}"
+    )
+    say()
+    return {"trig": trig, "foh": foh, "floor": floor}
+
+
+def chain_case(n_dof, n_modes, samples):
+    say(f"## Case 3: a {n_dof}-dof chain, {n_modes} modes, against a full Newmark run")
+    say()
+    k, m = 1.0e6, 10.0
+    main = np.full(n_dof, 2 * k)
+    main[-1] = k
+    K = scipy.sparse.diags(
+        [main, -k * np.ones(n_dof - 1), -k * np.ones(n_dof - 1)], [0, 1, -1], format="csr"
+    )
+    M = scipy.sparse.identity(n_dof, format="csr") * m
+    C = 0.05 * M + 1.0e-5 * K
+    dt = 0.002
+    t = np.arange(samples) * dt
+    f = np.zeros((n_dof, samples))
+    rng = np.random.default_rng(3)
+    f[-1] = 1.0e3 * np.convolve(rng.standard_normal(samples), np.ones(25) / 25, mode="same")
+    truncated = sd.System(M, C, K, modes=n_modes)
+    full = sd.System(M, C, K)
+    build = median_time(lambda: sd.System(M, C, K, modes=n_modes).modes, repeats=3)
+    sam = median_time(lambda: sd.solve(truncated, t, f, interpolation="foh"), repeats=3)
+    newmark = median_time(lambda: sd.solve(truncated, t, f, method="newmark"), repeats=3)
+    exact = sd.solve(full, t, f, method="modal").u  # all modes, exact for straight lines
+    u_sam = sd.solve(truncated, t, f, interpolation="foh").u
+    u_newmark = sd.solve(truncated, t, f, method="newmark").u
+    returned = u_sam.nbytes * 3
+    memory_sam = peak_memory(lambda: sd.solve(truncated, t, f, interpolation="foh")) / returned
+    memory_newmark = peak_memory(lambda: sd.solve(truncated, t, f, method="newmark")) / returned
+    say(
+        f"dt = {dt} s, {samples} samples, tip force (smoothed noise), Rayleigh damping; "
+        "exact reference: modal superposition of all modes, exact for straight lines between "
+        "samples."
+    )
+    say()
+    say("| method | time (ms) | error | peak memory / returned |")
+    say("|---|---|---|---|")
+    say(f"| eigsh for {n_modes} modes (once per model) | {1e3 * build:.1f} | | |")
+    say(
+        f"| sam foh, {n_modes} modes + static correction | {1e3 * sam:.1f} | {error(u_sam, exact):.1e} | {memory_sam:.2f} |"
+    )
+    say(
+        f"| newmark (average acceleration), full sparse model | {1e3 * newmark:.1f} | {error(u_newmark, exact):.1e} | {memory_newmark:.2f} |"
+    )
+    say()
+    say(f"newmark / sam: {newmark / sam:.1f}")
+    say()
+    return {"sam": sam, "newmark": newmark}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small sizes only")
+    parser.add_argument("--out", type=Path, help="also write the output (Markdown) here")
+    args = parser.parse_args()
+    say("# specdyn benchmarks")
+    say()
+    say(machine_line())
+    say()
+    if args.quick:
+        paper_results = paper_cases([2**11, 2**12], slow_up_to=2**12)
+        batch = batch_case(16, 1024)
+        chain = chain_case(200, 20, 1024)
+    else:
+        paper_results = paper_cases([2**k for k in range(11, 21)], slow_up_to=2**16)
+        batch = batch_case(256, 4096)
+        chain = chain_case(1000, 50, 4096)
+    say("## Targets")
+    say()
+    n16 = 2**16 if 2**16 in paper_results else max(paper_results)
+    n20 = 2**20 if 2**20 in paper_results else max(paper_results)
+    r16 = paper_results[n16]
+    r20 = paper_results[n20]
+    checks = [
+        (f"N = {n16}: lsim / sam trig >= 20", r16["lsim (foh)"] / r16["trig"], ">=", 20),
+        (f"N = {n16}: lsim / sam foh >= 20", r16["lsim (foh)"] / r16["foh"], ">=", 20),
+        (f"N = {n20}: sam (u, v, a) / FFT floor <= 2.0", r20["trig"] / r20["floor"], "<=", 2.0),
+        (f"N = {n20}: sam peak traced memory / returned arrays <= 3", r20["memory"], "<=", 3.0),
+        (
+            "batch: sam / FFT floor of the same array <= 2.5",
+            batch["trig"] / batch["floor"],
+            "<=",
+            2.5,
+        ),
+        ("chain: newmark (full) / sam (modes)", chain["newmark"] / chain["sam"], ">=", 1.0),
+    ]
+    say("| target | measured | met |")
+    say("|---|---|---|")
+    for name, value, sense, bound in checks:
+        met = value >= bound if sense == ">=" else value <= bound
+        say(f"| {name} | {value:.2f} | {'yes' if met else 'NO'} |")
+    if args.out:
+        args.out.write_text("\n".join(LINES) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
