@@ -13,6 +13,8 @@ Each time is the median of repeated calls (at least 3, at most 7, after one warm
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
+import multiprocessing
 import os
 import platform
 import statistics
@@ -113,6 +115,81 @@ def rk4_loop(A, B, f, dt, x0):
     return out
 
 
+def paper_size(n, slow_up_to):
+    """Case 1 at one N: (table rows, timings). Run in a fresh process for each N."""
+    system = paper.paper_system()
+    u0, v0 = paper.paper_initial_conditions()
+    A, B, _, _ = state_space(system)
+    lti = scipy.signal.StateSpace(A, B, np.eye(6), np.zeros((6, 3)))
+    t = np.arange(n) * (paper.PERIOD / n)
+    dt = t[1]
+    f = np.random.default_rng(n).standard_normal((3, n))
+    x0 = np.concatenate([u0, v0])
+    trig = median_time(lambda: sd.solve(system, t, f, u0, v0))
+    foh = median_time(lambda: sd.solve(system, t, f, u0, v0, interpolation="foh"))
+    floor = median_time(lambda: fft_floor(f))
+    reference = scipy.signal.lsim(lti, f.T, t, X0=x0)[1][:, :3].T
+    u_trig = sd.solve(system, t, f, u0, v0).u
+    u_foh = sd.solve(system, t, f, u0, v0, interpolation="foh").u
+    returned = u_trig.nbytes * 3
+    memory = peak_memory(lambda: sd.solve(system, t, f, u0, v0)) / returned
+    results = {"trig": trig, "foh": foh, "floor": floor, "memory": memory}
+
+    peers = [("lsim (foh)", lambda: scipy.signal.lsim(lti, f.T, t, X0=x0)[1][:, :3].T)]
+    if control is not None and n <= slow_up_to:
+        plant = control.ss(A, B, np.eye(6), np.zeros((6, 3)))
+        peers.append(
+            (
+                "control forced_response",
+                lambda: control.forced_response(plant, T=t, U=f, X0=x0).outputs[:3],
+            )
+        )
+    if n <= 2**12:  # solve_ivp takes seconds per call already
+
+        def rk45():
+            def rhs(s, x):
+                return A @ x + B @ np.array([np.interp(s, t, row) for row in f])
+
+            return scipy.integrate.solve_ivp(
+                rhs, (t[0], t[-1]), x0, t_eval=t, rtol=1e-8, atol=1e-12
+            ).y[:3]
+
+        peers.append(("solve_ivp RK45 rtol 1e-8", rk45))
+    if n <= slow_up_to:
+        peers.append(("RK4 loop, step dt", lambda: rk4_loop(A, B, f, dt, x0)[:3]))
+        peers.append(
+            (
+                "specdyn newmark (avg. accel.)",
+                lambda: sd.solve(system, t, f, u0, v0, method="newmark").u,
+            )
+        )
+    rows = []
+    for k, (name, run) in enumerate(peers):
+        repeats = 1 if name.startswith("solve_ivp") else 3
+        seconds = median_time(run, budget=2.0, repeats=repeats)
+        u_peer = run()
+        results[name] = seconds
+        first = k == 0
+        cells = [
+            str(n) if first else "",
+            f"{1e3 * trig:.2f}" if first else "",
+            f"{1e3 * foh:.2f}" if first else "",
+            f"{1e3 * floor:.2f}" if first else "",
+            f"{trig / floor:.2f}" if first else "",
+            f"{foh / floor:.2f}" if first else "",
+            name,
+            f"{1e3 * seconds:.1f}",
+            f"{seconds / trig:.1f}",
+            f"{seconds / foh:.1f}",
+            f"{error(u_peer, reference):.1e}",
+            f"{error(u_trig, reference):.1e}" if first else "",
+            f"{error(u_foh, reference):.1e}" if first else "",
+            f"{memory:.2f}" if first else "",
+        ]
+        rows.append("| " + " | ".join(cells) + " |")
+    return rows, results
+
+
 def paper_cases(sizes, slow_up_to):
     say("## Case 1: the paper's 3-dof system, random force on every dof")
     say()
@@ -121,87 +198,23 @@ def paper_cases(sizes, slow_up_to):
         "conditions. Exact reference: lsim (first-order hold is exact for straight lines "
         "between samples); 'trig' reads the same samples as their trigonometric interpolant, "
         "so its difference from the reference is that of the interpolation, not an error of "
-        "the solver. Ratios: peer time / specdyn time (trig, foh)."
+        "the solver. Ratios: peer time / specdyn time (trig, foh). Each N runs in a fresh "
+        "process, so that one size's memory does not slow the next."
     )
     say()
-    system = paper.paper_system()
-    u0, v0 = paper.paper_initial_conditions()
-    A, B, Cm, D = state_space(system)
-    lti = scipy.signal.StateSpace(A, B, np.eye(6), np.zeros((6, 3)))
-    header = (
+    say(
         "| N | sam trig (ms) | sam foh (ms) | FFT floor (ms) | trig / floor | foh / floor "
         "| peer | peer (ms) | peer / trig | peer / foh | peer error | sam trig error "
         "| sam foh error | sam peak memory / returned |"
     )
-    say(header)
     say("|" + "---|" * 14)
     results = {}
+    context = multiprocessing.get_context("spawn")
     for n in sizes:
-        t = np.arange(n) * (paper.PERIOD / n)
-        dt = t[1]
-        f = np.random.default_rng(n).standard_normal((3, n))
-        x0 = np.concatenate([u0, v0])
-        trig = median_time(lambda: sd.solve(system, t, f, u0, v0))
-        foh = median_time(lambda: sd.solve(system, t, f, u0, v0, interpolation="foh"))
-        floor = median_time(lambda: fft_floor(f))
-        reference = scipy.signal.lsim(lti, f.T, t, X0=x0)[1][:, :3].T
-        u_trig = sd.solve(system, t, f, u0, v0).u
-        u_foh = sd.solve(system, t, f, u0, v0, interpolation="foh").u
-        response = sd.solve(system, t, f, u0, v0)
-        returned = response.u.nbytes * 3
-        memory = peak_memory(lambda: sd.solve(system, t, f, u0, v0)) / returned
-        results[n] = {"trig": trig, "foh": foh, "floor": floor, "memory": memory}
-
-        peers = [("lsim (foh)", lambda: scipy.signal.lsim(lti, f.T, t, X0=x0)[1][:, :3].T)]
-        if control is not None and n <= slow_up_to:
-            plant = control.ss(A, B, np.eye(6), np.zeros((6, 3)))
-            peers.append(
-                (
-                    "control forced_response",
-                    lambda: control.forced_response(plant, T=t, U=f, X0=x0).outputs[:3],
-                )
-            )
-        if n <= 2**12:  # solve_ivp takes seconds per call already
-
-            def rk45():
-                def rhs(s, x):
-                    return A @ x + B @ np.array([np.interp(s, t, row) for row in f])
-
-                return scipy.integrate.solve_ivp(
-                    rhs, (t[0], t[-1]), x0, t_eval=t, rtol=1e-8, atol=1e-12
-                ).y[:3]
-
-            peers.append(("solve_ivp RK45 rtol 1e-8", rk45))
-        if n <= slow_up_to:
-            peers.append(("RK4 loop, step dt", lambda: rk4_loop(A, B, f, dt, x0)[:3]))
-            peers.append(
-                (
-                    "specdyn newmark (avg. accel.)",
-                    lambda: sd.solve(system, t, f, u0, v0, method="newmark").u,
-                )
-            )
-        for k, (name, run) in enumerate(peers):
-            seconds = median_time(run, budget=2.0, repeats=1 if name.startswith("solve_ivp") else 3)
-            u_peer = run()
-            results[n][name] = seconds
-            first = k == 0
-            cells = [
-                str(n) if first else "",
-                f"{1e3 * trig:.2f}" if first else "",
-                f"{1e3 * foh:.2f}" if first else "",
-                f"{1e3 * floor:.2f}" if first else "",
-                f"{trig / floor:.2f}" if first else "",
-                f"{foh / floor:.2f}" if first else "",
-                name,
-                f"{1e3 * seconds:.1f}",
-                f"{seconds / trig:.1f}",
-                f"{seconds / foh:.1f}",
-                f"{error(u_peer, reference):.1e}",
-                f"{error(u_trig, reference):.1e}" if first else "",
-                f"{error(u_foh, reference):.1e}" if first else "",
-                f"{memory:.2f}" if first else "",
-            ]
-            say("| " + " | ".join(cells) + " |")
+        with concurrent.futures.ProcessPoolExecutor(1, mp_context=context) as pool:
+            rows, results[n] = pool.submit(paper_size, n, slow_up_to).result()
+        for row in rows:
+            say(row)
     say()
     return results
 
@@ -260,7 +273,8 @@ def chain_case(n_dof, n_modes, samples):
     t = np.arange(samples) * dt
     f = np.zeros((n_dof, samples))
     rng = np.random.default_rng(3)
-    f[-1] = 1.0e3 * np.convolve(rng.standard_normal(samples), np.ones(25) / 25, mode="same")
+    # a tip force with content well below the 50th mode (about 49 rad/s): noise averaged over 0.5 s
+    f[-1] = 1.0e3 * np.convolve(rng.standard_normal(samples), np.ones(250) / 25, mode="same")
     truncated = sd.System(M, C, K, modes=n_modes)
     full = sd.System(M, C, K)
     build = median_time(lambda: sd.System(M, C, K, modes=n_modes).modes, repeats=3)

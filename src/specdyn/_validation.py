@@ -80,11 +80,13 @@ def time_grid(t: ArrayLike) -> tuple[NDArray[np.float64], float]:
     dt = (times[-1] - times[0]) / (times.size - 1)
     if not dt > 0:
         raise ValueError("`t` must be increasing")
-    steps = np.diff(times)
-    tolerance = TIME_STEP_RTOL * dt + 8 * np.finfo(float).eps * np.abs(times).max()
-    deviation = np.abs(steps - dt)
+    deviation = np.diff(times)
+    deviation -= dt
+    np.abs(deviation, out=deviation)
+    tolerance = TIME_STEP_RTOL * dt + 8 * np.finfo(float).eps * max(abs(times[0]), abs(times[-1]))
     worst = int(np.argmax(deviation))
     if deviation[worst] > tolerance:
+        steps = np.diff(times)
         raise ValueError(
             f"`t` is not equally spaced: step {worst} (from t={times[worst]:.6g} to "
             f"t={times[worst + 1]:.6g}) is {steps[worst]:.6g}, mean step is {dt:.6g}"

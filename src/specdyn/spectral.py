@@ -323,7 +323,7 @@ def solve_sam(
     out = np.arange(system.n_dof) if dofs is None else np.asarray(dofs)
     second, first = modal_forms(system)
     # Eq. (57c, d) use Phi^-1 = Phi^T M: the modal initial conditions need M u0, M v0
-    mu0, mv0 = (system.M @ u0.T).T, (system.M @ v0.T).T
+    mu0, mv0 = (system.M @ u0.T).T, (system.M @ v0.T).T  # small: (n, n) @ (n, batch)
     # a batch goes through in chunks of about CHUNK_BYTES of spectra, which stay in cache
     chunk = max(1, CHUNK_BYTES // (16 * f.shape[1] * t.size))
     if chunk < f.shape[0]:
@@ -402,7 +402,7 @@ class _Spectrum:
         self.out = out
         self.workers = workers
         # w_n, exp(-i w_n dt), its square and i w_n: shared by all modes
-        self.omega, self.back, self.back2, self.i_omega, self.trig = _bins(self.n, dt)
+        self.omega, self.back, self.back2, self.i_omega, self.omega2, self.trig = _bins(self.n, dt)
         # Eq. (31a): spectra of the force, of the dofs that carry one
         by_dof = np.moveaxis(f, 0, 1)  # (n_dof, batch, n_t), a view
         carries = (by_dof.max(axis=(1, 2)) != 0) | (by_dof.min(axis=(1, 2)) != 0)
@@ -411,8 +411,7 @@ class _Spectrum:
         if self.loaded.size < carries.size:
             by_dof = by_dof[self.loaded]
         self.force = scipy.fft.rfft(by_dof, axis=-1, workers=workers)  # (loaded, batch, bins)
-        self.weights = hermitian_weights(self.n)
-        self.tau = t - t[0]
+        self.weights = _weights(self.n)
         # with all dofs out, a comes from the physical equation of motion at the samples;
         # for a subset, from the modal one through the spectra (it needs no other dof)
         self.a_needed = not np.array_equal(out, np.arange(f.shape[1]))
@@ -422,6 +421,11 @@ class _Spectrum:
     @property
     def held(self) -> bool:
         return self.interpolation != "trig"
+
+    @property
+    def tau(self):
+        """Time since t0 at the samples."""
+        return self.t - self.t[0]
 
     def modal_force(self, projection):
         """Spectra of the modal forces ``projection @ f`` (projection: (m, n_dof)): (m, batch, bins)."""
@@ -434,8 +438,9 @@ class _Spectrum:
 
         spectra (m, batch, bins) -> (batch, m).
         """
-        flat = spectra.reshape(-1, spectra.shape[-1])  # 2-D, so that the product is BLAS
-        return (np.dot(flat.real, self.weights) / self.n).reshape(spectra.shape[:-1]).T
+        flat = spectra.reshape(-1, spectra.shape[-1])
+        total = matmul_new(flat, self.weights[:, None], complex)[:, 0]
+        return (total.real / self.n).reshape(spectra.shape[:-1]).T
 
     def mean_force(self, projection):
         """The mean over the record of the modal forces ``projection @ f``: (batch, m)."""
@@ -557,6 +562,14 @@ def _add_modes(out, rows, modal):
 
 
 @functools.lru_cache(maxsize=8)
+def _weights(n_samples: int):
+    """`hermitian_weights` as a complex array (for a complex matrix-vector product)."""
+    weights = hermitian_weights(n_samples).astype(complex)
+    weights.setflags(write=False)
+    return weights
+
+
+@functools.lru_cache(maxsize=8)
 def _bins(n_samples: int, dt: float):
     """The rfft bin frequencies and the twiddles exp(-i w_n dt): a function of (N, dt) only,
     kept for the next call on the same grid as FFT libraries keep their plans."""
@@ -565,10 +578,10 @@ def _bins(n_samples: int, dt: float):
     back2 = back * back
     # cos and sin of w_n dt and 2 w_n dt, contiguous for the real arithmetic
     trig = tuple(np.ascontiguousarray(x) for x in (back.real, -back.imag, back2.real, -back2.imag))
-    tables = (omega, back, back2, 1j * omega)
+    tables = (omega, back, back2, 1j * omega, omega**2)
     for table in tables + trig:
         table.setflags(write=False)
-    return tables + (trig,)
+    return tables + (trig,)  # omega, back, back2, i omega, omega^2, (cos, sin, cos 2, sin 2)
 
 
 def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -> None:
@@ -615,7 +628,7 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     else:
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10)
         dynamic_stiffness = np.empty((m, w.size), dtype=complex)
-        np.subtract(omega_k[:, None] ** 2, w**2, out=dynamic_stiffness.real)
+        np.subtract(omega_k[:, None] ** 2, spectrum.omega2, out=dynamic_stiffness.real)
         np.multiply(c[:, None], w, out=dynamic_stiffness.imag)
         dynamic_stiffness[rigid, 0] = 1.0  # the mean force on a rigid mode: time domain below
         _check_resonance_trig(lam1, w, rigid, omega_k)
