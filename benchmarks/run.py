@@ -7,7 +7,8 @@ Peers: scipy.signal.lsim (first-order hold), python-control forced_response (whe
 installed), scipy.integrate.solve_ivp (RK45), specdyn's RK4 and Newmark (fixed-step loops),
 and the FFT floor: one rfft and two irfft of the same force array. Accuracy is the largest
 error over the dofs against an exact reference, relative to the largest |u| of the reference.
-Each time is the median of repeated calls (at least 3, at most 7, after one warm-up call).
+Each time is the median of repeated calls after one warm-up call; specdyn and the FFT floor
+are timed in turn (a, b, a, b, ...), 7 times each, so that their ratio compares like with like.
 """
 
 from __future__ import annotations
@@ -55,6 +56,20 @@ def median_time(run, budget: float = 1.0, repeats: int = 7) -> float:
         run()
         times.append(time.perf_counter() - start)
     return statistics.median(times)
+
+
+def paired_times(*runs, repeats: int = 7) -> list[float]:
+    """Median times of several calls measured in turn (a, b, c, a, b, c, ...), so that each
+    sees the same state of the machine; the ratios of these are what the targets compare."""
+    for run in runs:
+        run()  # warm-up
+    times = [[] for _ in runs]
+    for _ in range(repeats):
+        for run, store in zip(runs, times):
+            start = time.perf_counter()
+            run()
+            store.append(time.perf_counter() - start)
+    return [statistics.median(store) for store in times]
 
 
 def peak_memory(run) -> int:
@@ -125,9 +140,11 @@ def paper_size(n, slow_up_to):
     dt = t[1]
     f = np.random.default_rng(n).standard_normal((3, n))
     x0 = np.concatenate([u0, v0])
-    trig = median_time(lambda: sd.solve(system, t, f, u0, v0))
-    foh = median_time(lambda: sd.solve(system, t, f, u0, v0, interpolation="foh"))
-    floor = median_time(lambda: fft_floor(f))
+    trig, foh, floor = paired_times(
+        lambda: sd.solve(system, t, f, u0, v0),
+        lambda: sd.solve(system, t, f, u0, v0, interpolation="foh"),
+        lambda: fft_floor(f),
+    )
     reference = scipy.signal.lsim(lti, f.T, t, X0=x0)[1][:, :3].T
     u_trig = sd.solve(system, t, f, u0, v0).u
     u_foh = sd.solve(system, t, f, u0, v0, interpolation="foh").u
@@ -227,9 +244,11 @@ def batch_case(batch, samples):
     forces = np.random.default_rng(1).standard_normal((batch, 3, samples))
     A, B, _, _ = state_space(system)
     lti = scipy.signal.StateSpace(A, B, np.eye(6), np.zeros((6, 3)))
-    trig = median_time(lambda: sd.solve(system, t, forces))
-    foh = median_time(lambda: sd.solve(system, t, forces, interpolation="foh"))
-    floor = median_time(lambda: fft_floor(forces))
+    trig, foh, floor = paired_times(
+        lambda: sd.solve(system, t, forces),
+        lambda: sd.solve(system, t, forces, interpolation="foh"),
+        lambda: fft_floor(forces),
+    )
     one_by_one = median_time(lambda: [sd.solve(system, t, f) for f in forces], repeats=3)
     lsim_all = median_time(
         lambda: [scipy.signal.lsim(lti, f.T, t)[1] for f in forces], budget=5.0, repeats=3

@@ -345,3 +345,45 @@ def test_failure_while_writing_leaves_no_partial_output(tmp_path, capsys):
     assert code == 2 and err.count("\n") == 1
     assert not (tmp_path / "out.csv").exists()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+def test_large_model_with_truncated_modes(tmp_path, capsys):
+    import scipy.io
+    import scipy.sparse
+
+    n = 40
+    main = np.full(n, 2.0e4)
+    main[-1] = 1.0e4
+    K = scipy.sparse.diags([main, -1.0e4 * np.ones(n - 1), -1.0e4 * np.ones(n - 1)], [0, 1, -1])
+    scipy.io.mmwrite(tmp_path / "K.mtx", scipy.sparse.coo_matrix(K), symmetry="symmetric")
+    scipy.io.mmwrite(tmp_path / "M.mtx", scipy.sparse.identity(n, format="coo"))
+    (tmp_path / "f.csv").write_text(
+        f"t,f{n}\n" + "".join(f"{0.01 * i},{np.sin(0.5 * i * 0.01)}\n" for i in range(256))
+    )
+    (tmp_path / "m.toml").write_text("""
+[system]
+mass = "M.mtx"
+stiffness = "K.mtx"
+damping = { rayleigh = [0.1, 0.001] }
+modes = 6
+[load]
+file = "f.csv"
+[analysis]
+interpolation = "foh"
+[output]
+file = "out.csv"
+dofs = [40]
+""")
+    code, out, _ = run(["info", tmp_path / "m.toml"], capsys)
+    assert code == 0 and "modes used by the modal methods: 6 of 40 modes" in out
+    code, _, err = run(["solve", tmp_path / "m.toml", "--quiet"], capsys)
+    assert code == 0, err
+    _, data = read_csv(tmp_path / "out.csv")
+    Kd = K.toarray()
+    f = np.zeros((n, 256))
+    f[-1] = np.sin(0.5 * data[:, 0])
+    u, _ = ref.lsim(
+        np.eye(n), 0.1 * np.eye(n) + 0.001 * Kd, Kd, data[:, 0], f, np.zeros(n), np.zeros(n)
+    )
+    # six modes plus the static correction: close to the full model for this slow load
+    assert np.abs(data[:, 1] - u[-1]).max() < 1e-3 * np.abs(u[-1]).max()

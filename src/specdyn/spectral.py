@@ -321,7 +321,8 @@ def solve_sam(
         f = _padded(f, pad)
         t = t[0] + dt * np.arange(n_out + pad)
     out = np.arange(system.n_dof) if dofs is None else np.asarray(dofs)
-    second, first = modal_forms(system)
+    # the modal forms depend on the system only: worked out once per System
+    second, first = system.memo("sam modal forms", lambda: modal_forms(system))
     # Eq. (57c, d) use Phi^-1 = Phi^T M: the modal initial conditions need M u0, M v0
     mu0, mv0 = (system.M @ u0.T).T, (system.M @ v0.T).T  # small: (n, n) @ (n, batch)
     # a batch goes through in chunks of about CHUNK_BYTES of spectra, which stay in cache
@@ -477,7 +478,10 @@ class _Spectrum:
 
     def hold_coefficients(self, A, B):
         """Phi, Gamma0, Gamma1 of one step for a batch of modes: A (m, s, s), B (m, s, 1)."""
-        phi, gamma0, gamma1 = (x[0] for x in foh_coefficients(A, B, np.array([self.dt])))
+        phi, gamma0, gamma1 = (
+            x[0]
+            for x in _one_step(A.tobytes(), A.shape, A.dtype.str, B.tobytes(), B.shape, self.dt)
+        )
         if self.interpolation == "zoh":
             gamma1 = np.zeros_like(gamma1)
         return phi, gamma0[..., 0], gamma1[..., 0]
@@ -559,6 +563,18 @@ def _add_modes(out, rows, modal):
     """out (n_out, batch, n) += rows (n_out, r) @ modal (r, batch, n), in place."""
     r = modal.shape[0]
     gemm_into(out.reshape(out.shape[0], -1), rows, np.ascontiguousarray(modal).reshape(r, -1))
+
+
+@functools.lru_cache(maxsize=32)
+def _one_step(a_bytes, a_shape, a_dtype, b_bytes, b_shape, dt):
+    """`foh_coefficients` for one step, kept for the next solve with the same modes and dt
+    (matrix exponentials of a few small matrices, but a fixed cost worth not repeating)."""
+    A = np.frombuffer(a_bytes, dtype=a_dtype).reshape(a_shape)
+    B = np.frombuffer(b_bytes, dtype=float).reshape(b_shape)
+    result = foh_coefficients(A, B, np.array([dt]))
+    for x in result:
+        x.setflags(write=False)
+    return result
 
 
 @functools.lru_cache(maxsize=8)

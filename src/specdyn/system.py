@@ -168,6 +168,14 @@ class System:
     def n_dof(self) -> int:
         return self.M.shape[0]
 
+    def memo(self, key: str, compute):
+        """`compute()` once per System (its matrices are fixed): the solvers keep what
+        depends on the system only, such as the SAM's modal forms, here."""
+        store = self.__dict__.setdefault("_memo", {})
+        if key not in store:
+            store[key] = compute()
+        return store[key]
+
     @property
     def truncation(self) -> str:
         """How many modes the modal methods use, and what stands in for the rest."""
