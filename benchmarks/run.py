@@ -182,10 +182,17 @@ def paper_size(n, slow_up_to):
         )
     rows = []
     for k, (name, run) in enumerate(peers):
-        repeats = 1 if name.startswith("solve_ivp") else 3
-        seconds = median_time(run, budget=2.0, repeats=repeats)
         u_peer = run()
-        results[name] = seconds
+        if name.startswith("solve_ivp"):  # seconds per call: once is enough
+            seconds, peer_trig, peer_foh = median_time(run, repeats=1), trig, foh
+        else:  # timed in turn with the SAM, so that the ratio compares like with like
+            seconds, peer_trig, peer_foh = paired_times(
+                run,
+                lambda: sd.solve(system, t, f, u0, v0),
+                lambda: sd.solve(system, t, f, u0, v0, interpolation="foh"),
+                repeats=5,
+            )
+        results[name] = (seconds, seconds / peer_trig, seconds / peer_foh)
         first = k == 0
         cells = [
             str(n) if first else "",
@@ -196,8 +203,8 @@ def paper_size(n, slow_up_to):
             f"{foh / floor:.2f}" if first else "",
             name,
             f"{1e3 * seconds:.1f}",
-            f"{seconds / trig:.1f}",
-            f"{seconds / foh:.1f}",
+            f"{seconds / peer_trig:.1f}",
+            f"{seconds / peer_foh:.1f}",
             f"{error(u_peer, reference):.1e}",
             f"{error(u_trig, reference):.1e}" if first else "",
             f"{error(u_foh, reference):.1e}" if first else "",
@@ -215,8 +222,9 @@ def paper_cases(sizes, slow_up_to):
         "conditions. Exact reference: lsim (first-order hold is exact for straight lines "
         "between samples); 'trig' reads the same samples as their trigonometric interpolant, "
         "so its difference from the reference is that of the interpolation, not an error of "
-        "the solver. Ratios: peer time / specdyn time (trig, foh). Each N runs in a fresh "
-        "process, so that one size's memory does not slow the next."
+        "the solver. Ratios: peer time / specdyn time (trig, foh), each peer timed in turn with "
+        "the SAM. Each N runs in a fresh process, so that one size's memory does not slow the "
+        "next."
     )
     say()
     say(
@@ -350,8 +358,8 @@ def main() -> int:
     r16 = paper_results[n16]
     r20 = paper_results[n20]
     checks = [
-        (f"N = {n16}: lsim / sam trig >= 20", r16["lsim (foh)"] / r16["trig"], ">=", 20),
-        (f"N = {n16}: lsim / sam foh >= 20", r16["lsim (foh)"] / r16["foh"], ">=", 20),
+        (f"N = {n16}: lsim / sam trig >= 20", r16["lsim (foh)"][1], ">=", 20),
+        (f"N = {n16}: lsim / sam foh >= 20", r16["lsim (foh)"][2], ">=", 20),
         (f"N = {n20}: sam (u, v, a) / FFT floor <= 2.0", r20["trig"] / r20["floor"], "<=", 2.0),
         (f"N = {n20}: sam peak traced memory / returned arrays <= 3", r20["memory"], "<=", 3.0),
         (
