@@ -98,8 +98,7 @@ def geometric_dft(
     -------
     complex array (m, n_bins)
     """
-    alpha = (np.asarray(lam)[:, np.newaxis] - 1j * np.asarray(omega)[np.newaxis, :]) * dt
-    alpha = alpha - 2j * np.pi * np.round(alpha.imag / (2 * np.pi))
+    alpha = _reduced_exponent(np.asarray(lam), np.asarray(omega), dt)
     numerator = np.expm1(n_samples * alpha)
     denominator = np.expm1(alpha)
     tiny = np.abs(alpha) < 1e-300
@@ -906,8 +905,8 @@ def _sum_before(x):
     return out
 
 
-def _unit_circle_factor(lam, w, dt):
-    """1 - exp((lam - i w_n) dt), to full relative accuracy (reduced argument, expm1).
+def _reduced_exponent(lam, w, dt):
+    """(lam - i w_n) dt reduced modulo 2 pi i to |Im| <= pi (exp of it is unchanged).
 
     `lam` (m,) and `w` (bins,) give (m, bins); a scalar `lam` gives (bins,).
     """
@@ -915,8 +914,12 @@ def _unit_circle_factor(lam, w, dt):
     if lam.ndim == 1:
         lam = lam[:, None]
     alpha = (lam - 1j * w) * dt
-    alpha = alpha - 2j * np.pi * np.round(alpha.imag / (2 * np.pi))
-    return -np.expm1(alpha)
+    return alpha - 2j * np.pi * np.round(alpha.imag / (2 * np.pi))
+
+
+def _unit_circle_factor(lam, w, dt):
+    """1 - exp((lam - i w_n) dt), to full relative accuracy (reduced argument, expm1)."""
+    return -np.expm1(_reduced_exponent(lam, w, dt))
 
 
 def _add_first_order(spectrum: _Spectrum, modes: _FirstOrderModes, mu0, mv0) -> None:
