@@ -36,7 +36,7 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from specdyn import _validation as check
-from specdyn._blas import gemm_into, matmul_new
+from specdyn._blas import gemm_into, matmul_new, one_blas_thread
 from specdyn._exact import foh_coefficients, group_steps
 from specdyn.loads import PiecewiseLinear
 from specdyn.response import Response
@@ -302,6 +302,15 @@ def solve_sam(
         If a DFT bin falls on the natural frequency of an undamped mode (the periodic part
         does not exist there: change the period), or the first-order form is defective.
     """
+    cases = getattr(load, "batch", None) or 1
+    with one_blas_thread(cases * (t.size // 2 + 1)):
+        return _solve_sam(system, t, load, u0, v0, interpolation, pad, jump_average, workers, dofs)
+
+
+solve_sam.native_batch = True
+
+
+def _solve_sam(system, t, load, u0, v0, interpolation, pad, jump_average, workers, dofs):
     check.check_choice(interpolation, "interpolation", INTERPOLATIONS)
     exact_load = _exact_load(load, interpolation)
     if not isinstance(pad, (int, np.integer)) or isinstance(pad, bool) or pad < 0:
@@ -361,9 +370,6 @@ def solve_sam(
         "dofs": out,
     }
     return Response(t[:n_out], u, velocity, acceleration, "sam", info)
-
-
-solve_sam.native_batch = True
 
 
 def _padded(f, pad):
