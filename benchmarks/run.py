@@ -149,8 +149,10 @@ def paper_size(n, slow_up_to):
     u_trig = sd.solve(system, t, f, u0, v0).u
     u_foh = sd.solve(system, t, f, u0, v0, interpolation="foh").u
     returned = u_trig.nbytes * 3
-    memory = peak_memory(lambda: sd.solve(system, t, f, u0, v0)) / returned
-    results = {"trig": trig, "foh": foh, "floor": floor, "memory": memory}
+    # on a new System, so that the per-grid factors it keeps are made (and counted) here
+    memory = peak_memory(lambda: sd.solve(paper.paper_system(), t, f, u0, v0)) / returned
+    cold = median_time(lambda: sd.solve(paper.paper_system(), t, f, u0, v0), repeats=3)
+    results = {"trig": trig, "foh": foh, "floor": floor, "memory": memory, "cold": cold}
 
     peers = [("lsim (foh)", lambda: scipy.signal.lsim(lti, f.T, t, X0=x0)[1][:, :3].T)]
     if control is not None and n <= slow_up_to:
@@ -209,6 +211,7 @@ def paper_size(n, slow_up_to):
             f"{error(u_trig, reference):.1e}" if first else "",
             f"{error(u_foh, reference):.1e}" if first else "",
             f"{memory:.2f}" if first else "",
+            f"{1e3 * cold:.2f}" if first else "",
         ]
         rows.append("| " + " | ".join(cells) + " |")
     return rows, results
@@ -224,15 +227,17 @@ def paper_cases(sizes, slow_up_to):
         "so its difference from the reference is that of the interpolation, not an error of "
         "the solver. Ratios: peer time / specdyn time (trig, foh), each peer timed in turn with "
         "the SAM. Each N runs in a fresh process, so that one size's memory does not slow the "
-        "next."
+        "next. A System keeps the per-bin factors of the last grid it was solved on (like an "
+        "FFT plan); the last column is the time of a solve on a new System (factors made "
+        "afresh), and the memory column is measured on such a solve."
     )
     say()
     say(
         "| N | sam trig (ms) | sam foh (ms) | FFT floor (ms) | trig / floor | foh / floor "
         "| peer | peer (ms) | peer / trig | peer / foh | peer error | sam trig error "
-        "| sam foh error | sam peak memory / returned |"
+        "| sam foh error | sam peak memory / returned | sam trig, new System (ms) |"
     )
-    say("|" + "---|" * 14)
+    say("|" + "---|" * 15)
     results = {}
     context = multiprocessing.get_context("spawn")
     for n in sizes:
@@ -264,7 +269,7 @@ def batch_case(batch, samples):
     batched = sd.solve(system, t, forces, interpolation="foh").u
     reference = np.stack([scipy.signal.lsim(lti, f.T, t)[1][:, :3].T for f in forces])
     returned = batched.nbytes * 3
-    memory = peak_memory(lambda: sd.solve(system, t, forces)) / returned
+    memory = peak_memory(lambda: sd.solve(paper.paper_system(), t, forces)) / returned
     say("| what | time (ms) | ratio |")
     say("|---|---|---|")
     say(f"| sam trig, batch in one pass | {1e3 * trig:.1f} | {trig / floor:.2f} x FFT floor |")

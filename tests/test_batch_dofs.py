@@ -103,3 +103,20 @@ def test_bad_batch_shapes():
     with pytest.raises(ValueError, match="plot one case of a batch response"):
         res.plot()
     assert res.case(1).u.shape == (3, t.size)
+
+
+@pytest.mark.parametrize("interpolation", ["trig", "foh"])
+def test_kept_factors_follow_the_grid(interpolation):
+    # a System keeps the per-bin factors of its last grid: other grids, and coming back,
+    # must give what a new System gives
+    M, C, K, _, _, u0, v0 = case("free-free chain, Rayleigh (damped rigid mode)")
+    system = sd.System(M, C, K)
+    rng = np.random.default_rng(5)
+    for n_samples, dt in ((64, 0.05), (80, 0.05), (64, 0.04), (64, 0.05)):
+        t = np.arange(n_samples) * dt
+        f = rng.standard_normal((3, n_samples))
+        kept = sd.solve(system, t, f, u0, v0, interpolation=interpolation)
+        fresh = sd.solve(sd.System(M, C, K), t, f, u0, v0, interpolation=interpolation)
+        np.testing.assert_array_equal(kept.u, fresh.u)
+    system.forget()
+    assert "_latest" not in system.__dict__

@@ -339,7 +339,7 @@ def _solve_sam(system, t, load, u0, v0, interpolation, pad, jump_average, worker
         u, velocity, acceleration = (np.empty((f.shape[0], out.size, n_out)) for _ in range(3))
     for start in range(0, f.shape[0], chunk):
         cases = slice(start, start + chunk)
-        spectrum = _Spectrum(t, dt, f[cases], interpolation, exact_load, out, workers)
+        spectrum = _Spectrum(t, dt, f[cases], interpolation, exact_load, out, workers, system)
         if system.truncated:
             spectrum.a_needed = True  # the physical equation of motion needs every mode
         if second is not None:
@@ -400,7 +400,8 @@ class _Spectrum:
     arrays of size n_t are those of the output dofs.
     """
 
-    def __init__(self, t, dt, f, interpolation, exact_load, out, workers):
+    def __init__(self, t, dt, f, interpolation, exact_load, out, workers, system=None):
+        self.system = system
         self.t, self.dt, self.f = t, dt, f
         self.n = t.size
         self.interpolation = interpolation
@@ -427,6 +428,12 @@ class _Spectrum:
     @property
     def held(self) -> bool:
         return self.interpolation != "trig"
+
+    def plan(self, name, compute):
+        """What depends on the system and the grid only, kept on the System for the next
+        solve on the same grid (like an FFT plan; one grid per system is kept)."""
+        key = (self.n, self.dt, self.interpolation)
+        return self.system.memo_latest(name, key, compute)
 
     @property
     def tau(self):
@@ -618,13 +625,12 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     shapes, omega_k, c = modes.shapes, modes.omega, modes.c
     rigid = modes.rigid
     m = omega_k.size
-    w, back, dt, n = spectrum.omega, spectrum.back, spectrum.dt, spectrum.n
-    lam1, lam2 = characteristic_values(omega_k, c)
+    w, dt, n = spectrum.omega, spectrum.dt, spectrum.n
+    plan = spectrum.plan("second-order modes", lambda: _second_order_plan(spectrum, modes))
+    lam1, lam2, phi, on_circle = plan["lam1"], plan["lam2"], plan["phi"], plan["on_circle"]
     # Eq. (38)-(39): modal force and modal initial conditions (Phi^-1 = Phi^T M)
     p = spectrum.modal_force(shapes.T)  # (m, batch, bins)
     q0, q0_dot = mu0 @ shapes, mv0 @ shapes  # (batch, m)
-    phi = free_response_matrix(omega_k, c, dt)
-    p11, p12, p21, p22 = phi
     batch = p.shape[1]
     single = batch == 1
     if single:
@@ -632,32 +638,24 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
         # each quantity is one matrix product over three contiguous blocks:
         # [P, 1/den, w/den, P', p'' (the modal acceleration, when needed)]
         stack = np.empty(((5 if spectrum.a_needed else 4) * m, 1, w.size), dtype=complex)
+        stack[m : 3 * m, 0] = plan["factors"].reshape(2 * m, w.size)
         factors = stack[m : 3 * m, 0].reshape(2, m, w.size)
         targets = (stack[:m], stack[3 * m : 4 * m])
     else:
-        factors = np.empty((2, m, w.size), dtype=complex)  # 1/den and w/den
+        factors = plan["factors"]  # 1/den and w/den
         targets = (None, None)
-    on_circle = _inverse_denominator(
-        p11 + p22, np.exp(-c * dt), lam1, lam2, spectrum, rigid, factors[0]
-    )
-    np.multiply(factors[0], back, out=factors[1])
     mean_drive = None
     if spectrum.held:
-        periodic_q, periodic_v, mean_drive = _held_periodic(
-            spectrum, modes, p, phi, factors[0], targets
-        )
+        periodic_q, periodic_v, mean_drive = _held_periodic(spectrum, modes, p, plan, targets)
     else:
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10)
-        dynamic_stiffness = np.empty((m, w.size), dtype=complex)
-        np.subtract(omega_k[:, None] ** 2, spectrum.omega2, out=dynamic_stiffness.real)
-        np.multiply(c[:, None], w, out=dynamic_stiffness.imag)
-        dynamic_stiffness[rigid, 0] = 1.0  # the mean force on a rigid mode: time domain below
-        _check_resonance_trig(lam1, w, rigid, omega_k)
+        dynamic_stiffness = plan["dynamic_stiffness"]
         if single:
             periodic_q = np.divide(p, dynamic_stiffness[:, None, :], out=targets[0])
         else:  # with a batch, one division per mode and bin, then products
-            periodic_q = p * (1.0 / dynamic_stiffness)[:, None, :]
-        del dynamic_stiffness
+            if "compliance" not in plan:
+                plan["compliance"] = 1.0 / dynamic_stiffness
+            periodic_q = p * plan["compliance"][:, None, :]
         periodic_q[rigid, :, 0] = 0.0
         # Eq. (35): spectra of the steady-state velocity
         periodic_v = np.multiply(periodic_q, spectrum.i_omega, out=targets[1])
@@ -792,49 +790,76 @@ def _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, lam1, l
             spectrum.spectra[quantity][:, :, bins] += rows[:, k, None, None] * value[None, :, :]
 
 
-def _held_periodic(spectrum, modes, p, phi, inverse, targets=(None, None)):
-    """Periodic solution of x_{r+1} = Phi x_r + d_r for a held force, per mode.
-
-    ``d_r = Gamma0 f_r + Gamma1 (f_{r+1} - f_r)`` has the spectrum ``(g + h z_n) p_n`` with
-    g = Gamma0 - Gamma1, h = Gamma1, z_n = exp(i w_n dt) (the cyclic shift; the wrap-around
-    term d_{N-1} never reaches a sample). With ``(z - Phi)^-1 = w (I - w adj(Phi)) / den``:
-    ``X_n = (a0 + a1 w + a2 w^2) p_n / den``, a0 = h, a1 = g - adj(Phi) h, a2 = -adj(Phi) g
-    (real coefficients: real arithmetic). Returns the displacement and velocity spectra
-    (m, batch, bins) and the mean drive of each mode (batch, m, 2).
-    """
+def _second_order_plan(spectrum, modes):
+    """The per-mode, per-bin factors of the real normal modes on a grid: characteristic
+    values, Phi over one step, 1/den and w/den of the transient, and the periodic part's
+    D(w_n) (trig) or hold multipliers (zoh, foh, exact), with the resonance checks."""
     omega_k, c, rigid = modes.omega, modes.c, modes.rigid
-    w, back, dt, n = spectrum.omega, spectrum.back, spectrum.dt, spectrum.n
-    A = np.zeros((omega_k.size, 2, 2))
+    m = omega_k.size
+    w, back, dt = spectrum.omega, spectrum.back, spectrum.dt
+    lam1, lam2 = characteristic_values(omega_k, c)
+    phi = free_response_matrix(omega_k, c, dt)
+    p11, p12, p21, p22 = phi
+    factors = np.empty((2, m, w.size), dtype=complex)
+    on_circle = _inverse_denominator(
+        p11 + p22, np.exp(-c * dt), lam1, lam2, spectrum, rigid, factors[0]
+    )
+    np.multiply(factors[0], back, out=factors[1])
+    plan = {"lam1": lam1, "lam2": lam2, "phi": phi, "factors": factors, "on_circle": on_circle}
+    if not spectrum.held:
+        dynamic_stiffness = np.empty((m, w.size), dtype=complex)
+        np.subtract(omega_k[:, None] ** 2, spectrum.omega2, out=dynamic_stiffness.real)
+        np.multiply(c[:, None], w, out=dynamic_stiffness.imag)
+        dynamic_stiffness[rigid, 0] = 1.0  # the mean force on a rigid mode: time domain
+        _check_resonance_trig(lam1, w, rigid, omega_k)
+        plan["dynamic_stiffness"] = dynamic_stiffness
+        return plan
+    A = np.zeros((m, 2, 2))
     A[:, 0, 1], A[:, 1, 0], A[:, 1, 1] = 1.0, -(omega_k**2), -c
-    B = np.zeros((omega_k.size, 2, 1))
+    B = np.zeros((m, 2, 1))
     B[:, 1, 0] = 1.0
     _, gamma0, gamma1 = spectrum.hold_coefficients(A, B)
-    for lam in characteristic_values(omega_k, c):
+    for lam in (lam1, lam2):
         _check_resonance_held(lam, w, dt, rigid, omega_k)
-    p11, p12, p21, p22 = phi
     adjugate = np.stack([np.stack([p22, -p12], -1), np.stack([-p21, p11], -1)], -2)
     g, h = gamma0 - gamma1, gamma1
     a0, a1, a2 = h, g - np.einsum("mij,mj->mi", adjugate, h), -np.einsum("mij,mj->mi", adjugate, g)
     cos1, sin1, cos2, sin2 = spectrum.trig
-    periodic = []
+    multipliers = np.empty((2, m, w.size), dtype=complex)
     for component in (0, 1):
         # (a0 + a1 w + a2 w^2) / den, with w = cos - i sin
-        polynomial = np.empty(inverse.shape, dtype=complex)
+        polynomial = multipliers[component]
         np.multiply(a1[:, component, None], cos1, out=polynomial.real)
         polynomial.real += a2[:, component, None] * cos2
         polynomial.real += a0[:, component, None]
         np.multiply(a1[:, component, None], sin1, out=polynomial.imag)
         polynomial.imag += a2[:, component, None] * sin2
         np.negative(polynomial.imag, out=polynomial.imag)
-        polynomial *= inverse
-        periodic.append(np.multiply(p, polynomial[:, None, :], out=targets[component]))
-        del polynomial
-    periodic_q, periodic_v = periodic
+        polynomial *= factors[0]
+    plan.update(A=A, B=B, gamma0=gamma0, gamma1=gamma1, adjugate=adjugate, multipliers=multipliers)
+    return plan
+
+
+def _held_periodic(spectrum, modes, p, plan, targets=(None, None)):
+    """Periodic solution of x_{r+1} = Phi x_r + d_r for a held force, per mode.
+
+    ``d_r = Gamma0 f_r + Gamma1 (f_{r+1} - f_r)`` has the spectrum ``(g + h z_n) p_n`` with
+    g = Gamma0 - Gamma1, h = Gamma1, z_n = exp(i w_n dt) (the cyclic shift; the wrap-around
+    term d_{N-1} never reaches a sample). With ``(z - Phi)^-1 = w (I - w adj(Phi)) / den``:
+    ``X_n = (a0 + a1 w + a2 w^2) p_n / den``, a0 = h, a1 = g - adj(Phi) h, a2 = -adj(Phi) g
+    (the plan's multipliers). Returns the displacement and velocity spectra
+    (m, batch, bins) and the mean drive of each mode (batch, m, 2).
+    """
+    rigid, n, back = modes.rigid, spectrum.n, spectrum.back
+    inverse, gamma0, gamma1 = plan["factors"][0], plan["gamma0"], plan["gamma1"]
+    multipliers = plan["multipliers"]
+    periodic_q = np.multiply(p, multipliers[0][:, None, :], out=targets[0])
+    periodic_v = np.multiply(p, multipliers[1][:, None, :], out=targets[1])
     mean_drive = gamma0[None] * spectrum.mean_force(modes.shapes.T)[..., None]  # (batch, m, 2)
-    corrections = spectrum.exact_corrections(A, B, gamma0, gamma1, modes.shapes.T)
+    corrections = spectrum.exact_corrections(plan["A"], plan["B"], gamma0, gamma1, modes.shapes.T)
     if corrections is not None:  # (m, 2, bins): the exact terms of split intervals
         mean_drive = mean_drive + corrections[None, :, :, 0].real / n
-        adjusted = corrections - back * np.einsum("mij,mjn->min", adjugate, corrections)
+        adjusted = corrections - back * np.einsum("mij,mjn->min", plan["adjugate"], corrections)
         periodic_q += (back * adjusted[:, 0] * inverse)[:, None, :]
         periodic_v += (back * adjusted[:, 1] * inverse)[:, None, :]
     periodic_q[rigid, :, 0] = 0.0  # the mean drive of a rigid mode: time domain

@@ -168,6 +168,19 @@ class System:
     def n_dof(self) -> int:
         return self.M.shape[0]
 
+    def memo_latest(self, slot: str, key, compute):
+        """`compute()` kept in `slot` for `key`; a different key replaces it (so that one
+        grid's per-bin factors, say, are kept and not every grid's)."""
+        store = self.__dict__.setdefault("_latest", {})
+        if slot not in store or store[slot][0] != key:
+            store[slot] = (key, compute())
+        return store[slot][1]
+
+    def forget(self) -> None:
+        """Release what the solvers kept between solves (the SAM keeps the per-bin factors
+        of the last grid it solved on: about 3 complex numbers per mode and bin)."""
+        self.__dict__.pop("_latest", None)
+
     def memo(self, key: str, compute):
         """`compute()` once per System (its matrices are fixed): the solvers keep what
         depends on the system only, such as the SAM's modal forms, here."""
