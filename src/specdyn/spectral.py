@@ -432,8 +432,7 @@ class _Spectrum:
     def plan(self, name, compute):
         """What depends on the system and the grid only, kept on the System for the next
         solve on the same grid (like an FFT plan; one grid per system is kept)."""
-        key = (self.n, self.dt, self.interpolation)
-        return self.system.memo_latest(name, key, compute)
+        return self.system.memo_latest(f"{name}, {self.interpolation}", (self.n, self.dt), compute)
 
     @property
     def tau(self):
@@ -624,8 +623,7 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     """
     shapes, omega_k, c = modes.shapes, modes.omega, modes.c
     rigid = modes.rigid
-    m = omega_k.size
-    w, dt, n = spectrum.omega, spectrum.dt, spectrum.n
+    dt, n = spectrum.dt, spectrum.n
     plan = spectrum.plan("second-order modes", lambda: _second_order_plan(spectrum, modes))
     lam1, lam2, phi, on_circle = plan["lam1"], plan["lam2"], plan["phi"], plan["on_circle"]
     # Eq. (38)-(39): modal force and modal initial conditions (Phi^-1 = Phi^T M)
@@ -633,25 +631,18 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     q0, q0_dot = mu0 @ shapes, mv0 @ shapes  # (batch, m)
     batch = p.shape[1]
     single = batch == 1
-    if single:
-        # one case: the periodic parts and the factors in one array, in this order, so that
-        # each quantity is one matrix product over three contiguous blocks:
-        # [P, 1/den, w/den, P', p'' (the modal acceleration, when needed)]
-        stack = np.empty(((5 if spectrum.a_needed else 4) * m, 1, w.size), dtype=complex)
-        stack[m : 3 * m, 0] = plan["factors"].reshape(2 * m, w.size)
-        factors = stack[m : 3 * m, 0].reshape(2, m, w.size)
-        targets = (stack[:m], stack[3 * m : 4 * m])
-    else:
-        factors = plan["factors"]  # 1/den and w/den
-        targets = (None, None)
+    factors = plan["factors"]  # 1/den and w/den
+    targets = (None, None)
     mean_drive = None
     if spectrum.held:
         periodic_q, periodic_v, mean_drive = _held_periodic(spectrum, modes, p, plan, targets)
     else:
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10)
         dynamic_stiffness = plan["dynamic_stiffness"]
-        if single:
-            periodic_q = np.divide(p, dynamic_stiffness[:, None, :], out=targets[0])
+        if single:  # in place when p is not needed again (for the modal acceleration)
+            periodic_q = np.divide(
+                p, dynamic_stiffness[:, None, :], out=None if spectrum.a_needed else p
+            )
         else:  # with a batch, one division per mode and bin, then products
             if "compliance" not in plan:
                 plan["compliance"] = 1.0 / dynamic_stiffness
@@ -677,21 +668,8 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
         p -= (omega_k**2)[:, None, None] * periodic_q
         accel = [-c * num_a_dot - omega_k**2 * num_a, c * num_b_dot + omega_k**2 * num_b]
         terms["a"] = (p, np.stack(accel, axis=1))
-        if single:
-            stack[4 * m :] = p
     for quantity, (modal, coefficients) in terms.items():
-        if single:
-            first, second = rows * coefficients[0, 0], rows * coefficients[0, 1]
-            blocks = {
-                "u": (slice(0, 3 * m), [rows, first, second]),
-                "v": (slice(m, 4 * m), [first, second, rows]),
-                "a": (slice(m, 5 * m), [first, second, np.zeros_like(rows), rows]),
-            }[quantity]
-            weights = np.concatenate(blocks[1], axis=1)
-            term = matmul_new(weights, stack[blocks[0], 0], complex)[:, None, :]
-        else:
-            term = spectrum.project(rows, modal, coefficients, factors)
-        spectrum.add_spectra(quantity, term)
+        spectrum.add_spectra(quantity, spectrum.project(rows, modal, coefficients, factors))
     del periodic_q, periodic_v, factors
     if on_circle is not None:
         _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, lam1, lam2, x0, x0_dot)
