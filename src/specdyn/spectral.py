@@ -49,7 +49,7 @@ SEPARATION = 0.1
 #: |D(w_n)| (or |det(z_n - Phi)|) below this fraction of its scale is a resonance.
 RESONANCE_RTOL = 1e-10
 #: A batch of load cases is solved in chunks whose spectra take about this many bytes.
-CHUNK_BYTES = 2**21
+CHUNK_BYTES = 2**22
 #: The eigenvector matrix of the first-order form may have at most this condition number.
 MAX_EIGENVECTOR_CONDITION = 1e8
 
