@@ -629,27 +629,19 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     # Eq. (38)-(39): modal force and modal initial conditions (Phi^-1 = Phi^T M)
     p = spectrum.modal_force(shapes.T)  # (m, batch, bins)
     q0, q0_dot = mu0 @ shapes, mv0 @ shapes  # (batch, m)
-    batch = p.shape[1]
-    single = batch == 1
     factors = plan["factors"]  # 1/den and w/den
-    targets = (None, None)
     mean_drive = None
     if spectrum.held:
-        periodic_q, periodic_v, mean_drive = _held_periodic(spectrum, modes, p, plan, targets)
+        periodic_q, periodic_v, mean_drive = _held_periodic(spectrum, modes, p, plan)
     else:
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10)
-        dynamic_stiffness = plan["dynamic_stiffness"]
-        if single:  # in place when p is not needed again (for the modal acceleration)
-            periodic_q = np.divide(
-                p, dynamic_stiffness[:, None, :], out=None if spectrum.a_needed else p
-            )
-        else:  # with a batch, one division per mode and bin, then products
-            if "compliance" not in plan:
-                plan["compliance"] = 1.0 / dynamic_stiffness
-            periodic_q = p * plan["compliance"][:, None, :]
+        # P = p / D, by the kept 1/D (in place when p is not needed again: modal acceleration)
+        periodic_q = np.multiply(
+            p, plan["compliance"][:, None, :], out=None if spectrum.a_needed else p
+        )
         periodic_q[rigid, :, 0] = 0.0
         # Eq. (35): spectra of the steady-state velocity
-        periodic_v = np.multiply(periodic_q, spectrum.i_omega, out=targets[1])
+        periodic_v = periodic_q * spectrum.i_omega
     # Eq. (57c, d): what the transient must supply at t0 (divided by N)
     x0 = q0 - spectrum.value_at_t0(periodic_q)
     x0_dot = q0_dot - spectrum.value_at_t0(periodic_v)
@@ -790,7 +782,7 @@ def _second_order_plan(spectrum, modes):
         np.multiply(c[:, None], w, out=dynamic_stiffness.imag)
         dynamic_stiffness[rigid, 0] = 1.0  # the mean force on a rigid mode: time domain
         _check_resonance_trig(lam1, w, rigid, omega_k)
-        plan["dynamic_stiffness"] = dynamic_stiffness
+        plan["compliance"] = np.divide(1.0, dynamic_stiffness, out=dynamic_stiffness)  # 1/D
         return plan
     A = np.zeros((m, 2, 2))
     A[:, 0, 1], A[:, 1, 0], A[:, 1, 1] = 1.0, -(omega_k**2), -c
@@ -818,7 +810,7 @@ def _second_order_plan(spectrum, modes):
     return plan
 
 
-def _held_periodic(spectrum, modes, p, plan, targets=(None, None)):
+def _held_periodic(spectrum, modes, p, plan):
     """Periodic solution of x_{r+1} = Phi x_r + d_r for a held force, per mode.
 
     ``d_r = Gamma0 f_r + Gamma1 (f_{r+1} - f_r)`` has the spectrum ``(g + h z_n) p_n`` with
@@ -831,8 +823,8 @@ def _held_periodic(spectrum, modes, p, plan, targets=(None, None)):
     rigid, n, back = modes.rigid, spectrum.n, spectrum.back
     inverse, gamma0, gamma1 = plan["factors"][0], plan["gamma0"], plan["gamma1"]
     multipliers = plan["multipliers"]
-    periodic_q = np.multiply(p, multipliers[0][:, None, :], out=targets[0])
-    periodic_v = np.multiply(p, multipliers[1][:, None, :], out=targets[1])
+    periodic_q = p * multipliers[0][:, None, :]
+    periodic_v = p * multipliers[1][:, None, :]
     mean_drive = gamma0[None] * spectrum.mean_force(modes.shapes.T)[..., None]  # (batch, m, 2)
     corrections = spectrum.exact_corrections(plan["A"], plan["B"], gamma0, gamma1, modes.shapes.T)
     if corrections is not None:  # (m, 2, bins): the exact terms of split intervals
