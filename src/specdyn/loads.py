@@ -136,8 +136,8 @@ class SampledLoad:
 class CallableLoad:
     """A force given as ``f(times) -> (n_dof, len(times))``."""
 
-    def __init__(self, func: Callable, n_dof: int, t: NDArray[np.float64]) -> None:
-        self.func, self.n_dof, self.t = func, n_dof, t
+    def __init__(self, func: Callable, n_dof: int) -> None:
+        self.func, self.n_dof = func, n_dof
 
     def at(self, times: ArrayLike) -> NDArray[np.float64]:
         times = np.atleast_1d(np.asarray(times, dtype=float))
@@ -164,7 +164,7 @@ def as_load(force: object, n_dof: int, t: NDArray[np.float64]):
             )
         return force
     if callable(force):
-        return CallableLoad(force, n_dof, t)
+        return CallableLoad(force, n_dof)
     samples = check.as_finite_array(force, "force")
     if samples.ndim == 1 and n_dof == 1:
         samples = samples[np.newaxis, :]

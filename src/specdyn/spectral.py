@@ -330,7 +330,7 @@ def _solve_sam(system, t, load, u0, v0, interpolation, pad, jump_average, worker
         t = t[0] + dt * np.arange(n_out + pad)
     out = np.arange(system.n_dof) if dofs is None else np.asarray(dofs)
     # the modal forms depend on the system only: worked out once per System
-    second, first = system.memo("sam modal forms", lambda: modal_forms(system))
+    second, first = system.memo_latest("sam modal forms", None, lambda: modal_forms(system))
     # Eq. (57c, d) use Phi^-1 = Phi^T M: the modal initial conditions need M u0, M v0
     mu0, mv0 = (system.M @ u0.T).T, (system.M @ v0.T).T  # small: (n, n) @ (n, batch)
     # a batch goes through in chunks of about CHUNK_BYTES of spectra, which stay in cache

@@ -177,17 +177,10 @@ class System:
         return store[slot][1]
 
     def forget(self) -> None:
-        """Release what the solvers kept between solves (the SAM keeps the per-bin factors
-        of the last grid it solved on: about 3 complex numbers per mode and bin)."""
+        """Release what the solvers kept between solves (the SAM keeps its modal forms and
+        the per-bin factors of the last grid it solved on: about 3 complex numbers per mode
+        and bin)."""
         self.__dict__.pop("_latest", None)
-
-    def memo(self, key: str, compute):
-        """`compute()` once per System (its matrices are fixed): the solvers keep what
-        depends on the system only, such as the SAM's modal forms, here."""
-        store = self.__dict__.setdefault("_memo", {})
-        if key not in store:
-            store[key] = compute()
-        return store[key]
 
     @property
     def truncation(self) -> str:
@@ -369,17 +362,12 @@ class System:
     ) -> NDArray[np.float64]:
         """``a = M^-1 (f - C v - K u)``, the equation of motion at the given samples.
 
-        `f`, `u`, `v` are (n_dof, n_t), or (batch, n_dof, n_t).
+        `f`, `u`, `v` are (n_dof, n_t) (a batch goes through as (n_dof, batch * n_t)).
         """
         minv, minv_c, minv_k = self._mass_inverse_products
-        if f.ndim == 2 and u.ndim == 2 and v.ndim == 2:
-            a = matmul_new(minv, f, float)
-            gemm_into(a, minv_c, v, alpha=-1.0)
-            gemm_into(a, minv_k, u, alpha=-1.0)
-            return a
-        a = np.matmul(minv, f)
-        a -= np.matmul(minv_c, v)
-        a -= np.matmul(minv_k, u)
+        a = matmul_new(minv, f, float)
+        gemm_into(a, minv_c, v, alpha=-1.0)
+        gemm_into(a, minv_k, u, alpha=-1.0)
         return a
 
     def _require_full(self, what: str) -> None:
