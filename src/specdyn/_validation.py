@@ -16,10 +16,17 @@ TIME_STEP_RTOL = 1e-9
 SYMMETRY_RTOL = 1e-10
 
 
-def as_finite_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
-    """Return `value` as a float array, refusing NaN, inf and non-numeric entries."""
+def as_finite_array(value: ArrayLike, name: str, copy: bool = False) -> NDArray[np.float64]:
+    """Return `value` as a float array, refusing NaN, inf, complex and non-numeric entries.
+
+    With `copy`, the array is always a new one (never the caller's memory).
+    """
+    if value is None:
+        raise ValueError(f"`{name}` is None; expected numbers")
+    if np.iscomplexobj(value):
+        raise ValueError(f"`{name}` is complex; specdyn takes real values only")
     try:
-        array = np.asarray(value, dtype=float)
+        array = np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"`{name}` must be numeric: {exc}") from None
     # max and min are NaN or infinite exactly when some entry is (and need no temporary)
@@ -31,12 +38,14 @@ def as_finite_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
 
 
 def square_matrix(value: ArrayLike, name: str) -> NDArray[np.float64]:
-    """A finite, square 2-D matrix (a scalar becomes 1x1)."""
-    matrix = as_finite_array(value, name)
+    """A finite, square 2-D matrix (a scalar becomes 1x1), as a new array."""
+    matrix = as_finite_array(value, name, copy=True)
     if matrix.ndim == 0:
         matrix = matrix.reshape(1, 1)
     if matrix.ndim != 2 or matrix.shape[0] != matrix.shape[1]:
         raise ValueError(f"`{name}` must be a square matrix; got shape {matrix.shape}")
+    if matrix.shape[0] == 0:
+        raise ValueError(f"`{name}` is empty (0 x 0): a system needs at least one dof")
     return matrix
 
 
@@ -72,7 +81,7 @@ def check_positive_semidefinite(matrix: NDArray[np.float64], name: str) -> None:
 
 def time_grid(t: ArrayLike) -> tuple[NDArray[np.float64], float]:
     """Check that `t` is 1-D, increasing and equally spaced; return it and its step."""
-    times = as_finite_array(t, "t")
+    times = as_finite_array(t, "t", copy=True)
     if times.ndim != 1:
         raise ValueError(f"`t` must be 1-D; got shape {times.shape}")
     if times.size < 2:
@@ -101,7 +110,7 @@ def initial_vector(
     shape = (n_dof,) if batch is None else (batch, n_dof)
     if value is None:
         return np.zeros(shape)
-    vector = as_finite_array(value, name)
+    vector = as_finite_array(value, name, copy=True)
     if vector.ndim == 0 and n_dof == 1:
         vector = vector.reshape(1)
     if batch is not None and vector.shape == (n_dof,):
@@ -119,7 +128,7 @@ def output_dofs(dofs, n_dof: int):
     if dofs is None:
         return None
     try:
-        indices = np.asarray(dofs)
+        indices = np.array(dofs)
     except (TypeError, ValueError):
         indices = np.array([], dtype=object)
     if (

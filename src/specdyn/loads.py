@@ -45,8 +45,8 @@ class PiecewiseLinear:
     """
 
     def __init__(self, times: ArrayLike, values: ArrayLike) -> None:
-        times = check.as_finite_array(times, "times")
-        values = check.as_finite_array(values, "values")
+        times = check.as_finite_array(times, "times", copy=True)
+        values = check.as_finite_array(values, "values", copy=True)
         if times.ndim != 1 or times.size < 1:
             raise ValueError(
                 f"`times` must be 1-D with at least one entry; got shape {times.shape}"

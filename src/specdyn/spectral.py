@@ -52,6 +52,10 @@ RESONANCE_RTOL = 1e-10
 CHUNK_BYTES = 2**22
 #: The eigenvector matrix of the first-order form may have at most this condition number.
 MAX_EIGENVECTOR_CONDITION = 1e8
+#: A mode with a characteristic value |lam| T below this is slow for the record: its
+#: response to the mean force and its transient are taken in the time domain (as for a
+#: rigid mode), where the DFT-domain split into periodic part and transient would cancel.
+SLOW_MODE = 1.0
 
 
 # ---------------------------------------------------------------------------------------
@@ -487,15 +491,20 @@ class _Spectrum:
             )
         return term.reshape(n_out, batch, bins)
 
-    def hold_coefficients(self, A, B):
-        """Phi, Gamma0, Gamma1 of one step for a batch of modes: A (m, s, s), B (m, s, 1)."""
+    def one_step(self, A, B):
+        """Phi, Gamma0, Gamma1 (first-order hold) of one step: A (m, s, s), B (m, s, 1)."""
         phi, gamma0, gamma1 = (
             x[0]
             for x in _one_step(A.tobytes(), A.shape, A.dtype.str, B.tobytes(), B.shape, self.dt)
         )
+        return phi, gamma0[..., 0], gamma1[..., 0]
+
+    def hold_coefficients(self, A, B):
+        """Phi, Gamma0, Gamma1 of this hold over one step: A (m, s, s), B (m, s, 1)."""
+        phi, gamma0, gamma1 = self.one_step(A, B)
         if self.interpolation == "zoh":
             gamma1 = np.zeros_like(gamma1)
-        return phi, gamma0[..., 0], gamma1[..., 0]
+        return phi, gamma0, gamma1
 
     def exact_corrections(self, A, B, gamma0, gamma1, projection):
         """Spectra of (exact d_r - linear d_r) over the intervals that a breakpoint splits.
@@ -622,10 +631,10 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     and goes to the output dofs in the same matrix product as the periodic part.
     """
     shapes, omega_k, c = modes.shapes, modes.omega, modes.c
-    rigid = modes.rigid
     dt, n = spectrum.dt, spectrum.n
     plan = spectrum.plan("second-order modes", lambda: _second_order_plan(spectrum, modes))
     lam1, lam2, phi, on_circle = plan["lam1"], plan["lam2"], plan["phi"], plan["on_circle"]
+    slow = plan["time_domain"]  # rigid and slow modes: mean force and transient in time
     # Eq. (38)-(39): modal force and modal initial conditions (Phi^-1 = Phi^T M)
     p = spectrum.modal_force(shapes.T)  # (m, batch, bins)
     q0, q0_dot = mu0 @ shapes, mv0 @ shapes  # (batch, m)
@@ -639,7 +648,7 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
         periodic_q = np.multiply(
             p, plan["compliance"][:, None, :], out=None if spectrum.a_needed else p
         )
-        periodic_q[rigid, :, 0] = 0.0
+        periodic_q[slow, :, 0] = 0.0
         # Eq. (35): spectra of the steady-state velocity
         periodic_v = periodic_q * spectrum.i_omega
     # Eq. (57c, d): what the transient must supply at t0 (divided by N)
@@ -647,7 +656,7 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     x0_dot = q0_dot - spectrum.value_at_t0(periodic_v)
     # Eq. (45)-(46) over the common denominator: H = (A - B w) / den, per case and mode
     num_a, num_b, num_a_dot, num_b_dot = _transient_numerators(
-        omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, rigid
+        omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, slow
     )
     rows = shapes[spectrum.out]
     terms = {
@@ -664,28 +673,30 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
         spectrum.add_spectra(quantity, spectrum.project(rows, modal, coefficients, factors))
     del periodic_q, periodic_v, factors
     if on_circle is not None:
-        _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, lam1, lam2, x0, x0_dot)
-    if rigid.any():
-        held_drive = None if mean_drive is None else mean_drive[:, rigid]
-        _rigid_time_domain(
-            spectrum,
-            shapes[:, rigid],
-            c[rigid],
-            x0[:, rigid],
-            x0_dot[:, rigid],
-            spectrum.mean_force(shapes.T[rigid]),
-            held_drive,
+        _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, phi, x0, x0_dot)
+    if slow.any():
+        if mean_drive is None:  # trig: the mean force is a constant, held exactly
+            _, gamma0, _ = spectrum.one_step(*_second_order_matrices(omega_k[slow], c[slow]))
+            mean_drive = spectrum.mean_force(shapes.T[slow])[..., None] * gamma0
+        else:
+            mean_drive = mean_drive[:, slow]
+        _time_domain_modes(
+            spectrum, shapes[:, slow], omega_k[slow], c[slow], x0[:, slow], x0_dot[:, slow],
+            mean_drive,
         )
 
 
-def _inverse_denominator(trace, det, lam1, lam2, spectrum, rigid, out):
-    """1 / ((1 - mu1 w_n)(1 - mu2 w_n)) per mode and bin into `out`, and the (mode, bin)
-    pairs where a factor vanishes (an undamped characteristic value on a bin, or aliased).
+def _inverse_denominator(trace, det, lam1, lam2, spectrum, skip, out):
+    """1 / ((1 - mu1 w_n)(1 - mu2 w_n)) per mode and bin into `out`, the (mode, bin) pairs
+    where a factor vanishes (an undamped characteristic value on a bin, or aliased), and
+    there the exact inverse (for a hold's periodic part, which does exist there).
+
+    `skip` marks the modes whose bin 0 is handled in the time domain (rigid, slow).
 
     The quadratic form ``1 - tr w + det w^2`` (real coefficients, so real arithmetic) is
     cheap; where a factor is small it loses digits, and there the denominator is rebuilt
     from the factors in expm1 form. Where a factor is (nearly) zero the common-denominator
-    form of the transient is 0/0: those pairs get 0 here and the paper's eigen-form
+    form of the transient is 0/0: those pairs get 0 here and a division-free form
     afterwards (`_transient_on_the_unit_circle`).
     """
     w, dt = spectrum.omega, spectrum.dt
@@ -707,17 +718,22 @@ def _inverse_denominator(trace, det, lam1, lam2, spectrum, rigid, out):
     out.real, out.imag = real, imag  # conj(den) / |den|^2
     del real, imag, size, scratch
     on_circle = np.zeros(shape, dtype=bool)
+    exact = []  # (mode, bins, 1/den) where the form above is replaced by 0
     for lam in (lam1, lam2):
         for k, bins in _bins_near(lam, w, dt, 1e-3):
-            if rigid[k]:
-                continue
+            if skip[k]:
+                bins = bins[bins != 0]
             f1 = _unit_circle_factor(lam1[k], w[bins], dt)
             f2 = _unit_circle_factor(lam2[k], w[bins], dt)
             vanishing = np.minimum(np.abs(f1), np.abs(f2)) < UNIT_CIRCLE_GUARD
             on_circle[k, bins] |= vanishing
-            out[..., k, bins] = np.where(vanishing, 0.0, 1.0 / np.where(vanishing, 1.0, f1 * f2))
-    out[..., rigid, 0] = 1.0
-    return on_circle if on_circle.any() else None
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inverse = 1.0 / (f1 * f2)
+            out[..., k, bins] = np.where(vanishing, 0.0, inverse)
+            if vanishing.any():
+                exact.append((k, bins[vanishing], inverse[vanishing]))
+    out[..., skip, 0] = 1.0
+    return (on_circle, exact) if on_circle.any() else (None, exact)
 
 
 def _bins_near(lam, w, dt, radius):
@@ -742,17 +758,24 @@ def _bins_near(lam, w, dt, radius):
 UNIT_CIRCLE_GUARD = 1e-6
 
 
-def _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, lam1, lam2, x0, x0_dot):
-    """Eq. (45)-(46) with the stable `geometric_dft` at the pairs the fast form leaves out."""
-    w, dt, n = spectrum.omega, spectrum.dt, spectrum.n
+def _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, phi, x0, x0_dot):
+    """Eq. (45)-(46) at the (mode, bin) pairs the common-denominator form leaves out.
+
+    There a characteristic value is (nearly) on the unit circle, mu w_n ~ 1, and the DFT of
+    the transient ``sum_r w_n^r Phi^r x_h0`` is taken without dividing by 1 - mu w_n (nor
+    by lam1 - lam2: critical damping too), as the top-right block of
+    ``[[w_n Phi, I], [0, I]]^N``, whose top-right block is ``sum_{r<N} (w_n Phi)^r``.
+    """
+    back, n = spectrum.back, spectrum.n
+    p11, p12, p21, p22 = phi
     for k in np.unique(np.nonzero(on_circle)[0]):
         bins = np.flatnonzero(on_circle[k])
-        l1, l2 = lam1[k : k + 1], lam2[k : k + 1]
-        a1, a2 = transient_constants(l1, l2, n * x0[:, k], n * x0_dot[:, k], float(n))
-        x1 = geometric_dft(l1, w[bins], dt, n)[0]
-        x2 = geometric_dft(l2, w[bins], dt, n)[0]
-        h = a1[:, None] * x1 + a2[:, None] * x2  # (batch, bins)
-        h_dot = (a1 * l1)[:, None] * x1 + (a2 * l2)[:, None] * x2
+        block = np.zeros((bins.size, 4, 4), dtype=complex)
+        block[:, :2, :2] = back[bins, None, None] * np.array([[p11[k], p12[k]], [p21[k], p22[k]]])
+        block[:, :2, 2:] = block[:, 2:, 2:] = np.eye(2)
+        total = np.linalg.matrix_power(block, n)[:, :2, 2:]  # (bins, 2, 2)
+        start = np.stack([x0[:, k], x0_dot[:, k]])  # (2, batch)
+        h, h_dot = np.einsum("nij,jb->ibn", total, start.astype(complex))  # (batch, bins)
         values = {"u": h, "v": h_dot}
         if spectrum.a_needed:
             values["a"] = -c[k] * h_dot - omega_k[k] ** 2 * h
@@ -760,37 +783,59 @@ def _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, lam1, l
             spectrum.spectra[quantity][:, :, bins] += rows[:, k, None, None] * value[None, :, :]
 
 
-def _second_order_plan(spectrum, modes):
-    """The per-mode, per-bin factors of the real normal modes on a grid: characteristic
-    values, Phi over one step, 1/den and w/den of the transient, and the periodic part's
-    D(w_n) (trig) or hold multipliers (zoh, foh, exact), with the resonance checks."""
-    omega_k, c, rigid = modes.omega, modes.c, modes.rigid
+def _second_order_matrices(omega_k, c):
+    """A (m, 2, 2) and B (m, 2, 1) of the modal first-order forms [q, q']' = A [q, q'] + B p."""
     m = omega_k.size
-    w, back, dt = spectrum.omega, spectrum.back, spectrum.dt
-    lam1, lam2 = characteristic_values(omega_k, c)
-    phi = free_response_matrix(omega_k, c, dt)
-    p11, p12, p21, p22 = phi
-    factors = np.empty((2, m, w.size), dtype=complex)
-    on_circle = _inverse_denominator(
-        p11 + p22, np.exp(-c * dt), lam1, lam2, spectrum, rigid, factors[0]
-    )
-    np.multiply(factors[0], back, out=factors[1])
-    plan = {"lam1": lam1, "lam2": lam2, "phi": phi, "factors": factors, "on_circle": on_circle}
-    if not spectrum.held:
-        dynamic_stiffness = np.empty((m, w.size), dtype=complex)
-        np.subtract(omega_k[:, None] ** 2, spectrum.omega2, out=dynamic_stiffness.real)
-        np.multiply(c[:, None], w, out=dynamic_stiffness.imag)
-        dynamic_stiffness[rigid, 0] = 1.0  # the mean force on a rigid mode: time domain
-        _check_resonance_trig(lam1, w, rigid, omega_k)
-        plan["compliance"] = np.divide(1.0, dynamic_stiffness, out=dynamic_stiffness)  # 1/D
-        return plan
     A = np.zeros((m, 2, 2))
     A[:, 0, 1], A[:, 1, 0], A[:, 1, 1] = 1.0, -(omega_k**2), -c
     B = np.zeros((m, 2, 1))
     B[:, 1, 0] = 1.0
+    return A, B
+
+
+def _second_order_plan(spectrum, modes):
+    """The per-mode, per-bin factors of the real normal modes on a grid: characteristic
+    values, Phi over one step, 1/den and w/den of the transient, and the periodic part's
+    D(w_n) (trig) or hold multipliers (zoh, foh, exact), with the resonance checks; and the
+    modes solved in the time domain (rigid, and slow for this record: |lam| T < SLOW_MODE)."""
+    omega_k, c = modes.omega, modes.c
+    m = omega_k.size
+    w, back, dt = spectrum.omega, spectrum.back, spectrum.dt
+    lam1, lam2 = characteristic_values(omega_k, c)
+    slow = modes.rigid | (np.minimum(np.abs(lam1), np.abs(lam2)) * spectrum.n * dt < SLOW_MODE)
+    phi = free_response_matrix(omega_k, c, dt)
+    p11, p12, p21, p22 = phi
+    factors = np.empty((2, m, w.size), dtype=complex)
+    on_circle, exact = _inverse_denominator(
+        p11 + p22, np.exp(-c * dt), lam1, lam2, spectrum, slow, factors[0]
+    )
+    np.multiply(factors[0], back, out=factors[1])
+    plan = {
+        "lam1": lam1,
+        "lam2": lam2,
+        "phi": phi,
+        "factors": factors,
+        "on_circle": on_circle,
+        "time_domain": slow,
+    }
+    if not spectrum.held:
+        dynamic_stiffness = np.empty((m, w.size), dtype=complex)
+        np.subtract(omega_k[:, None] ** 2, spectrum.omega2, out=dynamic_stiffness.real)
+        np.multiply(c[:, None], w, out=dynamic_stiffness.imag)
+        dynamic_stiffness[slow, 0] = 1.0  # the mean force on a slow mode: time domain
+        _check_resonance_trig(lam1, w, slow, omega_k)
+        plan["compliance"] = np.divide(1.0, dynamic_stiffness, out=dynamic_stiffness)  # 1/D
+        return plan
+    A, B = _second_order_matrices(omega_k, c)
     _, gamma0, gamma1 = spectrum.hold_coefficients(A, B)
     for lam in (lam1, lam2):
-        _check_resonance_held(lam, w, dt, rigid, omega_k)
+        _check_resonance_held(lam, w, dt, slow, omega_k)
+    # the periodic part of a hold exists next to a bin: there it needs the exact 1/den
+    inverse = factors[0]
+    if exact:
+        inverse = inverse.copy()
+        for k, bins, values in exact:
+            inverse[k, bins] = values
     adjugate = np.stack([np.stack([p22, -p12], -1), np.stack([-p21, p11], -1)], -2)
     g, h = gamma0 - gamma1, gamma1
     a0, a1, a2 = h, g - np.einsum("mij,mj->mi", adjugate, h), -np.einsum("mij,mj->mi", adjugate, g)
@@ -805,8 +850,16 @@ def _second_order_plan(spectrum, modes):
         np.multiply(a1[:, component, None], sin1, out=polynomial.imag)
         polynomial.imag += a2[:, component, None] * sin2
         np.negative(polynomial.imag, out=polynomial.imag)
-        polynomial *= factors[0]
-    plan.update(A=A, B=B, gamma0=gamma0, gamma1=gamma1, adjugate=adjugate, multipliers=multipliers)
+        polynomial *= inverse
+    plan.update(
+        A=A,
+        B=B,
+        gamma0=gamma0,
+        gamma1=gamma1,
+        adjugate=adjugate,
+        multipliers=multipliers,
+        inverse=inverse,
+    )
     return plan
 
 
@@ -820,8 +873,8 @@ def _held_periodic(spectrum, modes, p, plan):
     (the plan's multipliers). Returns the displacement and velocity spectra
     (m, batch, bins) and the mean drive of each mode (batch, m, 2).
     """
-    rigid, n, back = modes.rigid, spectrum.n, spectrum.back
-    inverse, gamma0, gamma1 = plan["factors"][0], plan["gamma0"], plan["gamma1"]
+    slow, n, back = plan["time_domain"], spectrum.n, spectrum.back
+    inverse, gamma0, gamma1 = plan["inverse"], plan["gamma0"], plan["gamma1"]
     multipliers = plan["multipliers"]
     periodic_q = p * multipliers[0][:, None, :]
     periodic_v = p * multipliers[1][:, None, :]
@@ -832,23 +885,23 @@ def _held_periodic(spectrum, modes, p, plan):
         adjusted = corrections - back * np.einsum("mij,mjn->min", plan["adjugate"], corrections)
         periodic_q += (back * adjusted[:, 0] * inverse)[:, None, :]
         periodic_v += (back * adjusted[:, 1] * inverse)[:, None, :]
-    periodic_q[rigid, :, 0] = 0.0  # the mean drive of a rigid mode: time domain
-    periodic_v[rigid, :, 0] = 0.0
+    periodic_q[slow, :, 0] = 0.0  # the mean drive of a rigid or slow mode: time domain
+    periodic_v[slow, :, 0] = 0.0
     return periodic_q, periodic_v, mean_drive
 
 
-def _transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, rigid):
+def _transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, skip):
     """A, B (displacement) and A', B' (velocity) of H = (A - B w)/den, per (case, mode).
 
     Separated characteristic values: the paper's constants a1, a2 (eq. 58-60) and
     X_j = (1 - mu_j^N) / (1 - mu_j w) (eq. 46), so A = a1 c1 + a2 c2 and
     B = a1 c1 mu2 + a2 c2 mu1 with c_j = 1 - mu_j^N. Near-critical modes: the same sum
     written with the transition matrix, ``(I - w adj(Phi)) (I - Phi^N) x_h0``, which never
-    divides by lam1 - lam2. Rigid modes: zero here (time domain).
+    divides by lam1 - lam2. Rigid and slow modes (`skip`): zero here (time domain).
     """
     p11, p12, p21, p22 = phi
-    separated = (np.abs(lam1 - lam2) >= SEPARATION * omega_k) & ~rigid
-    near_critical = ~separated & ~rigid
+    separated = (np.abs(lam1 - lam2) >= SEPARATION * omega_k) & ~skip
+    near_critical = ~separated & ~skip
     num_a = np.zeros(x0.shape, dtype=complex)
     num_b, num_a_dot, num_b_dot = np.zeros_like(num_a), np.zeros_like(num_a), np.zeros_like(num_a)
     if separated.any():
@@ -873,37 +926,38 @@ def _transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, rigid)
     return num_a, num_b, num_a_dot, num_b_dot
 
 
-def _rigid_time_domain(spectrum, shapes_r, c_r, x0, x0_dot, mean_force, held_drive):
-    """Rigid-body modes q'' + c q' = p(t): their transient and mean-force response, exactly.
+def _time_domain_modes(spectrum, shapes_r, omega_r, c_r, x0, x0_dot, mean_drive):
+    """Rigid and slow modes: their transient and their response to the mean drive, exactly.
 
-    The transient is exp(A tau) x_h0 with A = [[0, 1], [0, -c]]; the mean force f gives
-    ``q = f tau^2 phi2(-c tau)``, ``q' = f tau phi1(-c tau)`` (trig, a constant force), and a
-    held force's mean drive d gives ``x_r = sum_{j<r} Phi^j d`` (zoh, foh, exact).
-    Arrays (r, batch, n_t).
+    Over one sample the mode's state x = [q, q'] advances as ``x_{r+1} = Phi x_r + d`` with
+    d the mean drive (trig: the constant mean force held over the step, Gamma0 p_mean;
+    holds: the mean of the one-step input terms). The states at all samples are those of
+    ``s_{r+1} = E s_r`` with ``s = [x, d]`` and ``E = [[Phi, I], [0, I]]``, computed by
+    doubling: ``s_{k..2k-1} = E^k s_{0..k-1}`` (log2 N products, no division, no
+    cancellation between a large periodic part and its transient). Arrays (r, batch, n_t).
     """
-    tau = spectrum.tau[None, None, :]
-    c = c_r[:, None, None]
-    p11, p12, p21, p22 = free_response_matrix(0.0, c, tau)  # (r, 1, N)
-    x0, x0_dot = x0.T[..., None], x0_dot.T[..., None]
-    q = p11 * x0 + p12 * x0_dot
-    q_dot = p21 * x0 + p22 * x0_dot
-    if held_drive is None:
-        f = mean_force.T[..., None]
-        q = q + f * tau**2 * phi2(-c * tau).real
-        q_dot = q_dot + f * tau * phi1(-c * tau).real
-    else:
-        d0, d1 = held_drive[..., 0].T[..., None], held_drive[..., 1].T[..., None]
-        q = q + _sum_before(p11 * d0 + p12 * d1)
-        q_dot = q_dot + _sum_before(p21 * d0 + p22 * d1)
-    # q'' = p - c q': the force is in the spectral part, -c q' of these terms here
-    spectrum.extras.append((shapes_r[spectrum.out], q, q_dot, -c * q_dot))
-
-
-def _sum_before(x):
-    """sum_{j<r} x_j along the last axis (0 at r = 0)."""
-    out = np.zeros_like(x)
-    np.cumsum(x[..., :-1], axis=-1, out=out[..., 1:])
-    return out
+    n = spectrum.n
+    r = omega_r.size
+    p11, p12, p21, p22 = free_response_matrix(omega_r, c_r, spectrum.dt)
+    step = np.zeros((r, 4, 4))
+    step[:, 0, 0], step[:, 0, 1], step[:, 1, 0], step[:, 1, 1] = p11, p12, p21, p22
+    step[:, :2, 2:] = step[:, 2:, 2:] = np.eye(2)
+    batch = x0.shape[0]
+    states = np.empty((r, 4, batch, n))
+    states[:, 0, :, 0], states[:, 1, :, 0] = x0.T, x0_dot.T
+    states[:, 2:, :, 0] = np.moveaxis(mean_drive, 0, -1).real  # (r, 2, batch)
+    filled, power = 1, step
+    while filled < n:
+        count = min(filled, n - filled)
+        states[..., filled : filled + count] = np.einsum(
+            "rij,rjbk->ribk", power, states[..., :count]
+        )
+        filled += count
+        power = power @ power
+    q, q_dot = states[:, 0], states[:, 1]
+    # q'' = p - c q' - omega^2 q: the force is in the spectral part, the rest of these terms here
+    q_ddot = -c_r[:, None, None] * q_dot - (omega_r**2)[:, None, None] * q
+    spectrum.extras.append((shapes_r[spectrum.out], q, q_dot, q_ddot))
 
 
 def _reduced_exponent(lam, w, dt):
@@ -931,7 +985,7 @@ def _add_first_order(spectrum: _Spectrum, modes: _FirstOrderModes, mu0, mv0) -> 
     w, back, dt, n = spectrum.omega, spectrum.back, spectrum.dt, spectrum.n
     lam, vectors = modes.lam, modes.vectors
     e = modes.shapes.shape[1]
-    zero = lam == 0
+    zero = np.abs(lam) * n * dt < SLOW_MODE  # zero and slow values: mean drive in time
     drive = spectrum.modal_force(modes.gain)  # (2e, batch, bins)
     mean_drive = (modes.gain[:, spectrum.loaded] @ spectrum.force[:, :, 0]).T / n  # (batch, 2e)
     if spectrum.held:
@@ -969,7 +1023,8 @@ def _add_first_order(spectrum: _Spectrum, modes: _FirstOrderModes, mu0, mv0) -> 
     state_periodic = to_state(periodic)  # spectra of z = [q; q']
     z0 = np.concatenate([mu0 @ modes.shapes, mv0 @ modes.shapes], axis=-1)  # (batch, 2e)
     constants = (z0 - spectrum.value_at_t0(state_periodic)) @ modes.inverse.T  # (batch, 2e)
-    transient = constants.T[:, :, None] * geometric_dft(lam, w, dt, n)[:, None, :]
+    spectral_constants = np.where(zero, 0.0, constants)
+    transient = spectral_constants.T[:, :, None] * geometric_dft(lam, w, dt, n)[:, None, :]
     state = state_periodic + to_state(transient)
     q, q_dot = state[:e], state[e:]
     rows = modes.shapes[spectrum.out]
@@ -981,9 +1036,14 @@ def _add_first_order(spectrum: _Spectrum, modes: _FirstOrderModes, mu0, mv0) -> 
         q_ddot -= (modes.omega**2)[:, None, None] * q
         spectrum.add_spectra("a", spectrum.project(rows, q_ddot))
     if zero.any():
-        # y' = g f with a constant mean drive: y = mean t (trig), y_r = r mean (holds)
-        ramp = spectrum.tau if not spectrum.held else np.arange(n, dtype=float)
-        y = mean_drive.T[zero][:, :, None] * ramp  # (zeros, batch, n_t)
+        # y' = lam y + g f with a constant mean drive g: y = c e^{lam t} + g t phi1(lam t)
+        # (trig), y_r = c mu^r + g (mu^r - 1) / (mu - 1) (holds, g the mean one-step input)
+        tau, slow_lam = spectrum.tau, lam[zero][:, None]
+        ramp = tau * phi1(slow_lam * tau)
+        if spectrum.held:
+            ramp = ramp / (dt * phi1(slow_lam * dt))
+        y = mean_drive.T[zero][:, :, None] * ramp[:, None, :]  # (slow, batch, n_t)
+        y += constants.T[zero][:, :, None] * np.exp(slow_lam * tau)[:, None, :]
         z = (vectors[:, zero] @ y.reshape(y.shape[0], -1)).real.reshape(size, y.shape[1], n)
         q_t, q_dot_t = z[:e], z[e:]
         q_ddot_t = -(modes.damping @ q_dot_t.reshape(e, -1)).reshape(q_dot_t.shape)

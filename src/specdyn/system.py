@@ -14,10 +14,15 @@ from numpy.typing import ArrayLike, NDArray
 from specdyn import _validation as check
 from specdyn._blas import gemm_into, matmul_new
 
-#: Damping is classical when ||C M^-1 K - K M^-1 C|| <= CLASSICAL_RTOL (||C M^-1 K|| + ||K M^-1 C||).
+#: Damping is classical when the modal damping Phi^T C Phi, in a basis of real modes chosen
+#: within each group of repeated frequencies, is diagonal: its off-diagonal part (symmetric
+#: and skew alike) at most CLASSICAL_RTOL of its norm.
 CLASSICAL_RTOL = 1e-8
-#: A mode is rigid when Omega^2 <= RIGID_RTOL * max(Omega^2).
-RIGID_RTOL = 1e-10
+#: A mode is rigid when its Omega^2 is zero to round-off: at most RIGID_EPS_FACTOR * n * eps
+#: times the largest |Omega^2| (the absolute accuracy of a symmetric eigensolver).
+RIGID_EPS_FACTOR = 16.0
+#: Natural frequencies squared within this relative distance are one repeated frequency.
+REPEATED_RTOL = 1e-10
 
 
 @dataclass(frozen=True)
@@ -35,7 +40,7 @@ class Modes:
     zeta : ndarray (n_modes,)
         Damping ratios c_kk / (2 omega_k); NaN for rigid-body modes.
     classical : bool
-        Whether C M^-1 K = K M^-1 C (within `CLASSICAL_RTOL`).
+        Whether ``Phi.T C Phi`` is diagonal (within `CLASSICAL_RTOL`) in these modes.
     """
 
     omega: NDArray[np.float64]
@@ -102,9 +107,17 @@ class System:
         check.check_positive_definite(mass, "M")
         check.check_symmetric(stiffness, "K")
         check.check_positive_semidefinite(stiffness, "K")
-        for matrix in (mass, damping, stiffness):
+        for matrix in (mass, damping, stiffness):  # private copies (square_matrix copies)
             matrix.setflags(write=False)
         self.M, self.C, self.K = mass, damping, stiffness
+
+    def __getstate__(self) -> dict:
+        # the matrices only: modes and per-grid factors are rebuilt where they are needed
+        keep = ("M", "C", "K", "truncated", "_mode_request")
+        return {name: value for name, value in self.__dict__.items() if name in keep}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
 
     @classmethod
     def rayleigh(
@@ -228,17 +241,12 @@ class System:
         if self.truncated:
             omega2, shapes = _lowest_modes(self.M, self.K, *self._mode_request)
             modal_c = shapes.T @ (self.C @ shapes)
-            off = modal_c - np.diag(np.diag(modal_c))
-            size = max(np.linalg.norm(modal_c), 1e-300)
-            classical = bool(np.linalg.norm(off) <= CLASSICAL_RTOL * size)
         else:
             omega2, shapes = scipy.linalg.eigh(self.K, self.M)
-            classical = self._damping_is_classical()
             modal_c = shapes.T @ self.C @ shapes
-        scale = max(np.abs(omega2).max(), np.finfo(float).tiny)
-        omega2[omega2 <= RIGID_RTOL * scale] = 0.0
-        if classical:
-            shapes, modal_c = _diagonalise_in_degenerate_groups(omega2, shapes, modal_c)
+        omega2[np.abs(omega2) <= rigid_threshold(omega2, self.n_dof)] = 0.0
+        shapes, modal_c = _diagonalise_in_repeated_groups(omega2, shapes, modal_c)
+        classical = _is_diagonal(modal_c)
         omega = np.sqrt(omega2)
         diag = np.diag(modal_c).copy()
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -246,13 +254,6 @@ class System:
         for array in (omega, shapes, modal_c, zeta):
             array.setflags(write=False)
         return Modes(omega, shapes, modal_c, zeta, classical)
-
-    def _damping_is_classical(self) -> bool:
-        mk = np.linalg.solve(self.M, self.K)
-        mc = np.linalg.solve(self.M, self.C)
-        left, right = self.C @ mk, self.K @ mc
-        size = np.linalg.norm(left) + np.linalg.norm(right)
-        return bool(np.linalg.norm(left - right) <= CLASSICAL_RTOL * size)
 
     @property
     def natural_frequencies(self) -> NDArray[np.float64]:
@@ -404,22 +405,43 @@ def characteristic_values(omega, c):
     return mean + delta, mean - delta
 
 
-def _diagonalise_in_degenerate_groups(omega2, shapes, modal_c):
-    """Rotate modes of a repeated frequency so that they also diagonalise Phi.T C Phi.
+def rigid_threshold(omega2: NDArray[np.float64], n_dof: int) -> float:
+    """|Omega^2| at or below which a mode is rigid: zero to the eigensolver's round-off."""
+    scale = max(np.abs(omega2).max(initial=0.0), np.finfo(float).tiny)
+    return RIGID_EPS_FACTOR * n_dof * np.finfo(float).eps * scale
 
-    `eigh` picks any basis of a repeated eigenvalue's eigenspace; when C commutes with
-    M^-1 K, one basis of that space also diagonalises the modal damping.
+
+def _is_diagonal(modal_c: NDArray[np.float64]) -> bool:
+    """Whether Phi^T C Phi is diagonal to `CLASSICAL_RTOL` (its skew part counts as coupling)."""
+    off = modal_c - np.diag(np.diag(modal_c))
+    size = max(np.linalg.norm(modal_c), np.finfo(float).tiny)
+    return bool(np.linalg.norm(off) <= CLASSICAL_RTOL * size)
+
+
+def _diagonalise_in_repeated_groups(omega2, shapes, modal_c):
+    """Rotate the modes of a repeated frequency so that they diagonalise Phi.T C Phi if any
+    basis of that eigenspace does.
+
+    `eigh` picks any basis of a repeated eigenvalue's eigenspace; a rotation within it keeps
+    Phi.T K Phi diagonal. Only frequencies equal to `REPEATED_RTOL` of their own size form a
+    group (never modes of different frequencies in a stiff model), and each group is
+    rotated by the eigenvectors of its block of the symmetric part of the modal damping;
+    whether the result is diagonal (skew, gyroscopic parts are not) is `_is_diagonal`'s
+    question.
     """
-    scale = max(omega2.max(), np.finfo(float).tiny)
     rotation = np.eye(omega2.size)
     start = 0
+    floor = rigid_threshold(omega2, omega2.size)
     while start < omega2.size:
         stop = start + 1
-        while stop < omega2.size and omega2[stop] - omega2[start] <= 1e-8 * scale:
+        while stop < omega2.size and omega2[stop] - omega2[start] <= max(
+            REPEATED_RTOL * abs(omega2[stop]), floor if omega2[start] == 0 else 0.0
+        ):
             stop += 1
         if stop - start > 1:
             block = modal_c[start:stop, start:stop]
             _, rotation[start:stop, start:stop] = np.linalg.eigh((block + block.T) / 2)
+            omega2[start:stop] = omega2[start:stop].mean()
         start = stop
     return shapes @ rotation, rotation.T @ modal_c @ rotation
 
@@ -429,7 +451,9 @@ def _sparse_matrices(M, C, K):
     matrices = []
     for value, name in ((M, "M"), (C, "C"), (K, "K")):
         if scipy.sparse.issparse(value):
-            matrix = scipy.sparse.csr_matrix(value, dtype=float)
+            if np.iscomplexobj(value.data):
+                raise ValueError(f"`{name}` is complex; specdyn takes real values only")
+            matrix = scipy.sparse.csr_matrix(value, dtype=float, copy=True)
             if not np.all(np.isfinite(matrix.data)):
                 raise ValueError(f"`{name}` contains NaN or inf")
             if matrix.shape[0] != matrix.shape[1]:
@@ -438,6 +462,8 @@ def _sparse_matrices(M, C, K):
             matrix = scipy.sparse.csr_matrix(check.square_matrix(value, name))
         matrices.append(matrix)
     mass, damping, stiffness = matrices
+    if mass.shape[0] == 0:
+        raise ValueError("`M` is empty (0 x 0): a system needs at least one dof")
     if not mass.shape == damping.shape == stiffness.shape:
         raise ValueError(
             f"`M`, `C` and `K` must have the same shape; got {mass.shape}, {damping.shape} "
@@ -448,27 +474,47 @@ def _sparse_matrices(M, C, K):
         scale = max(abs(matrix).max() if matrix.nnz else 0.0, np.finfo(float).tiny)
         if asym > check.SYMMETRY_RTOL * scale:
             raise ValueError(f"`{name}` is not symmetric: max |{name} - {name}.T| = {asym:.3g}")
-    # a positive definite mass: the pivots of an unpivoted LU (= LDL^T) are all positive
+    if not _positive_definite_pivots(mass):
+        raise ValueError("`M` is not positive definite")
+    if not _positive_definite_pivots(stiffness + _stiffness_shift(mass, stiffness) * mass):
+        raise ValueError("`K` is not positive semi-definite (it has a negative eigenvalue)")
+    return mass, damping, stiffness
+
+
+def _positive_definite_pivots(matrix) -> bool:
+    """Whether a sparse symmetric matrix is positive definite: the pivots of an unpivoted
+    LU (= LDL^T, Sylvester's inertia) are all positive."""
     try:
         pivots = scipy.sparse.linalg.splu(
-            scipy.sparse.csc_matrix(mass),
+            scipy.sparse.csc_matrix(matrix),
             permc_spec="NATURAL",
             diag_pivot_thresh=0,
             options={"SymmetricMode": True},
         ).U.diagonal()
     except RuntimeError:
-        pivots = np.array([0.0])
-    if not np.all(pivots > 0):
-        raise ValueError("`M` is not positive definite")
-    return mass, damping, stiffness
+        return False
+    return bool(np.all(pivots > 0))
+
+
+def _stiffness_shift(M, K) -> float:
+    """A small positive shift s (rad^2/s^2): K + s M is positive definite exactly when K
+    has no eigenvalue below -s, and shift-invert about -s finds the rigid modes too."""
+    return 1e-6 * abs(K.diagonal()).mean() / abs(M.diagonal()).mean()
 
 
 def _mode_request(modes, cutoff, n_dof):
+    if modes is not None and cutoff is not None:
+        raise ValueError("give `modes` or `cutoff`, not both")
     if modes is not None:
         whole = isinstance(modes, (int, np.integer)) and not isinstance(modes, bool)
         if not whole or not 1 <= modes <= n_dof:
             raise ValueError(f"`modes` must be a whole number from 1 to {n_dof}; got {modes!r}")
-    if cutoff is not None and not (np.isfinite(cutoff) and cutoff > 0):
+    if cutoff is not None and not (
+        isinstance(cutoff, (int, float, np.integer, np.floating))
+        and not isinstance(cutoff, bool)
+        and np.isfinite(cutoff)
+        and cutoff > 0
+    ):
         raise ValueError(f"`cutoff` must be a positive frequency in rad/s; got {cutoff!r}")
     return modes, cutoff
 
@@ -477,8 +523,7 @@ def _lowest_modes(M, K, count, cutoff):
     """The lowest modes of (K, M): `count` of them, or all up to `cutoff` rad/s."""
     n = M.shape[0]
     # shift-invert just below zero, so that a singular K (rigid modes) is fine
-    scale = abs(K.diagonal()).mean() / abs(M.diagonal()).mean()
-    sigma = -1e-6 * scale
+    sigma = -_stiffness_shift(M, K)
 
     def solve(k):
         if k >= n - 1:  # eigsh needs k < n: the dense solver for (almost) all modes
@@ -502,6 +547,10 @@ def _lowest_modes(M, K, count, cutoff):
         keep = values <= cutoff**2
         keep[0] = True
         values, vectors = values[keep], vectors[:, keep]
+    if values.min() < -rigid_threshold(values, n):
+        raise ValueError(
+            f"`K` is not positive semi-definite (eigenvalue {values.min():.3g} of (K, M))"
+        )
     # mass-normalise (eigsh does, up to round-off), with a deterministic sign
     norms = np.sqrt(np.einsum("ik,ik->k", vectors, M @ vectors))
     vectors = vectors / norms
