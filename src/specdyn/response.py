@@ -41,6 +41,12 @@ class Response:
             array.setflags(write=False)
             object.__setattr__(self, name, array)
 
+    def __setstate__(self, state: dict) -> None:
+        # an unpickled array is writable again: make it read-only as at construction
+        for name, value in state.items():
+            object.__setattr__(self, name, value)
+        self.__post_init__()
+
     @property
     def n_dof(self) -> int:
         return self.u.shape[-2]

@@ -238,9 +238,13 @@ def modal_forms(system: System):
     phi = shapes[:, keep]
     e = phi.shape[1]
     modal_c = modes.modal_damping[np.ix_(keep, keep)]
-    A = np.block([[np.zeros((e, e)), np.eye(e)], [-np.diag(modes.omega[keep] ** 2), -modal_c]])
-    lam, vectors = scipy.linalg.eig(A)
-    condition = np.linalg.cond(vectors)
+    # the state [s q; q'] with s = omega (1 for rigid modes): its eigenvectors are balanced,
+    # so that their condition number measures a near-defective form, not a stiffness spread
+    omega = modes.omega[keep]
+    s = np.where(omega > 0, omega, 1.0)
+    A = np.block([[np.zeros((e, e)), np.diag(s)], [-np.diag(omega**2 / s), -modal_c]])
+    lam, balanced = scipy.linalg.eig(A)
+    condition = np.linalg.cond(balanced)
     if not condition <= MAX_EIGENVECTOR_CONDITION:
         raise ValueError(
             "`system` has a (nearly) defective first-order form (eigenvector condition number "
@@ -248,8 +252,11 @@ def modal_forms(system: System):
             "damped mode under non-classical damping); use method 'statespace'"
         )
     lam = np.where(np.abs(lam) <= 1e-12 * np.abs(lam).max(initial=1.0), 0.0, lam)
-    inverse = np.linalg.inv(vectors)
-    gain = inverse[:, e:] @ phi.T
+    unscale = np.concatenate([1.0 / s, np.ones(e)])
+    balanced_inverse = np.linalg.inv(balanced)
+    vectors = unscale[:, None] * balanced  # z = [q; q'] = vectors y
+    inverse = balanced_inverse / unscale[None, :]
+    gain = balanced_inverse[:, e:] @ phi.T
     return second, _FirstOrderModes(phi, lam, vectors, inverse, gain, modes.omega[keep], modal_c)
 
 
@@ -720,12 +727,13 @@ def _inverse_denominator(trace, det, lam1, lam2, spectrum, skip, out):
     on_circle = np.zeros(shape, dtype=bool)
     exact = []  # (mode, bins, 1/den) where the form above is replaced by 0
     for lam in (lam1, lam2):
-        for k, bins in _bins_near(lam, w, dt, 1e-3):
+        for k, bins in _bins_near(lam, w, dt, max(1e-3, 2 * RESONANT_BIN / spectrum.n)):
             if skip[k]:
                 bins = bins[bins != 0]
             f1 = _unit_circle_factor(lam1[k], w[bins], dt)
             f2 = _unit_circle_factor(lam2[k], w[bins], dt)
-            vanishing = np.minimum(np.abs(f1), np.abs(f2)) < UNIT_CIRCLE_GUARD
+            guard = max(UNIT_CIRCLE_GUARD, RESONANT_BIN / spectrum.n)
+            vanishing = np.minimum(np.abs(f1), np.abs(f2)) < guard
             on_circle[k, bins] |= vanishing
             with np.errstate(divide="ignore", invalid="ignore"):
                 inverse = 1.0 / (f1 * f2)
@@ -754,8 +762,10 @@ def _bins_near(lam, w, dt, radius):
             yield k, bins
 
 
-#: Below this |1 - mu w_n|, the DFT of a transient is taken from eq. (46) in expm1 form.
+#: Below this |1 - mu w_n| (or RESONANT_BIN / N, where a mode resonates with bin n over the
+#: record), the DFT of a transient is taken in a division-free form.
 UNIT_CIRCLE_GUARD = 1e-6
+RESONANT_BIN = 1.0
 
 
 def _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, phi, x0, x0_dot):
