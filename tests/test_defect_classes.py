@@ -59,16 +59,23 @@ def test_lightly_damped_mode_exactly_on_a_bin(interpolation):
 
 
 def test_random_undamped_frequencies_on_a_long_record():
-    # at N = 2^20 a random frequency is within 1e-6 of a bin a third of the time
+    # at N = 2^20 a random frequency is within 1e-6 of a bin a third of the time; the
+    # reference is the zero-order-hold recursion as an IIR filter (scipy.signal.lfilter)
+    # plus the free vibration u0 cos(w t)
+    import scipy.linalg
+    import scipy.signal
+
     rng = np.random.default_rng(7)
     n, dt = 2**20, 1e-3
     t = np.arange(n) * dt
     f = rng.standard_normal(n)
-    for w in rng.uniform(1, 100, 4):
-        system = sd.System(1.0, 0.0, w * w)
-        res = sd.solve(system, t, f, [1e-3], [0.0], interpolation="zoh")
-        exact = statespace(system, t, f, [1e-3], [0.0], interpolation="zoh")
-        assert relative_error(res, exact.u) < 1e-7
+    for w in rng.uniform(1, 100, 6):
+        A = np.array([[0.0, 1.0], [-w * w, 0.0]])
+        augmented = scipy.linalg.expm(np.block([[A, np.array([[0.0], [1.0]])], [np.zeros((1, 3))]]) * dt)
+        b, a = scipy.signal.ss2tf(augmented[:2, :2], augmented[:2, 2:], [[1.0, 0.0]], [[0.0]])
+        exact = scipy.signal.lfilter(b[0], a, f) + 1e-3 * np.cos(w * t)
+        res = sd.solve(sd.System(1.0, 0.0, w * w), t, f, [1e-3], [0.0], interpolation="zoh")
+        assert np.abs(res.u[0] - exact).max() < 1e-7 * np.abs(exact).max()
 
 
 def test_slow_critically_damped_mode_at_bin_zero_in_a_stiff_model():
@@ -280,3 +287,27 @@ def test_an_unpickled_response_is_read_only():
     back = pickle.loads(pickle.dumps(res))
     for name in ("t", "u", "v", "a"):
         assert not getattr(back, name).flags.writeable
+
+
+# 8. an exact load with a breakpoint in every interval ----------------------------------
+
+
+@pytest.mark.parametrize("damping", ["classical", "non-classical"])
+def test_exact_load_with_a_breakpoint_in_every_interval(damping):
+    import tracemalloc
+
+    P = np.array([[3.0, -2, 0], [-2, 3, -1], [0, -1, 3]])
+    C = 40 * P if damping == "classical" else np.diag([5.0, 0, 0])
+    system = sd.System(np.diag([10.0, 10, 5]), C, 1000 * P)
+    n = 16384
+    t = np.arange(n) * (5 / n)
+    rng = np.random.default_rng(0)
+    times = t + rng.uniform(0.1, 0.9, n) * (5 / n)
+    load = sd.PiecewiseLinear(times, rng.standard_normal((3, n)))
+    tracemalloc.start()
+    res = sd.solve(system, t, load, [1e-3, 0, 0], interpolation="exact")
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    exact = sd.solve(system, t, load, [1e-3, 0, 0], method="statespace")
+    assert relative_error(res, exact.u, exact.v) < 1e-9
+    assert peak < 300 * 2**20

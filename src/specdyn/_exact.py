@@ -20,8 +20,56 @@ from numpy.typing import NDArray
 STEP_GROUP_RTOL = 1e-12
 
 
-def foh_coefficients(A: NDArray, B: NDArray, h: NDArray[np.float64]):
-    """Phi, Gamma0, Gamma1 for each step length in `h`.
+def phi1(z):
+    """(e^z - 1) / z, 1 at z = 0, without loss of digits."""
+    z = np.asarray(z)
+    small = np.abs(z) < 1e-300
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(small, 1.0, np.expm1(z) / np.where(small, 1.0, z))
+
+
+def phi2(z):
+    """(e^z - 1 - z) / z^2, 1/2 at z = 0, without loss of digits (series for small |z|)."""
+    z = np.asarray(z)
+    small = np.abs(z) < 0.5
+    series = np.zeros_like(z, dtype=np.result_type(z, float))
+    term = np.full_like(series, 0.5)
+    for k in range(3, 22):
+        series = series + term
+        term = term * z / k
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        direct = (np.expm1(z) - z) / np.where(small, 1.0, z) ** 2
+    return np.where(small, series, direct)
+
+
+def expm_stack(X: NDArray) -> NDArray:
+    """exp(X) for a large stack of small matrices (..., k, k), vectorised.
+
+    Scaling and squaring: each matrix is scaled by 2^-s to a 1-norm of at most 1/2, its
+    exponential summed as a Taylor series of degree 18 (truncation below 1e-21 there), and
+    squared s times. `scipy.linalg.expm` does the same per matrix, in a Python loop.
+    """
+    X = np.asarray(X)
+    norms = np.abs(X).sum(axis=-2).max(axis=-1)
+    with np.errstate(divide="ignore"):
+        scale = np.maximum(0, np.ceil(np.log2(np.maximum(norms, 1e-300) / 0.5))).astype(int)
+    out = np.empty_like(X, dtype=np.result_type(X, float))
+    eye = np.eye(X.shape[-1])
+    for s in np.unique(scale):
+        where = scale == s
+        Y = X[where] / 2.0**s
+        result = eye + Y / 18.0
+        for k in range(17, 0, -1):  # Horner: I + Y/1 (I + Y/2 (... (I + Y/18)))
+            result = eye + (Y @ result) / k
+        for _ in range(s):
+            result = result @ result
+        out[where] = result
+    return out
+
+
+def foh_coefficients(A: NDArray, B: NDArray, h: NDArray[np.float64], expm=scipy.linalg.expm):
+    """Phi, Gamma0, Gamma1 for each step length in `h` (`expm`: the matrix exponential used;
+    `expm_stack` for many steps).
 
     Parameters
     ----------
@@ -36,12 +84,15 @@ def foh_coefficients(A: NDArray, B: NDArray, h: NDArray[np.float64]):
     s, p = B.shape[-2], B.shape[-1]
     batch = A.shape[:-2]
     h = np.asarray(h, dtype=float).reshape((-1,) + (1,) * (len(batch) + 2))
+    if s == 1 and p == 1:  # a scalar mode: exp(a h), h phi1(a h) b, h phi2(a h) b
+        z = A[np.newaxis] * h
+        return np.exp(z), h * phi1(z) * B, h * phi2(z) * B
     size = s + 2 * p
     augmented = np.zeros((h.shape[0],) + batch + (size, size), dtype=np.result_type(A, B, float))
     augmented[..., :s, :s] = A * h
     augmented[..., :s, s : s + p] = B * h
     augmented[..., s : s + p, s + p :] = np.eye(p)
-    exponential = scipy.linalg.expm(augmented)
+    exponential = expm(augmented)
     return (
         exponential[..., :s, :s],
         exponential[..., :s, s : s + p],

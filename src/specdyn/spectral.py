@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 
 from specdyn import _validation as check
 from specdyn._blas import gemm_into, matmul_new, one_blas_thread
-from specdyn._exact import foh_coefficients, group_steps
+from specdyn._exact import expm_stack, foh_coefficients, group_steps, phi1
 from specdyn.loads import PiecewiseLinear
 from specdyn.response import Response
 from specdyn.system import System, characteristic_values
@@ -135,28 +135,6 @@ def transient_constants(
 # ---------------------------------------------------------------------------------------
 # Stable functions of a mode
 # ---------------------------------------------------------------------------------------
-
-
-def phi1(z):
-    """(e^z - 1) / z, 1 at z = 0, without loss of digits."""
-    z = np.asarray(z)
-    small = np.abs(z) < 1e-300
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(small, 1.0, np.expm1(z) / np.where(small, 1.0, z))
-
-
-def phi2(z):
-    """(e^z - 1 - z) / z^2, 1/2 at z = 0, without loss of digits (series for small |z|)."""
-    z = np.asarray(z)
-    small = np.abs(z) < 0.5
-    series = np.zeros_like(z, dtype=np.result_type(z, float))
-    term = np.full_like(series, 0.5)
-    for k in range(3, 22):
-        series = series + term
-        term = term * z / k
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        direct = (np.expm1(z) - z) / np.where(small, 1.0, z) ** 2
-    return np.where(small, series, direct)
 
 
 def free_response_matrix(omega, c, tau):
@@ -534,24 +512,37 @@ class _Spectrum:
         affected = affected[(affected >= 0) & (affected < t.size - 1)]
         if affected.size == 0:
             return None
+        # the pieces of every affected interval at once: (start, end, interval) in time order
+        inner = knots[~on_sample]
+        points = np.concatenate([t[affected], t[affected + 1], inner[np.isin(interval[~on_sample], affected)]])
+        owner = np.concatenate([affected, affected, interval[~on_sample][np.isin(interval[~on_sample], affected)]])
+        order = np.lexsort((points, owner))
+        points, owner = points[order], owner[order]
+        same = owner[1:] == owner[:-1]  # consecutive points of one interval bound a piece
+        starts, ends, piece_owner = points[:-1][same], points[1:][same], owner[:-1][same]
+        column = np.searchsorted(affected, piece_owner)  # which affected interval
+        first = np.ones(piece_owner.size, dtype=bool)
+        first[1:] = piece_owner[1:] != piece_owner[:-1]
+        rank = np.arange(piece_owner.size) - np.maximum.accumulate(np.where(first, np.arange(first.size), 0))
+        steps, index = group_steps(ends - starts)
+        sub_phi, sub_g0, sub_g1 = foh_coefficients(A, B, steps, expm=expm_stack)
+        fa = projection @ load.at(starts)  # (m, pieces)
+        fb = projection @ load.left(ends)
+        # state over each interval, piece by piece (as many passes as the most pieces in one)
+        state = np.zeros((affected.size,) + gamma0.shape, dtype=complex)  # (intervals, m, s)
+        for j in range(int(rank.max()) + 1):
+            piece = np.flatnonzero(rank == j)
+            k, col = index[piece], column[piece]
+            state[col] = np.einsum("pmij,pmj->pmi", sub_phi[k], state[col])
+            state[col] += sub_g0[k][..., 0] * fa[:, piece].T[..., None]
+            state[col] += sub_g1[k][..., 0] * (fb - fa)[:, piece].T[..., None]
         f = self.f[0]  # an exact load is a single case
-        corrections = np.zeros(gamma0.shape + (affected.size,), dtype=complex)
-        for column, r in enumerate(affected):
-            inner = knots[(knots > t[r]) & (knots < t[r + 1])]
-            edges = np.concatenate([[t[r]], inner, [t[r + 1]]])
-            steps, index = group_steps(np.diff(edges))
-            sub_phi, sub_g0, sub_g1 = foh_coefficients(A, B, steps)
-            state = np.zeros(gamma0.shape, dtype=complex)
-            for j, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
-                fa = projection @ load.at([a])[:, 0]
-                fb = projection @ load.left([b])[:, 0]
-                k = index[j]
-                state = np.einsum("mij,mj->mi", sub_phi[k], state)
-                state += sub_g0[k][..., 0] * fa[:, None] + sub_g1[k][..., 0] * (fb - fa)[:, None]
-            fa, fb = projection @ f[:, r], projection @ f[:, r + 1]
-            corrections[..., column] = state - (gamma0 * fa[:, None] + gamma1 * (fb - fa)[:, None])
-        phase = np.exp(-1j * np.outer(affected * self.dt, self.omega))  # (n_affected, bins)
-        return corrections @ phase
+        fa, fb = projection @ f[:, affected], projection @ f[:, affected + 1]  # (m, intervals)
+        linear = gamma0[None] * fa.T[..., None] + gamma1[None] * (fb - fa).T[..., None]
+        # the spectrum of the corrections placed at their intervals: one FFT, O(N log N)
+        sequence = np.zeros(gamma0.shape + (self.n,), dtype=complex)
+        sequence[..., affected] = np.moveaxis(state - linear, 0, -1)
+        return scipy.fft.fft(sequence, axis=-1, workers=self.workers)[..., : self.omega.size]
 
     def finish(self, system, n_out):
         """Inverse FFTs (eq. 36, 62) plus the time-domain terms; acceleration from the EOM.
