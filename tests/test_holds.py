@@ -144,7 +144,7 @@ def test_jump_average_uses_the_midpoint_at_a_jump_sample():
             ValueError,
             r"'exact' needs a PiecewiseLinear force; for array samples use 'foh'",
         ),
-        ({"pad": -1}, ValueError, r"`pad` must be a non-negative integer; got -1"),
+        ({"pad": -1}, ValueError, r"`pad` must be a whole number from 0 to"),
         ({"pad": 4, "interpolation": "foh"}, ValueError, r"apply to `interpolation` 'trig' only"),
     ],
 )

@@ -1,5 +1,7 @@
 """Every bad input gives a clear error that names the argument; messages are pinned."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -116,7 +118,7 @@ def test_unknown_interpolation():
 
 
 def test_bad_substeps():
-    with pytest.raises(ValueError, match=r"`substeps` must be a positive integer; got 0"):
+    with pytest.raises(ValueError, match=r"`substeps` must be a whole number from 1 to 10000; got 0"):
         sd.solve(good_system(), T, F, method="rk4", substeps=0)
 
 
@@ -136,3 +138,75 @@ def test_system_must_be_a_system():
 def test_bad_piecewise_linear(times, values, message):
     with pytest.raises(ValueError, match=message):
         sd.PiecewiseLinear(times, values)
+
+
+# every input the sweep found accepted silently, hanging or with an unclear message
+
+
+@pytest.mark.parametrize(
+    "where", ["M", "C", "K", "t", "force", "u0", "times", "values", "callable"]
+)
+def test_complex_input_is_refused(where):
+    M, C, K = np.eye(2), 0.1 * np.eye(2), np.diag([4.0, 9.0])
+    t, f, u0 = np.arange(16) * 0.1, np.ones((2, 16)), np.zeros(2)
+    args = {"M": M, "C": C, "K": K, "t": t, "force": f, "u0": u0}
+    name = {"callable": "force(t)"}.get(where, where)
+    with pytest.raises(ValueError, match=rf"`{re.escape(name)}` is complex"):
+        if where in ("times", "values"):
+            times, values = np.array([0.0, 1.0]), np.ones((2, 2))
+            if where == "times":
+                times = times + 0j
+            else:
+                values = values + 1j
+            sd.PiecewiseLinear(times, values)
+        elif where == "callable":
+            sd.solve(sd.System(M, C, K), t, lambda tau: np.ones((2, tau.size)) * 1j)
+        else:
+            args[where] = args[where] + 1j
+            system = sd.System(args["M"], args["C"], args["K"])
+            sd.solve(system, args["t"], args["force"], args["u0"])
+
+
+@pytest.mark.parametrize(
+    "method, options, message",
+    [
+        ("sam", {"jump_average": "no"}, r"`jump_average` must be True or False; got 'no'"),
+        ("sam", {"pad": 10**12}, r"`pad` must be a whole number from 0 to 200; got"),
+        ("sam", {"workers": 1.5}, r"`workers` must be a whole number from 1 or more; got 1.5"),
+        ("rk45", {"rtol": float("nan")}, r"`rtol` must be a finite number"),
+        ("rk45", {"rtol": "x"}, r"`rtol` must be a finite number .*got 'x'"),
+        ("rk45", {"atol": -1.0}, r"`atol` must be a finite number >= 0"),
+        ("rk45", {"ivp_method": "Euler"}, r"unknown `ivp_method` 'Euler'"),
+        ("rk4", {"substeps": 10**7}, r"`substeps` must be a whole number from 1 to 10000"),
+        ("newmark", {"beta": "x"}, r"`beta` must be a finite number > 0; got 'x'"),
+        ("newmark", {"gamma": None}, r"`gamma` must be a finite number >= 0; got None"),
+    ],
+)
+def test_bad_option_values(method, options, message):
+    with pytest.raises(ValueError, match=message):
+        sd.solve(good_system(), T, F, method=method, **options)
+
+
+def test_none_is_named_as_none():
+    with pytest.raises(ValueError, match=r"`K` is None; expected numbers"):
+        sd.System(1.0, 0.0, None)
+
+
+def test_empty_matrices_are_refused():
+    with pytest.raises(ValueError, match=r"`M` is empty \(0 x 0\)"):
+        sd.System(np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)))
+
+
+def test_a_batch_of_no_cases_is_refused():
+    with pytest.raises(ValueError, match=r"`force` is a batch of 0 cases"):
+        sd.solve(good_system(), T, np.zeros((0,) + np.shape(F)))
+
+
+def test_modes_and_cutoff_together_are_refused():
+    with pytest.raises(ValueError, match=r"give `modes` or `cutoff`, not both"):
+        sd.System(np.eye(3), np.zeros((3, 3)), np.eye(3), modes=2, cutoff=10.0)
+
+
+def test_cutoff_must_be_a_number():
+    with pytest.raises(ValueError, match=r"`cutoff` must be a positive frequency in rad/s; got 'x'"):
+        sd.System(np.eye(3), np.zeros((3, 3)), np.eye(3), cutoff="x")

@@ -161,3 +161,35 @@ def check_choice(value: object, name: str, valid: tuple[str, ...]) -> str:
             f"unknown `{name}` {value!r}; valid values are {', '.join(map(repr, valid))}"
         )
     return value  # type: ignore[return-value]
+
+
+def is_real_number(value: object) -> bool:
+    """Whether `value` is a real number (not a bool, a string or an array)."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+
+
+def number(value: object, name: str, *, low: float, high: float = np.inf,
+           low_open: bool = False) -> float:
+    """A finite real number with ``low <= value <= high`` (``low < value`` with `low_open`)."""
+    above = is_real_number(value) and (value > low if low_open else value >= low)
+    if not (above and np.isfinite(value) and value <= high):
+        bound = f"> {low:g}" if low_open else f">= {low:g}"
+        limit = f" and <= {high:g}" if np.isfinite(high) else ""
+        raise ValueError(f"`{name}` must be a finite number {bound}{limit}; got {value!r}")
+    return float(value)  # type: ignore[arg-type]
+
+
+def whole_number(value: object, name: str, *, low: int, high: int | None = None) -> int:
+    """An integer (not a bool) with ``low <= value <= high``."""
+    ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= low
+    if not ok or (high is not None and value > high):  # type: ignore[operator]
+        limit = f" to {high}" if high is not None else " or more"
+        raise ValueError(f"`{name}` must be a whole number from {low}{limit}; got {value!r}")
+    return int(value)  # type: ignore[arg-type]
+
+
+def flag(value: object, name: str) -> bool:
+    """A bool (True or False), nothing else."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"`{name}` must be True or False; got {value!r}")
+    return bool(value)

@@ -168,6 +168,8 @@ def as_load(force: object, n_dof: int, t: NDArray[np.float64]):
     samples = check.as_finite_array(force, "force")
     if samples.ndim == 1 and n_dof == 1:
         samples = samples[np.newaxis, :]
+    if samples.ndim == 3 and samples.shape[0] == 0:
+        raise ValueError(f"`force` is a batch of 0 cases (shape {samples.shape}); give at least one")
     if samples.shape[-2:] != (n_dof, t.size) or samples.ndim not in (2, 3):
         raise ValueError(
             f"`force` has shape {samples.shape}; expected ({n_dof}, {t.size}) from "

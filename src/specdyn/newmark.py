@@ -8,6 +8,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 from numpy.typing import NDArray
 
+from specdyn import _validation as check
 from specdyn.response import Response
 from specdyn.system import System
 
@@ -53,11 +54,8 @@ def solve_newmark(
     beta, gamma : float
         Newmark's parameters (beta > 0, gamma >= 0).
     """
-    for name, value, ok in (("beta", beta, beta > 0), ("gamma", gamma, gamma >= 0)):
-        if not (isinstance(value, (int, float)) and np.isfinite(value) and ok):
-            raise ValueError(
-                f"`{name}` must be a finite number {'> 0' if name == 'beta' else '>= 0'}; got {value!r}"
-            )
+    beta = check.number(beta, "beta", low=0.0, low_open=True)
+    gamma = check.number(gamma, "gamma", low=0.0)
     M, C, K = system.M, system.C, system.K
     dt = (t[-1] - t[0]) / (t.size - 1)
     f = load.at(t)

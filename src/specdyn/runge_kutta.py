@@ -6,6 +6,7 @@ import numpy as np
 import scipy.integrate
 from numpy.typing import NDArray
 
+from specdyn import _validation as check
 from specdyn.response import Response
 from specdyn.system import System
 
@@ -17,6 +18,12 @@ def _rk4_step(A, h, x, b_start, b_mid, b_end):
     k3 = A @ (x + 0.5 * h * k2) + b_mid
     k4 = A @ (x + h * k3) + b_end
     return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+#: More RK4 substeps than this per sample is a mistake (the method is not exact anyway).
+MAX_SUBSTEPS = 10_000
+#: The integrators that `ivp_method` may name.
+IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 
 
 def solve_rk4(
@@ -41,8 +48,7 @@ def solve_rk4(
     substeps : int
         RK4 steps per output interval (default 1).
     """
-    if not isinstance(substeps, (int, np.integer)) or isinstance(substeps, bool) or substeps < 1:
-        raise ValueError(f"`substeps` must be a positive integer; got {substeps!r}")
+    substeps = check.whole_number(substeps, "substeps", low=1, high=MAX_SUBSTEPS)
     A, B = system.state_matrices
     size = A.shape[0]
     dt = (t[-1] - t[0]) / (t.size - 1)
@@ -92,8 +98,12 @@ def solve_rk45(
     rtol, atol : float
         Tolerances passed to `solve_ivp` (defaults 1e-8 and 1e-12).
     ivp_method : str
-        The `solve_ivp` method ("RK45", "DOP853", "Radau", "BDF", "LSODA", ...).
+        The `solve_ivp` method ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA").
     """
+    # solve_ivp's own limits: rtol at least 100 eps, atol non-negative
+    rtol = check.number(rtol, "rtol", low=100 * np.finfo(float).eps, high=1.0)
+    atol = check.number(atol, "atol", low=0.0)
+    check.check_choice(ivp_method, "ivp_method", IVP_METHODS)
     A, B = system.state_matrices
     jumps = getattr(load, "jumps", np.empty(0))
     edges = np.concatenate([[t[0]], jumps[(jumps > t[0]) & (jumps < t[-1])], [t[-1]]])

@@ -48,6 +48,8 @@ INTERPOLATIONS = ("trig", "zoh", "foh", "exact")
 SEPARATION = 0.1
 #: |D(w_n)| (or |det(z_n - Phi)|) below this fraction of its scale is a resonance.
 RESONANCE_RTOL = 1e-10
+#: `pad` may be at most this many times the number of samples.
+MAX_PAD_FACTOR = 4
 #: A batch of load cases is solved in chunks whose spectra take about this many bytes.
 CHUNK_BYTES = 2**22
 #: The eigenvector matrix of the first-order form may have at most this condition number.
@@ -302,8 +304,11 @@ solve_sam.native_batch = True
 def _solve_sam(system, t, load, u0, v0, interpolation, pad, jump_average, workers, dofs):
     check.check_choice(interpolation, "interpolation", INTERPOLATIONS)
     exact_load = _exact_load(load, interpolation)
-    if not isinstance(pad, (int, np.integer)) or isinstance(pad, bool) or pad < 0:
-        raise ValueError(f"`pad` must be a non-negative integer; got {pad!r}")
+    # more padding than the record itself is never needed (N // 4 is plenty)
+    pad = check.whole_number(pad, "pad", low=0, high=MAX_PAD_FACTOR * t.size)
+    jump_average = check.flag(jump_average, "jump_average")
+    if workers is not None:
+        workers = check.whole_number(workers, "workers", low=1)
     if (pad or jump_average) and interpolation != "trig":
         raise ValueError("`pad` and `jump_average` apply to `interpolation` 'trig' only")
     n_out = t.size
