@@ -316,6 +316,45 @@ BAD_CASES = {
         FORCE,
         r"unknown `interpolation` 'cubic'",
     ),
+    "dofs in [analysis]": (
+        PAPER_SYSTEM + GOOD_LOAD + "[analysis]\ndofs = [1]\n",
+        FORCE,
+        r"\[analysis\] unknown key 'dofs' for method 'sam'",
+    ),
+    "repeated output dofs": (
+        PAPER_SYSTEM + GOOD_LOAD + "dofs = [1, 1]\n",
+        FORCE,
+        r"\[output\] dofs must be a list of distinct dof numbers 1..3; got \[1, 1\]",
+    ),
+    "file is a number": (
+        PAPER_SYSTEM + GOOD_LOAD.replace('file = "f.csv"', "file = 5"),
+        FORCE,
+        r"\[load\] file must be a file name \(a string\); got 5",
+    ),
+    "piecewise times is a number": (
+        PAPER_SYSTEM
+        + "[load]\npiecewise = { times = 5, f3 = [1] }\n[analysis]\ndt = 0.01\nduration = 1.0\n"
+        + "[output]\nfile = 'out.csv'\n",
+        FORCE,
+        r"\[load\] piecewise times must be a list of numbers; got 5",
+    ),
+    "too many samples": (
+        PAPER_SYSTEM
+        + "[load]\npiecewise = { times = [0, 1], f3 = [1, 1] }\n[analysis]\ndt = 1e-9\n"
+        + "duration = 1e9\n[output]\nfile = 'out.csv'\n",
+        FORCE,
+        r"\[analysis\] duration / dt is 1e\+18 samples; at most 134217728",
+    ),
+    "deeply nested toml": (
+        PAPER_SYSTEM + GOOD_LOAD + "[units]\nx = " + "[" * 5000 + "]" * 5000 + "\n",
+        FORCE,
+        r"nested too deeply|not valid TOML",
+    ),
+    "output file is the force record": (
+        PAPER_SYSTEM + GOOD_LOAD.replace('file = "out.csv"', 'file = "f.csv"'),
+        FORCE,
+        r"f\.csv: is an input of .*m\.toml; choose another output file",
+    ),
 }
 
 
@@ -335,6 +374,46 @@ def test_bad_input(tmp_path, capsys, name):
     assert re.search(message, err), err
     assert not (tmp_path / "out.csv").exists() and not (tmp_path / "out.png").exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]
+
+
+def test_output_over_an_input_leaves_the_input_intact(tmp_path, capsys):
+    model = tmp_path / "m.toml"
+    model.write_text(PAPER_SYSTEM + GOOD_LOAD.replace('file = "out.csv"', 'file = "f.csv"'))
+    (tmp_path / "f.csv").write_text(FORCE)
+    code, _, _ = run(["solve", model], capsys)
+    assert code == 2 and (tmp_path / "f.csv").read_text() == FORCE
+
+
+def test_ctrl_c_is_one_line_and_exit_130(tmp_path, capsys, monkeypatch):
+    from specdyn import io
+
+    def interrupted(path):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(io, "read_model", interrupted)
+    model = tmp_path / "m.toml"
+    model.write_text(PAPER_SYSTEM + GOOD_LOAD)
+    code, out, err = run(["solve", model], capsys)
+    assert code == 130 and err == "specdyn: interrupted\n" and out == ""
+    assert not (tmp_path / "out.csv").exists()
+
+
+def test_large_record_reads_by_the_bulk_path_with_the_same_values(tmp_path):
+    from specdyn import io
+
+    rng = np.random.default_rng(0)
+    values = rng.standard_normal(200_000)
+    t = np.arange(values.size) * 0.001
+    path = tmp_path / "big.csv"
+    np.savetxt(path, np.column_stack([t, values]), delimiter=",", header="t,f1", comments="")
+    times, columns = io.read_record(path, "m.toml: [load] file")
+    np.testing.assert_array_equal(columns["f1"], np.loadtxt(path, delimiter=",", skiprows=1)[:, 1])
+    np.testing.assert_array_equal(times, t)
+    # a bad cell at the end is still named with its line, by the cell-by-cell reader
+    with open(path, "a") as handle:
+        handle.write("200.0,oops\n")
+    with pytest.raises(io.InputError, match=r"line 200002, column 'f1': 'oops' is not a number"):
+        io.read_record(path, "m.toml: [load] file")
 
 
 def test_failure_while_writing_leaves_no_partial_output(tmp_path, capsys):

@@ -123,6 +123,9 @@ def run_solve(args: argparse.Namespace) -> int:
         options["interpolation"] = args.interpolation
     output = args.out or model.output
     plot = args.plot or model.plot
+    for target in (output, plot):
+        if target is not None and target.resolve() in model.inputs:
+            raise UsageError(f"{target}: is an input of {args.model}; choose another output file")
     if output is None and plot is None:
         raise UsageError(f"{args.model}: no output: give [output] file or plot, or --out/--plot")
     for path, suffixes in ((output, (".csv", ".npz")), (plot, (".png", ".pdf", ".svg"))):
@@ -228,6 +231,15 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         return args.run(args)
+    except KeyboardInterrupt:
+        print("specdyn: interrupted", file=sys.stderr)
+        return 130
+    except RecursionError:
+        print("specdyn: error: the input is nested too deeply", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("specdyn: error: not enough memory for this problem", file=sys.stderr)
+        return 2
     except (UsageError, ValueError, TypeError, OSError, ImportError) as exc:
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"specdyn: error: {message}", file=sys.stderr)

@@ -35,6 +35,8 @@ SECTIONS = {
     "units": {"length", "time"},
 }
 LOAD_KINDS = ("file", "piecewise", "ground")
+#: A grid of more samples than this (duration / dt of a piecewise load) is refused.
+MAX_SAMPLES = 2**27
 
 
 @dataclass
@@ -54,6 +56,7 @@ class Model:
     dofs: list[int] | None = None  # 0-based
     units: dict = field(default_factory=dict)
     base_excitation: bool = False
+    inputs: tuple[Path, ...] = ()  # the files read: never to be written over
 
 
 def read_model(path: str | os.PathLike) -> Model:
@@ -96,9 +99,14 @@ def read_model(path: str | os.PathLike) -> Model:
     output = document.get("output", {})
     dofs = output.get("dofs")
     if dofs is not None:
-        if not isinstance(dofs, list) or not all(isinstance(d, int) and 1 <= d <= n for d in dofs):
+        if (
+            not isinstance(dofs, list)
+            or not dofs
+            or not all(isinstance(d, int) and not isinstance(d, bool) and 1 <= d <= n for d in dofs)
+            or len(set(dofs)) != len(dofs)
+        ):
             raise InputError(
-                f"{name}: [output] dofs must be a list of dof numbers 1..{n}; got {dofs!r}"
+                f"{name}: [output] dofs must be a list of distinct dof numbers 1..{n}; got {dofs!r}"
             )
         dofs = [d - 1 for d in dofs]
     return Model(
@@ -115,7 +123,27 @@ def read_model(path: str | os.PathLike) -> Model:
         dofs=dofs,
         units=dict(document.get("units", {})),
         base_excitation=base,
+        inputs=(path.resolve(),) + _files_named(document, folder),
     )
+
+
+def _files_named(document: dict, folder: Path) -> tuple[Path, ...]:
+    """Every existing file that a string value of the model names (matrices, records)."""
+    found = []
+
+    def visit(value):
+        if isinstance(value, dict):
+            for item in value.values():
+                visit(item)
+        elif isinstance(value, list):
+            for item in value:
+                visit(item)
+        elif isinstance(value, str) and (folder / value).is_file():
+            found.append((folder / value).resolve())
+
+    for section in ("system", "load"):
+        visit(document.get(section, {}))
+    return tuple(found)
 
 
 def _check_keys(document: dict, name: str) -> None:
@@ -271,6 +299,8 @@ def _read_load(table, folder: Path, name: str, system: System, dt, duration):
             + (", ".join(given) if given else "none")
         )
     kind = given[0]
+    if kind in ("file", "ground") and not isinstance(table[kind], str):
+        raise InputError(f"{name}: [load] {kind} must be a file name (a string); got {table[kind]!r}")
     if "direction" in table and kind != "ground":
         raise InputError(f"{name}: [load] direction goes with ground only")
     if kind != "piecewise" and (dt is not None or duration is not None):
@@ -315,6 +345,8 @@ def _read_piecewise(table, name: str, n: int, dt, duration):
     where = f"{name}: [load] piecewise"
     if not isinstance(table, dict) or "times" not in table:
         raise InputError(f"{where} needs times = [...] and columns fK = [...]")
+    if not isinstance(table["times"], list):
+        raise InputError(f"{where} times must be a list of numbers; got {table['times']!r}")
     if dt is None or duration is None:
         raise InputError(f"{name}: a piecewise load needs [analysis] dt and duration")
     dt, duration = (
@@ -324,6 +356,11 @@ def _read_piecewise(table, name: str, n: int, dt, duration):
     if dt <= 0 or duration <= 0:
         raise InputError(f"{name}: [analysis] dt and duration must be positive")
     samples = round(duration / dt)
+    if samples > MAX_SAMPLES:
+        raise InputError(
+            f"{name}: [analysis] duration / dt is {samples:.3g} samples; at most "
+            f"{MAX_SAMPLES} ({MAX_SAMPLES * 8 / 2**30:.0f} GiB per response row)"
+        )
     if samples < 2 or abs(samples * dt - duration) > 1e-9 * duration:
         raise InputError(
             f"{name}: [analysis] duration {duration} is not a multiple of dt {dt} "
@@ -350,6 +387,10 @@ def read_record(path: Path, where: str) -> tuple[np.ndarray, dict[str, np.ndarra
     if not path.is_file():
         raise InputError(f"{where}: file {path.name!r} not found ({path})")
     name = f"{where} {path.name!r}"
+    fast = _read_numbers_fast(path)
+    if fast is not None:
+        header, data = fast
+        return _checked_record(name, header, data)
     with open(path, newline="") as handle:
         rows = [row for row in csv.reader(handle) if row and any(cell.strip() for cell in row)]
     if not rows:
@@ -378,6 +419,30 @@ def read_record(path: Path, where: str) -> tuple[np.ndarray, dict[str, np.ndarra
                     f"{name}: line {line}, column {header[j]!r}: {cell.strip()} (NaN or inf)"
                 )
             data[i, j] = value
+    return _checked_record(name, header, data)
+
+
+def _read_numbers_fast(path: Path):
+    """(header, data) by numpy's C parser when the file is clean; None otherwise (then the
+    cell-by-cell reader finds and names the bad cell)."""
+    with open(path, newline="") as handle:
+        first = handle.readline()
+        skip = 1
+        while first and not first.strip(" ,\r\n"):
+            first, skip = handle.readline(), skip + 1
+    header = [cell.strip() for cell in next(csv.reader([first]), [])]
+    if len(header) < 2 or header[0] != "t" or len(set(header)) != len(header):
+        return None
+    try:
+        data = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2, dtype=float)
+    except ValueError:
+        return None
+    if data.shape[1] != len(header) or not np.all(np.isfinite(data)):
+        return None
+    return header, data
+
+
+def _checked_record(name: str, header: list[str], data: np.ndarray):
     if data.shape[0] < 2:
         raise InputError(f"{name}: needs at least 2 rows of data")
     t = data[:, 0]

@@ -29,7 +29,7 @@ def method_options(method: str) -> tuple[str, ...]:
     return tuple(
         name
         for name, p in inspect.signature(METHODS[method]).parameters.items()
-        if p.kind is inspect.Parameter.KEYWORD_ONLY
+        if p.kind is inspect.Parameter.KEYWORD_ONLY and name != "dofs"  # dofs: solve's
     )
 
 
