@@ -30,7 +30,7 @@ def statespace(system, t, f, u0=None, v0=None, interpolation="foh"):
 
 
 @pytest.mark.parametrize("interpolation", ["foh", "zoh"])
-@pytest.mark.parametrize("offset", [1e-7, 1e-5, 1e-3])
+@pytest.mark.parametrize("offset", [0.0, 1e-12, 1e-9, 1e-7, 1e-5, 1e-3])
 def test_undamped_mode_next_to_a_bin_keeps_its_steady_state(interpolation, offset):
     n, dt = 4096, 0.01
     t = np.arange(n) * dt

@@ -59,19 +59,25 @@ def test_rigid_body_drift_is_quadratic_in_time():
     np.testing.assert_allclose(res.v[0], -1.0 + 3.0 * t / 2.0, rtol=0, atol=1e-12)
 
 
-def test_undamped_mode_on_a_bin_is_refused_for_non_classical_damping_too():
-    # mode 2 of the free-free chain with a damper at dof 3 only... use an undamped mode
-    # left undamped by a damper at its node: two equal masses, damper at the middle node
+def test_undamped_mode_on_a_bin_under_non_classical_damping_is_exact():
+    # the antisymmetric mode of a 3-mass chain (w = 10) is left undamped by a damper at its
+    # node, and T = 2 pi puts bin 10 exactly on it: resonance, solved in the time domain
     M = np.eye(3)
     K = np.array([[1.0, -1, 0], [-1, 2, -1], [0, -1, 1]]) * 100
-    C = np.diag([0.0, 2.0, 0.0])  # dof 2 is the node of the antisymmetric mode (w = 10)
-    n, dt = 100, 0.02 * np.pi  # T = 2 pi: bin 10 at w = 10
-    with pytest.raises(
-        ValueError,
-        match=r"DFT bin n=10 .* coincides with the undamped natural "
-        r"frequency of complex mode",
-    ):
-        sd.solve(sd.System(M, C, K), np.arange(n) * dt, np.zeros((3, n)))
+    C = np.diag([0.0, 2.0, 0.0])
+    n, dt = 100, 0.02 * np.pi
+    t = np.arange(n) * dt
+    f = np.vstack([np.sin(10 * t), np.zeros(n), np.ones(n)])
+    system = sd.System(M, C, K)
+    assert not system.is_classically_damped
+    u, v = ref.trig_exact_expm(M, C, K, t, f, [0.01, 0, 0], [0, 0, 0.1])
+    res = sd.solve(system, t, f, [0.01, 0, 0], [0, 0, 0.1])
+    np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
+    np.testing.assert_allclose(res.v, v, rtol=0, atol=1e-9 * np.abs(v).max())
+    for interpolation in ("zoh", "foh"):
+        held = sd.solve(system, t, f, [0.01, 0, 0], [0, 0, 0.1], interpolation=interpolation)
+        u, v = ref.lsim(M, C, K, t, f, [0.01, 0, 0], [0, 0, 0.1], interp=interpolation == "foh")
+        np.testing.assert_allclose(held.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
 
 
 def test_modal_refuses_non_classical_damping_and_names_the_methods_that_handle_it():

@@ -153,11 +153,16 @@ def test_bad_interpolation_options(options, error, message):
         sd.solve(sd.System(1.0, 0.1, 4.0), np.arange(10) * 0.1, np.zeros(10), **options)
 
 
-def test_held_resonance_at_an_alias_is_refused():
-    # undamped omega = 2 pi / T * 3 + 2 pi / dt: aliased onto bin 3 for a held force
+def test_held_resonance_at_an_alias_is_exact():
+    # undamped omega = 2 pi / T * 3 + 2 pi / dt: aliased onto bin 3 for a held force (no
+    # periodic solution exists there: the SAM takes that harmonic in the time domain)
     n, dt = 40, 0.1
     omega = 2 * np.pi * 3 / (n * dt) + 2 * np.pi / dt
-    with pytest.raises(ValueError, match=r"DFT bin n=3 .* or one of its aliases coincides"):
-        sd.solve(sd.System(1.0, 0.0, omega**2), np.arange(n) * dt, np.ones(n), interpolation="zoh")
-    # the trigonometric interpolant has no such alias: fine
-    sd.solve(sd.System(1.0, 0.0, omega**2), np.arange(n) * dt, np.ones(n))
+    t = np.arange(n) * dt
+    f = np.cos(2 * np.pi * 3 * t / (n * dt)) + 0.5
+    for interpolation in ("zoh", "foh"):
+        res = sd.solve(sd.System(1.0, 0.0, omega**2), t, f, [0.01], [0.2],
+                       interpolation=interpolation)
+        u, v = ref.lsim(1.0, 0.0, omega**2, t, f, [0.01], [0.2], interp=interpolation == "foh")
+        np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
+        np.testing.assert_allclose(res.v, v, rtol=0, atol=1e-9 * np.abs(v).max())

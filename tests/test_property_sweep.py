@@ -82,7 +82,7 @@ def edge_cases(draw):
         return M, C, K, t, kind
     elif kind in ("undamped next to a bin", "lightly damped on a bin"):
         bin_ = int(rng.integers(1, n_t // 2 + 1))
-        offset = 1 + draw(st.sampled_from([1e-9, 1e-7, 1e-5, 1e-3]))
+        offset = 1 + draw(st.sampled_from([0.0, 1e-12, 1e-9, 1e-7, 1e-5, 1e-3]))
         if kind == "lightly damped on a bin":
             offset = 1.0
         w2[0] = (2 * np.pi * bin_ / period * offset) ** 2
@@ -132,7 +132,7 @@ def _solve_or_skip(system, t, force, u0, v0, **options):
         return sd.solve(system, t, force, u0, v0, **options)
     except ValueError as exc:
         message = str(exc)
-        assert "'statespace'" in message or "'modal'" in message or "another period" in message, (
+        assert "'statespace'" in message or "'modal'" in message, (
             message
         )
         assume(False)

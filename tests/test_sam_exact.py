@@ -59,14 +59,15 @@ def test_acceleration_from_the_equation_of_motion(paper_matrices):
     np.testing.assert_allclose(M @ res.a + C @ res.v + K @ res.u, f, rtol=0, atol=1e-10)
 
 
-def test_undamped_mode_on_a_bin_is_refused():
-    # omega = 2 pi / T * 5 exactly: D(w_5) is singular
+def test_undamped_mode_exactly_on_a_bin_resonates_exactly():
+    # omega = 2 pi / T * 5 exactly: D(w_5) is singular and the trigonometric interpolant's
+    # bin-5 harmonic drives the mode at resonance: the response grows like t, exactly
     n, dt = 64, 0.05
     omega = 2 * np.pi * 5 / (n * dt)
-    system = sd.System(1.0, 0.0, omega**2)
-    with pytest.raises(
-        ValueError,
-        match=r"DFT bin n=5 .* coincides with the undamped natural "
-        r"frequency of mode 1.*choose another period",
-    ):
-        sd.solve(system, np.arange(n) * dt, np.ones(n))
+    t = np.arange(n) * dt
+    f = np.cos(omega * t) + 0.2
+    res = sd.solve(sd.System(1.0, 0.0, omega**2), t, f, [0.1], [0.0])
+    # closed form: u'' + w^2 u = cos(w t) + 0.2 from u0 = 0.1: t sin(w t) / (2 w) + statics
+    u = t * np.sin(omega * t) / (2 * omega) + 0.2 / omega**2 * (1 - np.cos(omega * t))
+    u += 0.1 * np.cos(omega * t)
+    np.testing.assert_allclose(res.u[0], u, rtol=0, atol=1e-10 * np.abs(u).max())

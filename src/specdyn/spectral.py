@@ -46,8 +46,6 @@ INTERPOLATIONS = ("trig", "zoh", "foh", "exact")
 #: Modes whose two characteristic values are closer than this (relative to omega) use the
 #: 2x2 matrix form of the transient instead of the paper's eigen-form (near-critical damping).
 SEPARATION = 0.1
-#: |D(w_n)| (or |det(z_n - Phi)|) below this fraction of its scale is a resonance.
-RESONANCE_RTOL = 1e-10
 #: `pad` may be at most this many times the number of samples.
 MAX_PAD_FACTOR = 4
 #: A batch of load cases is solved in chunks whose spectra take about this many bytes.
@@ -644,8 +642,12 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     factors = plan["factors"]  # 1/den and w/den
     mean_drive = None
     if spectrum.held:
-        periodic_q, periodic_v, mean_drive = _held_periodic(spectrum, modes, p, plan)
+        periodic_q, periodic_v, mean_drive, resonant = _held_periodic(spectrum, modes, p, plan)
     else:
+        resonant = None
+        if on_circle is not None:  # the drive of each resonant pair's harmonic over a step
+            k, bins = np.nonzero(on_circle)
+            resonant = plan["harmonic_gains"][:, None, :] * p[k, :, bins][:, :, None]
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10)
         # P = p / D, by the kept 1/D (in place when p is not needed again: modal acceleration)
         periodic_q = np.multiply(
@@ -677,6 +679,7 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
     del periodic_q, periodic_v, factors
     if on_circle is not None:
         _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, phi, x0, x0_dot)
+        _resonant_pairs_in_time(spectrum, shapes, omega_k, c, on_circle, resonant)
     if slow.any():
         if mean_drive is None:  # trig: the mean force is a constant, held exactly
             _, gamma0, _ = spectrum.one_step(*_second_order_matrices(omega_k[slow], c[slow]))
@@ -690,17 +693,19 @@ def _add_second_order(spectrum: _Spectrum, modes: _SecondOrderModes, mu0, mv0) -
 
 
 def _inverse_denominator(trace, det, lam1, lam2, spectrum, skip, out):
-    """1 / ((1 - mu1 w_n)(1 - mu2 w_n)) per mode and bin into `out`, the (mode, bin) pairs
-    where a factor vanishes (an undamped characteristic value on a bin, or aliased), and
-    there the exact inverse (for a hold's periodic part, which does exist there).
+    """1 / ((1 - mu1 w_n)(1 - mu2 w_n)) per mode and bin into `out`, and the resonant
+    (mode, bin) pairs: where a factor is small (a lightly or un-damped characteristic value
+    on or next to a bin, or aliased onto one), below max(UNIT_CIRCLE_GUARD, RESONANT_BIN / N).
 
     `skip` marks the modes whose bin 0 is handled in the time domain (rigid, slow).
 
     The quadratic form ``1 - tr w + det w^2`` (real coefficients, so real arithmetic) is
     cheap; where a factor is small it loses digits, and there the denominator is rebuilt
     from the factors in expm1 form. Where a factor is (nearly) zero the common-denominator
-    form of the transient is 0/0: those pairs get 0 here and a division-free form
-    afterwards (`_transient_on_the_unit_circle`).
+    form of the transient is 0/0, and the split into a periodic part and a transient
+    cancels digits: those pairs get 0 here; their transient takes a division-free form
+    (`_transient_on_the_unit_circle`) and their periodic part is replaced by the exact
+    response to that bin's harmonic in the time domain (`_resonant_pairs_in_time`).
     """
     w, dt = spectrum.omega, spectrum.dt
     cos1, sin1, cos2, sin2 = spectrum.trig  # w = cos - i sin
@@ -721,7 +726,6 @@ def _inverse_denominator(trace, det, lam1, lam2, spectrum, skip, out):
     out.real, out.imag = real, imag  # conj(den) / |den|^2
     del real, imag, size, scratch
     on_circle = np.zeros(shape, dtype=bool)
-    exact = []  # (mode, bins, 1/den) where the form above is replaced by 0
     for lam in (lam1, lam2):
         for k, bins in _bins_near(lam, w, dt, max(1e-3, 2 * RESONANT_BIN / spectrum.n)):
             if skip[k]:
@@ -732,12 +736,9 @@ def _inverse_denominator(trace, det, lam1, lam2, spectrum, skip, out):
             vanishing = np.minimum(np.abs(f1), np.abs(f2)) < guard
             on_circle[k, bins] |= vanishing
             with np.errstate(divide="ignore", invalid="ignore"):
-                inverse = 1.0 / (f1 * f2)
-            out[..., k, bins] = np.where(vanishing, 0.0, inverse)
-            if vanishing.any():
-                exact.append((k, bins[vanishing], inverse[vanishing]))
+                out[..., k, bins] = np.where(vanishing, 0.0, 1.0 / (f1 * f2))
     out[..., skip, 0] = 1.0
-    return (on_circle, exact) if on_circle.any() else (None, exact)
+    return on_circle if on_circle.any() else None
 
 
 def _bins_near(lam, w, dt, radius):
@@ -802,8 +803,9 @@ def _second_order_matrices(omega_k, c):
 def _second_order_plan(spectrum, modes):
     """The per-mode, per-bin factors of the real normal modes on a grid: characteristic
     values, Phi over one step, 1/den and w/den of the transient, and the periodic part's
-    D(w_n) (trig) or hold multipliers (zoh, foh, exact), with the resonance checks; and the
-    modes solved in the time domain (rigid, and slow for this record: |lam| T < SLOW_MODE)."""
+    D(w_n) (trig) or hold multipliers (zoh, foh, exact); the modes solved in the time domain
+    (rigid, and slow for this record: |lam| T < SLOW_MODE) and the resonant (mode, bin)
+    pairs, whose periodic part is taken in the time domain (zero here)."""
     omega_k, c = modes.omega, modes.c
     m = omega_k.size
     w, back, dt = spectrum.omega, spectrum.back, spectrum.dt
@@ -812,7 +814,7 @@ def _second_order_plan(spectrum, modes):
     phi = free_response_matrix(omega_k, c, dt)
     p11, p12, p21, p22 = phi
     factors = np.empty((2, m, w.size), dtype=complex)
-    on_circle, exact = _inverse_denominator(
+    on_circle = _inverse_denominator(
         p11 + p22, np.exp(-c * dt), lam1, lam2, spectrum, slow, factors[0]
     )
     np.multiply(factors[0], back, out=factors[1])
@@ -829,19 +831,18 @@ def _second_order_plan(spectrum, modes):
         np.subtract(omega_k[:, None] ** 2, spectrum.omega2, out=dynamic_stiffness.real)
         np.multiply(c[:, None], w, out=dynamic_stiffness.imag)
         dynamic_stiffness[slow, 0] = 1.0  # the mean force on a slow mode: time domain
-        _check_resonance_trig(lam1, w, slow, omega_k)
-        plan["compliance"] = np.divide(1.0, dynamic_stiffness, out=dynamic_stiffness)  # 1/D
+        if on_circle is not None:
+            dynamic_stiffness[on_circle] = 1.0
+        compliance = np.divide(1.0, dynamic_stiffness, out=dynamic_stiffness)  # 1/D
+        if on_circle is not None:
+            compliance[on_circle] = 0.0  # resonant pairs: time domain
+            A, B = _second_order_matrices(omega_k, c)
+            plan["harmonic_gains"] = _harmonic_gains(A, B, on_circle, w, dt)
+        plan["compliance"] = compliance
         return plan
     A, B = _second_order_matrices(omega_k, c)
     _, gamma0, gamma1 = spectrum.hold_coefficients(A, B)
-    for lam in (lam1, lam2):
-        _check_resonance_held(lam, w, dt, slow, omega_k)
-    # the periodic part of a hold exists next to a bin: there it needs the exact 1/den
-    inverse = factors[0]
-    if exact:
-        inverse = inverse.copy()
-        for k, bins, values in exact:
-            inverse[k, bins] = values
+    inverse = factors[0]  # 0 at the resonant pairs: their periodic part is in time
     adjugate = np.stack([np.stack([p22, -p12], -1), np.stack([-p21, p11], -1)], -2)
     g, h = gamma0 - gamma1, gamma1
     a0, a1, a2 = h, g - np.einsum("mij,mj->mi", adjugate, h), -np.einsum("mij,mj->mi", adjugate, g)
@@ -864,9 +865,20 @@ def _second_order_plan(spectrum, modes):
         gamma1=gamma1,
         adjugate=adjugate,
         multipliers=multipliers,
-        inverse=inverse,
     )
     return plan
+
+
+def _harmonic_gains(A, B, on_circle, w, dt):
+    """For each resonant (mode, bin) pair of the trigonometric reading: the 2-vector
+    ``int_0^dt exp(A (dt - s)) B exp(i w_n s) ds``, the state that the harmonic
+    exp(i w_n t) drives over one step (Van Loan's augmented exponential)."""
+    modes, bins = np.nonzero(on_circle)
+    augmented = np.zeros((modes.size, 3, 3), dtype=complex)
+    augmented[:, :2, :2] = A[modes] * dt
+    augmented[:, :2, 2:] = B[modes] * dt
+    augmented[:, 2, 2] = 1j * w[bins] * dt
+    return expm_stack(augmented)[:, :2, 2]
 
 
 def _held_periodic(spectrum, modes, p, plan):
@@ -877,10 +889,11 @@ def _held_periodic(spectrum, modes, p, plan):
     term d_{N-1} never reaches a sample). With ``(z - Phi)^-1 = w (I - w adj(Phi)) / den``:
     ``X_n = (a0 + a1 w + a2 w^2) p_n / den``, a0 = h, a1 = g - adj(Phi) h, a2 = -adj(Phi) g
     (the plan's multipliers). Returns the displacement and velocity spectra
-    (m, batch, bins) and the mean drive of each mode (batch, m, 2).
+    (m, batch, bins), the mean drive of each mode (batch, m, 2), and the drive spectra
+    ``(g + h z_n) p_n`` (+ exact corrections) at the resonant pairs (pairs, batch, 2) or None.
     """
     slow, n, back = plan["time_domain"], spectrum.n, spectrum.back
-    inverse, gamma0, gamma1 = plan["inverse"], plan["gamma0"], plan["gamma1"]
+    inverse, gamma0, gamma1 = plan["factors"][0], plan["gamma0"], plan["gamma1"]
     multipliers = plan["multipliers"]
     periodic_q = p * multipliers[0][:, None, :]
     periodic_v = p * multipliers[1][:, None, :]
@@ -893,7 +906,14 @@ def _held_periodic(spectrum, modes, p, plan):
         periodic_v += (back * adjusted[:, 1] * inverse)[:, None, :]
     periodic_q[slow, :, 0] = 0.0  # the mean drive of a rigid or slow mode: time domain
     periodic_v[slow, :, 0] = 0.0
-    return periodic_q, periodic_v, mean_drive
+    resonant = None
+    if plan["on_circle"] is not None:
+        k, bins = np.nonzero(plan["on_circle"])
+        hold = (gamma0 - gamma1)[k] + gamma1[k] / back[bins, None]  # (pairs, 2)
+        resonant = hold[:, None, :] * p[k, :, bins][:, :, None]
+        if corrections is not None:
+            resonant = resonant + corrections[k, :, bins][:, None, :]
+    return periodic_q, periodic_v, mean_drive, resonant
 
 
 def _transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, skip):
@@ -937,21 +957,60 @@ def _time_domain_modes(spectrum, shapes_r, omega_r, c_r, x0, x0_dot, mean_drive)
 
     Over one sample the mode's state x = [q, q'] advances as ``x_{r+1} = Phi x_r + d`` with
     d the mean drive (trig: the constant mean force held over the step, Gamma0 p_mean;
-    holds: the mean of the one-step input terms). The states at all samples are those of
-    ``s_{r+1} = E s_r`` with ``s = [x, d]`` and ``E = [[Phi, I], [0, I]]``, computed by
-    doubling: ``s_{k..2k-1} = E^k s_{0..k-1}`` (log2 N products, no division, no
-    cancellation between a large periodic part and its transient). Arrays (r, batch, n_t).
+    holds: the mean of the one-step input terms): the states of ``s_{r+1} = E s_r`` with
+    ``s = [x, d]`` and ``E = [[Phi, I], [0, I]]`` (no division, no cancellation between a
+    large periodic part and its transient).
+    """
+    r = omega_r.size
+    step = np.zeros((r, 4, 4))
+    step[:, :2, :2] = _transition_matrices(omega_r, c_r, spectrum.dt)
+    step[:, :2, 2:] = step[:, 2:, 2:] = np.eye(2)
+    start = np.empty((r, 4, x0.shape[0]))
+    start[:, 0], start[:, 1] = x0.T, x0_dot.T
+    start[:, 2:] = np.moveaxis(mean_drive, 0, -1).real  # (r, 2, batch)
+    _add_time_domain_states(spectrum, shapes_r, omega_r, c_r, step, start)
+
+
+def _resonant_pairs_in_time(spectrum, shapes, omega_k, c, on_circle, drives):
+    """The exact response of each resonant (mode k, bin n) pair to the harmonic of bin n.
+
+    The harmonic drives the mode's one-step recurrence with ``Re(D z_n^r)`` (z_n =
+    exp(i w_n dt), D the drive spectrum times w_n / N), from rest: the states of
+    ``s_{r+1} = E s_r`` with ``s = [x, Re G, Im G]``, ``G_r = D z^r`` and
+    ``E = [[Phi, I, 0], [0, cos I, -sin I], [0, sin I, cos I]]``. Near resonance this
+    grows like t, as it should, without the split into a (nearly unbounded) periodic part
+    and a transient that cancels it.
+    """
+    k, bins = np.nonzero(on_circle)
+    angle = spectrum.omega[bins] * spectrum.dt
+    cos, sin = np.cos(angle)[:, None, None], np.sin(angle)[:, None, None]
+    eye = np.eye(2)
+    step = np.zeros((k.size, 6, 6))
+    step[:, :2, :2] = _transition_matrices(omega_k[k], c[k], spectrum.dt)
+    step[:, :2, 2:4] = eye
+    step[:, 2:4, 2:4], step[:, 2:4, 4:] = cos * eye, -sin * eye
+    step[:, 4:, 2:4], step[:, 4:, 4:] = sin * eye, cos * eye
+    drives = drives * (spectrum.weights[bins].real / spectrum.n)[:, None, None]
+    start = np.zeros((k.size, 6, drives.shape[1]))
+    start[:, 2:4], start[:, 4:] = np.moveaxis(drives.real, 1, 2), np.moveaxis(drives.imag, 1, 2)
+    _add_time_domain_states(spectrum, shapes[:, k], omega_k[k], c[k], step, start)
+
+
+def _transition_matrices(omega, c, dt):
+    """Phi = exp(A dt) of each mode as an (m, 2, 2) array."""
+    p11, p12, p21, p22 = free_response_matrix(omega, c, dt)
+    return np.stack([np.stack([p11, p12], -1), np.stack([p21, p22], -1)], -2)
+
+
+def _add_time_domain_states(spectrum, shapes_r, omega_r, c_r, step, start):
+    """States s_r = E^r s_0 at every sample, by doubling, into the time-domain terms.
+
+    ``s_{k..2k-1} = E^k s_{0..k-1}``: log2 N products of the small matrices. `step`
+    (r, s, s), `start` (r, s, batch); the first two components are q and q'.
     """
     n = spectrum.n
-    r = omega_r.size
-    p11, p12, p21, p22 = free_response_matrix(omega_r, c_r, spectrum.dt)
-    step = np.zeros((r, 4, 4))
-    step[:, 0, 0], step[:, 0, 1], step[:, 1, 0], step[:, 1, 1] = p11, p12, p21, p22
-    step[:, :2, 2:] = step[:, 2:, 2:] = np.eye(2)
-    batch = x0.shape[0]
-    states = np.empty((r, 4, batch, n))
-    states[:, 0, :, 0], states[:, 1, :, 0] = x0.T, x0_dot.T
-    states[:, 2:, :, 0] = np.moveaxis(mean_drive, 0, -1).real  # (r, 2, batch)
+    states = np.empty(start.shape + (n,))
+    states[..., 0] = start
     filled, power = 1, step
     while filled < n:
         count = min(filled, n - filled)
@@ -992,14 +1051,16 @@ def _add_first_order(spectrum: _Spectrum, modes: _FirstOrderModes, mu0, mv0) -> 
     lam, vectors = modes.lam, modes.vectors
     e = modes.shapes.shape[1]
     zero = np.abs(lam) * n * dt < SLOW_MODE  # zero and slow values: mean drive in time
+    factor = _unit_circle_factor(lam, w, dt)
+    # resonant (mode, bin) pairs: the periodic part of that harmonic is taken in time
+    resonant = np.abs(factor) < max(UNIT_CIRCLE_GUARD, RESONANT_BIN / n)
+    resonant[zero, 0] = False
     drive = spectrum.modal_force(modes.gain)  # (2e, batch, bins)
     mean_drive = (modes.gain[:, spectrum.loaded] @ spectrum.force[:, :, 0]).T / n  # (batch, 2e)
     if spectrum.held:
         A = lam[:, None, None]
         B = np.ones((lam.size, 1, 1))
         _, gamma0, gamma1 = spectrum.hold_coefficients(A, B)
-        _check_resonance_held(lam, w, dt, zero, np.abs(lam), "complex mode")
-        factor = _unit_circle_factor(lam, w, dt)
         # d_r = (g + h z_n) y-input, and (z - mu)^-1 = w / (1 - mu w)
         hold = gamma0 - gamma1 + gamma1 / back[None, :]  # (2e, bins)
         corrections = spectrum.exact_corrections(A, B, gamma0, gamma1, modes.gain)
@@ -1007,19 +1068,23 @@ def _add_first_order(spectrum: _Spectrum, modes: _FirstOrderModes, mu0, mv0) -> 
         if corrections is not None:
             drive = drive + corrections[:, 0][:, None, :]
         mean_drive = drive[:, :, 0].T / n
+        resonant_drive = drive.transpose(0, 2, 1)[resonant]  # (pairs, batch)
         drive[zero, :, 0] = 0.0
         factor[zero, 0] = 1.0
+        factor[resonant] = np.inf
         periodic = drive * (back / factor)[:, None, :]
     else:
+        resonant_drive = drive.transpose(0, 2, 1)[resonant]
         denominator = 1j * w[None, :] - lam[:, None]
         drive[zero, :, 0] = 0.0
         denominator[zero, 0] = 1.0
-        _check_resonance_trig(lam, w, zero, np.abs(lam), "complex mode")
+        denominator[resonant] = np.inf
         periodic = drive / denominator[:, None, :]
         if n % 2 == 0:
             # the Nyquist term is a cosine: half at +w and half at -w
             nyquist = w[-1]
             half = 0.5 * (1 / (1j * nyquist - lam) + 1 / (-1j * nyquist - lam))
+            half[resonant[:, -1]] = 0.0
             periodic[..., -1] = drive[..., -1] * half[:, None]
     size = 2 * e
 
@@ -1055,41 +1120,38 @@ def _add_first_order(spectrum: _Spectrum, modes: _FirstOrderModes, mu0, mv0) -> 
         q_ddot_t = -(modes.damping @ q_dot_t.reshape(e, -1)).reshape(q_dot_t.shape)
         q_ddot_t -= (modes.omega**2)[:, None, None] * q_t
         spectrum.extras.append((rows, q_t, q_dot_t, q_ddot_t))
+    if resonant.any():
+        y = _resonant_complex_modes(spectrum, lam, resonant, resonant_drive)
+        k = np.nonzero(resonant)[0]
+        z = np.einsum("sp,pbt->sbt", vectors[:, k], y).real  # (2e, batch, n_t)
+        q_t, q_dot_t = z[:e], z[e:]
+        q_ddot_t = -(modes.damping @ q_dot_t.reshape(e, -1)).reshape(q_dot_t.shape)
+        q_ddot_t -= (modes.omega**2)[:, None, None] * q_t
+        spectrum.extras.append((rows, q_t, q_dot_t, q_ddot_t))
 
 
-def _refuse_resonance(k, n, w_n, frequency, label, held):
-    alias = " or one of its aliases" if held else ""
-    raise ValueError(
-        f"DFT bin n={n} (w={w_n:.6g} rad/s){alias} coincides with the undamped natural "
-        f"frequency of {label} {k + 1} ({frequency:.6g} rad/s): the periodic steady state "
-        "does not exist; choose another period (a different number of samples)"
-    )
+def _resonant_complex_modes(spectrum, lam, resonant, drive):
+    """The exact response of complex mode k, from rest, to the harmonic of bin n, for each
+    resonant pair, times the bin's weight / N: (pairs, batch, n_t).
 
-
-def _check_resonance_trig(lam, w, skip, frequency, label="mode") -> None:
-    """Refuse lam = i w_n: the steady state of the interpolant's term at bin n is unbounded.
-
-    Only bins next to Im(lam) can be close; `skip` marks zero characteristic values (their
-    bin 0 is handled in the time domain).
+    ``y' = lam y + D e^{i w t}`` gives ``y = D t e^{i w t} phi1((lam - i w) t)`` (trig; the
+    Nyquist term of an even N is a cosine: the mean of the responses to +w and -w), and
+    ``y_{r+1} = mu y_r + D z^r`` gives ``y_r = D z^(r-1) r phi1(r a) / phi1(a)`` with
+    ``a = (lam - i w) dt`` reduced (holds): no division by lam - i w, which may be 0.
     """
-    step = w[1] if w.size > 1 else np.inf
-    for k in range(lam.size):
-        if lam[k].imag < 0:
-            continue  # -i w_n = lam has no bin with w_n >= 0 but 0, checked with the partner
-        centre = lam[k].imag / step
-        for n in {int(np.floor(centre)), int(np.ceil(centre))}:
-            if not 0 <= n < w.size or (skip[k] and n == 0):
-                continue
-            if abs(1j * w[n] - lam[k]) <= RESONANCE_RTOL * max(abs(lam[k]), w[n]):
-                _refuse_resonance(k, n, w[n], frequency[k], label, held=False)
-
-
-def _check_resonance_held(lam, w, dt, skip, frequency, label="mode") -> None:
-    """Refuse exp(lam dt) = exp(i w_n dt): a held force then has no periodic response."""
-    for k, bins in _bins_near(lam, w, dt, 1e-8):
-        if skip[k]:
-            bins = bins[bins != 0]
-        bad = np.abs(_unit_circle_factor(lam[k], w[bins], dt)) <= RESONANCE_RTOL * abs(lam[k]) * dt
-        if bad.any():
-            n = int(bins[bad][0])
-            _refuse_resonance(k, n, w[n], frequency[k], label, held=True)
+    k, bins = np.nonzero(resonant)
+    w, dt, n = spectrum.omega[bins][:, None], spectrum.dt, spectrum.n
+    lam_k = lam[k][:, None]
+    weight = (spectrum.weights[bins].real / n)[:, None, None]
+    if spectrum.held:
+        alpha = _reduced_exponent(lam_k, w, dt)  # (pairs, 1)
+        r = np.arange(n)[None, :]
+        shape = np.exp(1j * w * (r - 1) * dt) * r * phi1(r * alpha) / phi1(alpha)
+    else:
+        tau = spectrum.tau[None, :]
+        shape = tau * np.exp(1j * w * tau) * phi1((lam_k - 1j * w) * tau)
+        nyquist = (n % 2 == 0) & (bins == spectrum.omega.size - 1)
+        if nyquist.any():
+            other = tau * np.exp(-1j * w * tau) * phi1((lam_k + 1j * w) * tau)
+            shape = np.where(nyquist[:, None], 0.5 * (shape + other), shape)
+    return weight * drive[:, :, None] * shape[:, None, :]
