@@ -43,7 +43,7 @@ def solve_modal(
     modes = system.modes
     if not modes.classical:
         raise ValueError(
-            "method 'modal' needs classical damping (C M^-1 K = K M^-1 C); this `system` "
+            "method 'modal' needs classical damping (a diagonal modal damping Phi^T C Phi); this `system` "
             "is not classically damped: use method 'sam' or 'statespace'"
         )
     shapes = modes.shapes
