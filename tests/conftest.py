@@ -1,7 +1,6 @@
+import os
 import sys
 from pathlib import Path
-
-import os
 
 import numpy as np
 import pytest
@@ -14,11 +13,16 @@ import specdyn as sd
 # Property-based tests: a fixed, fast profile for CI; `HYPOTHESIS_PROFILE=nightly` for a long
 # sweep (see the README's development section).
 settings.register_profile(
-    "ci", max_examples=40, deadline=None, derandomize=True,
+    "ci",
+    max_examples=40,
+    deadline=None,
+    derandomize=True,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
 )
 settings.register_profile(
-    "nightly", max_examples=3000, deadline=None,
+    "nightly",
+    max_examples=3000,
+    deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
 )
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))

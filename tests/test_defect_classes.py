@@ -71,7 +71,9 @@ def test_random_undamped_frequencies_on_a_long_record():
     f = rng.standard_normal(n)
     for w in rng.uniform(1, 100, 6):
         A = np.array([[0.0, 1.0], [-w * w, 0.0]])
-        augmented = scipy.linalg.expm(np.block([[A, np.array([[0.0], [1.0]])], [np.zeros((1, 3))]]) * dt)
+        augmented = scipy.linalg.expm(
+            np.block([[A, np.array([[0.0], [1.0]])], [np.zeros((1, 3))]]) * dt
+        )
         b, a = scipy.signal.ss2tf(augmented[:2, :2], augmented[:2, 2:], [[1.0, 0.0]], [[0.0]])
         exact = scipy.signal.lfilter(b[0], a, f) + 1e-3 * np.cos(w * t)
         res = sd.solve(sd.System(1.0, 0.0, w * w), t, f, [1e-3], [0.0], interpolation="zoh")
@@ -112,8 +114,14 @@ def test_gyroscopic_reproduction_value():
     t = np.arange(200) * 0.01
     res = sd.solve(system, t, np.zeros((2, 200)), [1, 0])
     exact = ref.expm_piecewise_constant(
-        np.eye(2), np.array([[0, 4.0], [-4, 0]]), 100 * np.eye(2), t, [t[0]],
-        np.zeros((2, 1)), np.array([1.0, 0]), np.zeros(2),
+        np.eye(2),
+        np.array([[0, 4.0], [-4, 0]]),
+        100 * np.eye(2),
+        t,
+        [t[0]],
+        np.zeros((2, 1)),
+        np.array([1.0, 0]),
+        np.zeros(2),
     )[0]
     np.testing.assert_allclose(res.u, exact, rtol=0, atol=1e-10)
     assert abs(res.u[1, 50]) > 0.4
@@ -171,8 +179,9 @@ def test_critical_damping_with_tiny_omega_dt(interpolation):
     t = np.arange(1000) * 1e-7
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        res = sd.solve(sd.System(1.0, 2.0, 1.0), t, np.ones(1000), [1.0],
-                       interpolation=interpolation)
+        res = sd.solve(
+            sd.System(1.0, 2.0, 1.0), t, np.ones(1000), [1.0], interpolation=interpolation
+        )
     # u'' + 2u' + u = 1, u(0) = 1, u'(0) = 0: u = 1 exactly
     np.testing.assert_allclose(res.u[0], 1.0, rtol=0, atol=1e-12)
     np.testing.assert_allclose(res.v[0], 0.0, rtol=0, atol=1e-10)

@@ -144,7 +144,7 @@ def test_jump_average_uses_the_midpoint_at_a_jump_sample():
             ValueError,
             r"'exact' needs a PiecewiseLinear force; for array samples use 'foh'",
         ),
-        ({"pad": -1}, ValueError, r"`pad` must be a whole number from 0 to"),
+        ({"pad": -1}, ValueError, r"`pad` must be a whole number from 0 or more; got -1"),
         ({"pad": 4, "interpolation": "foh"}, ValueError, r"apply to `interpolation` 'trig' only"),
     ],
 )
@@ -161,8 +161,9 @@ def test_held_resonance_at_an_alias_is_exact():
     t = np.arange(n) * dt
     f = np.cos(2 * np.pi * 3 * t / (n * dt)) + 0.5
     for interpolation in ("zoh", "foh"):
-        res = sd.solve(sd.System(1.0, 0.0, omega**2), t, f, [0.01], [0.2],
-                       interpolation=interpolation)
+        res = sd.solve(
+            sd.System(1.0, 0.0, omega**2), t, f, [0.01], [0.2], interpolation=interpolation
+        )
         u, v = ref.lsim(1.0, 0.0, omega**2, t, f, [0.01], [0.2], interp=interpolation == "foh")
         np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
         np.testing.assert_allclose(res.v, v, rtol=0, atol=1e-9 * np.abs(v).max())

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from specdyn.spectral import geometric_dft, transient_constants
+from specdyn.sam.formulas import geometric_dft, transient_constants
 
 N, DT = 64, 0.05
 LAMBDAS = np.array([-0.3 + 12.0j, -2.0 + 5.0j, 0.0 + 3.1j, -0.01 + 2 * np.pi * 4 / (N * DT) * 1j])

@@ -74,7 +74,9 @@ def edge_cases(draw):
         # decades. (A soft spring that only shows as the small difference of large entries,
         # or a K in a random basis, makes the soft modes ill-conditioned to eps ||K|| / w^2:
         # then every double-precision method, statespace too, loses those digits.)
-        springs = w2.mean() * 10.0 ** np.sort(rng.uniform(0, draw(st.sampled_from([6, 9, 11])), n))[::-1]
+        springs = (
+            w2.mean() * 10.0 ** np.sort(rng.uniform(0, draw(st.sampled_from([6, 9, 11])), n))[::-1]
+        )
         K = np.diag(springs)
         K[:-1, :-1] += np.diag(springs[1:])
         K -= np.diag(springs[1:], 1) + np.diag(springs[1:], -1)
@@ -132,9 +134,7 @@ def _solve_or_skip(system, t, force, u0, v0, **options):
         return sd.solve(system, t, force, u0, v0, **options)
     except ValueError as exc:
         message = str(exc)
-        assert "'statespace'" in message or "'modal'" in message, (
-            message
-        )
+        assert "'statespace'" in message or "'modal'" in message, message
         assume(False)
 
 

@@ -118,7 +118,9 @@ def test_unknown_interpolation():
 
 
 def test_bad_substeps():
-    with pytest.raises(ValueError, match=r"`substeps` must be a whole number from 1 to 10000; got 0"):
+    with pytest.raises(
+        ValueError, match=r"`substeps` must be a whole number from 1 to 10000; got 0"
+    ):
         sd.solve(good_system(), T, F, method="rk4", substeps=0)
 
 
@@ -171,7 +173,11 @@ def test_complex_input_is_refused(where):
     "method, options, message",
     [
         ("sam", {"jump_average": "no"}, r"`jump_average` must be True or False; got 'no'"),
-        ("sam", {"pad": 10**12}, r"`pad` must be a whole number from 0 to 200; got"),
+        (
+            "sam",
+            {"pad": 10**12},
+            r"`pad` must be a whole number from 0 to 200 \(4 times the samples\); got",
+        ),
         ("sam", {"workers": 1.5}, r"`workers` must be a whole number from 1 or more; got 1.5"),
         ("rk45", {"rtol": float("nan")}, r"`rtol` must be a finite number"),
         ("rk45", {"rtol": "x"}, r"`rtol` must be a finite number .*got 'x'"),
@@ -208,5 +214,7 @@ def test_modes_and_cutoff_together_are_refused():
 
 
 def test_cutoff_must_be_a_number():
-    with pytest.raises(ValueError, match=r"`cutoff` must be a positive frequency in rad/s; got 'x'"):
+    with pytest.raises(
+        ValueError, match=r"`cutoff` must be a positive frequency in rad/s; got 'x'"
+    ):
         sd.System(np.eye(3), np.zeros((3, 3)), np.eye(3), cutoff="x")

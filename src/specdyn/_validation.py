@@ -168,8 +168,9 @@ def is_real_number(value: object) -> bool:
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
 
 
-def number(value: object, name: str, *, low: float, high: float = np.inf,
-           low_open: bool = False) -> float:
+def number(
+    value: object, name: str, *, low: float, high: float = np.inf, low_open: bool = False
+) -> float:
     """A finite real number with ``low <= value <= high`` (``low < value`` with `low_open`)."""
     above = is_real_number(value) and (value > low if low_open else value >= low)
     if not (above and np.isfinite(value) and value <= high):

@@ -300,7 +300,9 @@ def _read_load(table, folder: Path, name: str, system: System, dt, duration):
         )
     kind = given[0]
     if kind in ("file", "ground") and not isinstance(table[kind], str):
-        raise InputError(f"{name}: [load] {kind} must be a file name (a string); got {table[kind]!r}")
+        raise InputError(
+            f"{name}: [load] {kind} must be a file name (a string); got {table[kind]!r}"
+        )
     if "direction" in table and kind != "ground":
         raise InputError(f"{name}: [load] direction goes with ground only")
     if kind != "piecewise" and (dt is not None or duration is not None):

@@ -169,7 +169,9 @@ def as_load(force: object, n_dof: int, t: NDArray[np.float64]):
     if samples.ndim == 1 and n_dof == 1:
         samples = samples[np.newaxis, :]
     if samples.ndim == 3 and samples.shape[0] == 0:
-        raise ValueError(f"`force` is a batch of 0 cases (shape {samples.shape}); give at least one")
+        raise ValueError(
+            f"`force` is a batch of 0 cases (shape {samples.shape}); give at least one"
+        )
     if samples.shape[-2:] != (n_dof, t.size) or samples.ndim not in (2, 3):
         raise ValueError(
             f"`force` has shape {samples.shape}; expected ({n_dof}, {t.size}) from "

@@ -6,14 +6,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from specdyn._exact import propagate_piecewise_linear
-from specdyn.loads import held_piecewise_linear
+from specdyn.loads import HOLDS, held_piecewise_linear
+from specdyn.options import interpolation_option
 from specdyn.response import Response
 from specdyn.system import System
+
+OPTIONS = (interpolation_option(HOLDS, None),)
 
 
 def solve_modal(
     system: System,
     t: NDArray[np.float64],
+    dt: float,
     load,
     u0: NDArray[np.float64],
     v0: NDArray[np.float64],
@@ -27,8 +31,8 @@ def solve_modal(
     2x2 state matrix), so every kind of mode is exact: under-, critically and over-damped,
     undamped and rigid-body.
 
-    Options
-    -------
+    Parameters
+    ----------
     interpolation : {"foh", "zoh", "exact"}, optional
         ``"exact"`` (the default for a `PiecewiseLinear` load): the load itself, with its
         breakpoints and jumps anywhere; ``"foh"`` (the default for array samples and

@@ -9,6 +9,7 @@ import scipy.sparse.linalg
 from numpy.typing import NDArray
 
 from specdyn import _validation as check
+from specdyn.options import Option
 from specdyn.response import Response
 from specdyn.system import System
 
@@ -31,9 +32,16 @@ def _advance(solve, a1, a2, a3, p_next, u, v, a, dt, beta, gamma):
     return u_next, v_next, a_next
 
 
+OPTIONS = (
+    Option("beta", 0.25, lambda v: check.number(v, "beta", low=0.0, low_open=True)),
+    Option("gamma", 0.5, lambda v: check.number(v, "gamma", low=0.0)),
+)
+
+
 def solve_newmark(
     system: System,
     t: NDArray[np.float64],
+    dt: float,
     load,
     u0: NDArray[np.float64],
     v0: NDArray[np.float64],
@@ -49,15 +57,12 @@ def solve_newmark(
     the samples (the right-hand value at a jump). It integrates the full M, C, K (sparse
     ones with a sparse factorisation), whatever modes a truncated `System` keeps.
 
-    Options
-    -------
+    Parameters
+    ----------
     beta, gamma : float
         Newmark's parameters (beta > 0, gamma >= 0).
     """
-    beta = check.number(beta, "beta", low=0.0, low_open=True)
-    gamma = check.number(gamma, "gamma", low=0.0)
     M, C, K = system.M, system.C, system.K
-    dt = (t[-1] - t[0]) / (t.size - 1)
     f = load.at(t)
     sparse = scipy.sparse.issparse(M)
     a1, a2, a3 = _step_constants(M, C, dt, beta, gamma)

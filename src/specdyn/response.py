@@ -56,6 +56,10 @@ class Response:
         """The number of load cases of a batch response, None for one case."""
         return self.u.shape[0] if self.u.ndim == 3 else None
 
+    def with_info(self, info: dict) -> "Response":
+        """The same response with `info`'s keys added to (and first in) its info."""
+        return Response(self.t, self.u, self.v, self.a, self.method, {**info, **self.info, **info})
+
     def select(self, dofs) -> "Response":
         """The response at the given 0-based dofs only (None: unchanged)."""
         if dofs is None:

@@ -7,6 +7,7 @@ import scipy.integrate
 from numpy.typing import NDArray
 
 from specdyn import _validation as check
+from specdyn.options import Option
 from specdyn.response import Response
 from specdyn.system import System
 
@@ -25,10 +26,23 @@ MAX_SUBSTEPS = 10_000
 #: The integrators that `ivp_method` may name.
 IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 
+RK4_OPTIONS = (
+    Option("substeps", 1, lambda v: check.whole_number(v, "substeps", low=1, high=MAX_SUBSTEPS)),
+)
+# solve_ivp's own limits: rtol at least 100 eps, atol non-negative
+RK45_OPTIONS = (
+    Option(
+        "rtol", 1e-8, lambda v: check.number(v, "rtol", low=100 * np.finfo(float).eps, high=1.0)
+    ),
+    Option("atol", 1e-12, lambda v: check.number(v, "atol", low=0.0)),
+    Option("ivp_method", "RK45", lambda v: check.check_choice(v, "ivp_method", IVP_METHODS)),
+)
+
 
 def solve_rk4(
     system: System,
     t: NDArray[np.float64],
+    dt: float,
     load,
     u0: NDArray[np.float64],
     v0: NDArray[np.float64],
@@ -43,15 +57,13 @@ def solve_rk4(
     three stage forces; it is built once by applying the textbook step to identity
     matrices, and then the recursion runs over the steps.
 
-    Options
-    -------
+    Parameters
+    ----------
     substeps : int
         RK4 steps per output interval (default 1).
     """
-    substeps = check.whole_number(substeps, "substeps", low=1, high=MAX_SUBSTEPS)
     A, B = system.state_matrices
     size = A.shape[0]
-    dt = (t[-1] - t[0]) / (t.size - 1)
     h = dt / substeps
     n_steps = (t.size - 1) * substeps
     identity, zero = np.eye(size), np.zeros((size, size))
@@ -79,6 +91,7 @@ def solve_rk4(
 def solve_rk45(
     system: System,
     t: NDArray[np.float64],
+    dt: float,
     load,
     u0: NDArray[np.float64],
     v0: NDArray[np.float64],
@@ -93,17 +106,13 @@ def solve_rk45(
     evaluated exactly. The integration restarts at every jump of a `PiecewiseLinear`
     force, so that no step straddles a discontinuity.
 
-    Options
-    -------
+    Parameters
+    ----------
     rtol, atol : float
         Tolerances passed to `solve_ivp` (defaults 1e-8 and 1e-12).
     ivp_method : str
         The `solve_ivp` method ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA").
     """
-    # solve_ivp's own limits: rtol at least 100 eps, atol non-negative
-    rtol = check.number(rtol, "rtol", low=100 * np.finfo(float).eps, high=1.0)
-    atol = check.number(atol, "atol", low=0.0)
-    check.check_choice(ivp_method, "ivp_method", IVP_METHODS)
     A, B = system.state_matrices
     jumps = getattr(load, "jumps", np.empty(0))
     edges = np.concatenate([[t[0]], jumps[(jumps > t[0]) & (jumps < t[-1])], [t[-1]]])

@@ -2,35 +2,33 @@
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Callable
 
+import numpy as np
 from numpy.typing import ArrayLike
 
 from specdyn import _validation as check
-from specdyn import modal, newmark, runge_kutta, spectral, statespace
+from specdyn import modal, newmark, runge_kutta, sam, statespace
 from specdyn.loads import as_load
+from specdyn.options import Option, validated
 from specdyn.response import Response
 from specdyn.system import System
 
-#: Method name -> solver ``f(system, t, load, u0, v0, **options) -> Response``.
-METHODS: dict[str, Callable[..., Response]] = {
-    "sam": spectral.solve_sam,
-    "modal": modal.solve_modal,
-    "rk4": runge_kutta.solve_rk4,
-    "rk45": runge_kutta.solve_rk45,
-    "statespace": statespace.solve_statespace,
-    "newmark": newmark.solve_newmark,
+#: Method name -> (solver ``f(system, t, dt, load, u0, v0, **options) -> Response``, its
+#: declared options). A solver with ``native_batch`` takes batches and ``dofs`` itself.
+METHODS: dict[str, tuple[Callable[..., Response], tuple[Option, ...]]] = {
+    "sam": (sam.solve_sam, sam.OPTIONS),
+    "modal": (modal.solve_modal, modal.OPTIONS),
+    "rk4": (runge_kutta.solve_rk4, runge_kutta.RK4_OPTIONS),
+    "rk45": (runge_kutta.solve_rk45, runge_kutta.RK45_OPTIONS),
+    "statespace": (statespace.solve_statespace, statespace.OPTIONS),
+    "newmark": (newmark.solve_newmark, newmark.OPTIONS),
 }
 
 
 def method_options(method: str) -> tuple[str, ...]:
     """The names of the options that `method` takes."""
-    return tuple(
-        name
-        for name, p in inspect.signature(METHODS[method]).parameters.items()
-        if p.kind is inspect.Parameter.KEYWORD_ONLY and name != "dofs"  # dofs: solve's
-    )
+    return tuple(option.name for option in METHODS[method][1])
 
 
 def solve(
@@ -68,11 +66,20 @@ def solve(
     dofs : sequence of int, optional
         0-based dofs to return (all by default); the SAM then computes only those.
     **options
-        Options of the method (see each method's documentation).
+        Options of the method, each checked before it runs: ``"sam"``: `interpolation`
+        (trig, zoh, foh, exact), `pad`, `jump_average`, `workers` (see
+        `specdyn.sam.solve_sam`); ``"modal"``, ``"statespace"``: `interpolation` (foh, zoh,
+        exact; see `specdyn.modal.solve_modal`, `specdyn.statespace.solve_statespace`);
+        ``"rk4"``: `substeps`; ``"rk45"``: `rtol`, `atol`, `ivp_method` (see
+        `specdyn.runge_kutta`); ``"newmark"``: `beta`, `gamma` (see
+        `specdyn.newmark.solve_newmark`).
 
     Returns
     -------
     Response
+        With ``info`` holding, for every method, ``method``, ``interpolation`` (None for
+        the time-steppers that take none), ``n_t``, ``dt`` and ``dofs`` (0-based, the rows
+        returned), and each method's own keys (see its documentation).
 
     Raises
     ------
@@ -103,20 +110,32 @@ def solve(
         raise ValueError(
             f"unknown `method` {method!r}; valid methods are {', '.join(map(repr, METHODS))}"
         )
-    solver = METHODS[method]
-    check.check_options(method, options, method_options(method))
-    times, _ = check.time_grid(t)
+    solver, declared = METHODS[method]
+    options = validated(method, declared, options)
+    times, dt = check.time_grid(t)
     load = as_load(force, system.n_dof, times)
     batch = getattr(load, "batch", None)
     initial_u = check.initial_vector(u0, "u0", system.n_dof, batch)
     initial_v = check.initial_vector(v0, "v0", system.n_dof, batch)
     rows = check.output_dofs(dofs, system.n_dof)
     if getattr(solver, "native_batch", False):
-        return solver(system, times, load, initial_u, initial_v, dofs=rows, **options)
-    if batch is None:
-        return solver(system, times, load, initial_u, initial_v, **options).select(rows)
-    cases = [
-        solver(system, times, load.case(b), initial_u[b], initial_v[b], **options).select(rows)
-        for b in range(batch)
-    ]
-    return Response.stack(cases)
+        response = solver(system, times, dt, load, initial_u, initial_v, dofs=rows, **options)
+    elif batch is None:
+        response = solver(system, times, dt, load, initial_u, initial_v, **options).select(rows)
+    else:
+        response = Response.stack(
+            [
+                solver(
+                    system, times, dt, load.case(b), initial_u[b], initial_v[b], **options
+                ).select(rows)
+                for b in range(batch)
+            ]
+        )
+    common = {
+        "method": method,
+        "interpolation": response.info.get("interpolation", options.get("interpolation")),
+        "n_t": times.size,
+        "dt": dt,
+        "dofs": np.arange(system.n_dof) if rows is None else rows,
+    }
+    return response.with_info(common)

@@ -6,14 +6,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from specdyn._exact import propagate_piecewise_linear
-from specdyn.loads import held_piecewise_linear
+from specdyn.loads import HOLDS, held_piecewise_linear
+from specdyn.options import interpolation_option
 from specdyn.response import Response
 from specdyn.system import System
+
+OPTIONS = (interpolation_option(HOLDS, None),)
 
 
 def solve_statespace(
     system: System,
     t: NDArray[np.float64],
+    dt: float,
     load,
     u0: NDArray[np.float64],
     v0: NDArray[np.float64],
@@ -27,8 +31,8 @@ def solve_statespace(
     augmented matrix (the discretisation behind ``scipy.signal.lsim``); the input terms of
     all intervals are computed at once, then the recursion runs.
 
-    Options
-    -------
+    Parameters
+    ----------
     interpolation : {"foh", "zoh", "exact"}, optional
         ``"foh"``: straight lines between samples (the default for arrays and callables);
         ``"zoh"``: each sample held; ``"exact"``: a `PiecewiseLinear` force with its

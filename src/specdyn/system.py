@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+import weakref
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -21,6 +23,8 @@ CLASSICAL_RTOL = 1e-8
 #: A mode is rigid when its Omega^2 is zero to round-off: at most RIGID_EPS_FACTOR * n * eps
 #: times the largest |Omega^2| (the absolute accuracy of a symmetric eigensolver).
 RIGID_EPS_FACTOR = 16.0
+#: Each System gets a token of its own: the key of its plans in the SAM's plan cache.
+_TOKENS = itertools.count()
 #: Natural frequencies squared within this relative distance are one repeated frequency.
 REPEATED_RTOL = 1e-10
 
@@ -89,6 +93,7 @@ class System:
         modes: int | None = None,
         cutoff: float | None = None,
     ) -> None:
+        self._register()
         self.truncated = modes is not None or cutoff is not None
         if self.truncated:
             self.M, self.C, self.K = _sparse_matrices(M, C, K)
@@ -111,13 +116,21 @@ class System:
             matrix.setflags(write=False)
         self.M, self.C, self.K = mass, damping, stiffness
 
+    def _register(self) -> None:
+        """A token of its own, and its plans released when the System is collected."""
+        from specdyn.sam.plans import PLANS
+
+        self.token = next(_TOKENS)
+        weakref.finalize(self, PLANS.forget, self.token)
+
     def __getstate__(self) -> dict:
-        # the matrices only: modes and per-grid factors are rebuilt where they are needed
+        # the matrices only: modes and plans are rebuilt where they are needed
         keep = ("M", "C", "K", "truncated", "_mode_request")
         return {name: value for name, value in self.__dict__.items() if name in keep}
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
+        self._register()
 
     @classmethod
     def rayleigh(
@@ -181,19 +194,15 @@ class System:
     def n_dof(self) -> int:
         return self.M.shape[0]
 
-    def memo_latest(self, slot: str, key, compute):
-        """`compute()` kept in `slot` for `key`; a different key replaces it (so that one
-        grid's per-bin factors, say, are kept and not every grid's)."""
-        store = self.__dict__.setdefault("_latest", {})
-        if slot not in store or store[slot][0] != key:
-            store[slot] = (key, compute())
-        return store[slot][1]
-
     def forget(self) -> None:
-        """Release what the solvers kept between solves (the SAM keeps its modal forms and
-        the per-bin factors of the last grid it solved on: about 3 complex numbers per mode
-        and bin)."""
-        self.__dict__.pop("_latest", None)
+        """Release everything kept for this system between solves: the SAM's plans (its
+        modal forms and per-bin factors on each grid, in the plan cache) and the modal data
+        and factorisations computed on demand (they are computed again when needed)."""
+        from specdyn.sam.plans import PLANS
+
+        PLANS.forget(self.token)
+        for name in _DERIVED:
+            self.__dict__.pop(name, None)
 
     @property
     def truncation(self) -> str:
@@ -213,8 +222,9 @@ class System:
 
     @cached_property
     def static_correction(self):
-        """For a truncated system: ``f -> (K^-1 - Phi Omega^-2 Phi^T) f``, the quasi-static
-        response of the modes left out; None when K is singular (or nothing is left out)."""
+        """For a truncated system: ``(f, rows) -> ((K^-1 - Phi Omega^-2 Phi^T) f)[rows]``, the
+        quasi-static response of the modes left out (at the dofs `rows`, all by default);
+        None when K is singular (or nothing is left out)."""
         if not self.truncated:
             return None
         modes = self.modes
@@ -226,11 +236,21 @@ class System:
             return None
         shapes, inverse_w2 = modes.shapes, 1.0 / modes.omega**2
 
-        def correction(f):
+        def correction(f, rows=None):
             flat = f.reshape(-1, f.shape[-2], f.shape[-1])
-            out = np.stack([solve(np.ascontiguousarray(case)) for case in flat])
-            out -= shapes @ (inverse_w2[:, None] * (shapes.T @ flat))
-            return out.reshape(f.shape)
+            every = rows is None or len(rows) == f.shape[-2]
+            if every:
+                out = np.stack([solve(np.ascontiguousarray(case)) for case in flat])
+                phi_rows = shapes
+            else:
+                # rows of K^-1 only (K symmetric: K^-1[rows] = (K^-1 e_rows)^T)
+                unit = np.zeros((f.shape[-2], len(rows)))
+                unit[rows, np.arange(len(rows))] = 1.0
+                inverse_rows = solve(unit).T
+                out = np.einsum("on,bnt->bot", inverse_rows, flat)
+                phi_rows = shapes[rows]
+            out -= phi_rows @ (inverse_w2[:, None] * (shapes.T @ flat))
+            return out.reshape(f.shape[:-2] + out.shape[-2:])
 
         return correction
 
@@ -391,6 +411,17 @@ class System:
         kind = "classical" if self.is_classically_damped else "non-classical"
         kept = f", modes={self.modes.omega.size}" if self.truncated else ""
         return f"System(n_dof={self.n_dof}, damping={kind}, rigid_modes={self.n_rigid_modes}{kept})"
+
+
+#: What `System.forget` releases besides the plans (recomputed when needed).
+_DERIVED = (
+    "modes",
+    "static_correction",
+    "rigid_modes_free_of_damping",
+    "state_eigenvalues",
+    "state_matrices",
+    "_mass_inverse_products",
+)
 
 
 def characteristic_values(omega, c):

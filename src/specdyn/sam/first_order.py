@@ -1,0 +1,109 @@
+"""The complex modes of the first-order form in the SAM (non-classical damping).
+
+Arrays (2e, batch, bins): y' = lam y + g f for each complex mode, z = [q; q'] = V y.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from specdyn._exact import phi1
+from specdyn.sam.formulas import reduced_exponent
+from specdyn.sam.modes import FirstOrderModes
+from specdyn.sam.plans import FirstOrderPlan
+from specdyn.sam.spectrum import Spectrum
+
+
+def add_first_order(
+    spectrum: Spectrum, modes: FirstOrderModes, plan: FirstOrderPlan, mu0, mv0
+) -> None:
+    """Complex modes of the first-order form: periodic part and transient (non-classical).
+
+    Arrays (2e, batch, bins): y' = lam y + g f for each complex mode, z = [q; q'] = V y.
+    """
+    dt, n = spectrum.dt, spectrum.n
+    lam, vectors = modes.lam, modes.vectors
+    e = modes.shapes.shape[1]
+    zero, resonant = plan.slow, plan.resonant
+    drive = spectrum.modal_force(modes.gain)  # (2e, batch, bins)
+    mean_drive = (modes.gain[:, spectrum.loaded] @ spectrum.force[:, :, 0]).T / n  # (batch, 2e)
+    if spectrum.held:
+        drive *= plan.hold[:, None, :]
+        corrections = spectrum.exact_corrections(
+            plan.A, plan.B, plan.gamma0, plan.gamma1, modes.gain
+        )
+        if corrections is not None:
+            drive += corrections[:, 0][:, None, :]
+        mean_drive = drive[:, :, 0].T / n
+    resonant_drive = drive.transpose(0, 2, 1)[resonant]  # (pairs, batch)
+    # the periodic part (0 at slow modes' bin 0 and at the resonant pairs: time domain)
+    periodic = drive * plan.periodic[:, None, :]
+    size = 2 * e
+
+    def to_state(x):  # vectors @ x over modes, for every case and bin
+        return (vectors @ x.reshape(size, -1)).reshape(x.shape)
+
+    state_periodic = to_state(periodic)  # spectra of z = [q; q']
+    z0 = np.concatenate([mu0 @ modes.shapes, mv0 @ modes.shapes], axis=-1)  # (batch, 2e)
+    constants = (z0 - spectrum.value_at_t0(state_periodic)) @ modes.inverse.T  # (batch, 2e)
+    spectral_constants = np.where(zero, 0.0, constants)
+    transient = spectral_constants.T[:, :, None] * plan.transient[:, None, :]
+    state = state_periodic + to_state(transient)
+    q, q_dot = state[:e], state[e:]
+    rows = modes.shapes[spectrum.out]
+    spectrum.add_spectra("u", spectrum.project(rows, q))
+    spectrum.add_spectra("v", spectrum.project(rows, q_dot))
+    if spectrum.a_needed:
+        q_ddot = spectrum.modal_force(modes.shapes.T)
+        q_ddot -= (modes.damping @ q_dot.reshape(e, -1)).reshape(q_dot.shape)
+        q_ddot -= (modes.omega**2)[:, None, None] * q
+        spectrum.add_spectra("a", spectrum.project(rows, q_ddot))
+    if zero.any():
+        # y' = lam y + g f with a constant mean drive g: y = c e^{lam t} + g t phi1(lam t)
+        # (trig), y_r = c mu^r + g (mu^r - 1) / (mu - 1) (holds, g the mean one-step input)
+        tau, slow_lam = spectrum.tau, lam[zero][:, None]
+        ramp = tau * phi1(slow_lam * tau)
+        if spectrum.held:
+            ramp = ramp / (dt * phi1(slow_lam * dt))
+        y = mean_drive.T[zero][:, :, None] * ramp[:, None, :]  # (slow, batch, n_t)
+        y += constants.T[zero][:, :, None] * np.exp(slow_lam * tau)[:, None, :]
+        z = (vectors[:, zero] @ y.reshape(y.shape[0], -1)).real.reshape(size, y.shape[1], n)
+        q_t, q_dot_t = z[:e], z[e:]
+        q_ddot_t = -(modes.damping @ q_dot_t.reshape(e, -1)).reshape(q_dot_t.shape)
+        q_ddot_t -= (modes.omega**2)[:, None, None] * q_t
+        spectrum.extras.append((rows, q_t, q_dot_t, q_ddot_t))
+    if resonant.any():
+        y = _resonant_complex_modes(spectrum, lam, resonant, resonant_drive)
+        k = np.nonzero(resonant)[0]
+        z = np.einsum("sp,pbt->sbt", vectors[:, k], y).real  # (2e, batch, n_t)
+        q_t, q_dot_t = z[:e], z[e:]
+        q_ddot_t = -(modes.damping @ q_dot_t.reshape(e, -1)).reshape(q_dot_t.shape)
+        q_ddot_t -= (modes.omega**2)[:, None, None] * q_t
+        spectrum.extras.append((rows, q_t, q_dot_t, q_ddot_t))
+
+
+def _resonant_complex_modes(spectrum, lam, resonant, drive):
+    """The exact response of complex mode k, from rest, to the harmonic of bin n, for each
+    resonant pair, times the bin's weight / N: (pairs, batch, n_t).
+
+    ``y' = lam y + D e^{i w t}`` gives ``y = D t e^{i w t} phi1((lam - i w) t)`` (trig; the
+    Nyquist term of an even N is a cosine: the mean of the responses to +w and -w), and
+    ``y_{r+1} = mu y_r + D z^r`` gives ``y_r = D z^(r-1) r phi1(r a) / phi1(a)`` with
+    ``a = (lam - i w) dt`` reduced (holds): no division by lam - i w, which may be 0.
+    """
+    k, bins = np.nonzero(resonant)
+    w, dt, n = spectrum.omega[bins][:, None], spectrum.dt, spectrum.n
+    lam_k = lam[k][:, None]
+    weight = (spectrum.weights[bins].real / n)[:, None, None]
+    if spectrum.held:
+        alpha = reduced_exponent(lam_k, w, dt)  # (pairs, 1)
+        r = np.arange(n)[None, :]
+        shape = np.exp(1j * w * (r - 1) * dt) * r * phi1(r * alpha) / phi1(alpha)
+    else:
+        tau = spectrum.tau[None, :]
+        shape = tau * np.exp(1j * w * tau) * phi1((lam_k - 1j * w) * tau)
+        nyquist = (n % 2 == 0) & (bins == spectrum.omega.size - 1)
+        if nyquist.any():
+            other = tau * np.exp(-1j * w * tau) * phi1((lam_k + 1j * w) * tau)
+            shape = np.where(nyquist[:, None], 0.5 * (shape + other), shape)
+    return weight * drive[:, :, None] * shape[:, None, :]

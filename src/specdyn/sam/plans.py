@@ -1,0 +1,383 @@
+"""Plans: what a SAM solve needs that depends on the system and the grid only.
+
+Like an FFT plan, a plan is built once and then only read: the per-mode, per-bin factors
+of the real normal modes (`SecondOrderPlan`) and of the complex modes (`FirstOrderPlan`) on
+one grid and for one reading of the force. Plans are frozen (their arrays read-only) and
+never refer back to the System. They live in one cache, `PLANS`, keyed by
+(system, N, dt, interpolation), bounded in bytes, guarded by a lock, and released by
+`System.forget()` (or when the System is garbage-collected).
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from specdyn._exact import expm_stack, foh_coefficients
+from specdyn.sam.formulas import (
+    free_response_matrix,
+    geometric_dft,
+    second_order_matrices,
+    unit_circle_factor,
+)
+from specdyn.sam.grid import Grid
+from specdyn.sam.modes import FirstOrderModes, SecondOrderModes
+from specdyn.system import characteristic_values
+
+#: A mode with a characteristic value |lam| T below this is slow for the record: its
+#: response to the mean force and its transient are taken in the time domain (as for a
+#: rigid mode), where the DFT-domain split into periodic part and transient would cancel.
+SLOW_MODE = 1.0
+#: Modes whose two characteristic values are closer than this (relative to omega) use the
+#: 2x2 matrix form of the transient instead of the paper's eigen-form (near-critical damping).
+SEPARATION = 0.1
+#: A (mode, bin) pair resonates when |1 - mu w_n| < max(UNIT_CIRCLE_GUARD, RESONANT_BIN / N):
+#: there the split into a periodic part and a transient would cancel digits (or not exist),
+#: and that harmonic is solved in the time domain.
+UNIT_CIRCLE_GUARD = 1e-6
+RESONANT_BIN = 1.0
+#: The plan cache holds at most this many bytes (the newest plan is always kept).
+PLAN_CACHE_BYTES = 2**28
+
+
+def resonance_guard(n: int) -> float:
+    return max(UNIT_CIRCLE_GUARD, RESONANT_BIN / n)
+
+
+def _freeze(plan):
+    for item in fields(plan):
+        value = getattr(plan, item.name)
+        if isinstance(value, np.ndarray):
+            value.setflags(write=False)
+    return plan
+
+
+def nbytes(value: Any) -> int:
+    """The bytes of the arrays a plan (or a tuple of plans) holds."""
+    if isinstance(value, np.ndarray):
+        return value.nbytes
+    if isinstance(value, tuple):
+        return sum(nbytes(item) for item in value)
+    if hasattr(value, "__dataclass_fields__"):
+        return sum(nbytes(getattr(value, item.name)) for item in fields(value))
+    return 0
+
+
+def one_step(A, B, dt, interpolation):
+    """Phi, Gamma0, Gamma1 of one step for a batch of modes (A (m, s, s), B (m, s, 1));
+    Gamma1 = 0 for a zero-order hold."""
+    phi, gamma0, gamma1 = (x[0] for x in foh_coefficients(A, B, np.array([dt])))
+    gamma0, gamma1 = gamma0[..., 0], gamma1[..., 0]
+    if interpolation == "zoh":
+        gamma1 = np.zeros_like(gamma1)
+    return phi, gamma0, gamma1
+
+
+# ---------------------------------------------------------------------------------------
+# Real normal modes
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class SecondOrderPlan:
+    """The factors of the real normal modes q'' + c q' + omega^2 q = p on one grid.
+
+    Attributes
+    ----------
+    lam1, lam2 : (m,) characteristic values (eq. 42).
+    phi : the four entries of Phi = exp(A dt), each (m,).
+    factors : (2, m, bins) 1/den and w/den of the transient, den = (1 - mu1 w)(1 - mu2 w);
+        0 at the resonant pairs.
+    on_circle : (m, bins) bool or None: the resonant pairs.
+    time_domain : (m,) bool: rigid and slow modes (mean force and transient in time).
+    slow_gamma0 : (m, 2): the state a unit constant force drives over one step (for the
+        mean force of the time-domain modes).
+    compliance : (m, bins) 1/D(w_n) (trig), or None.
+    multipliers : (2, m, bins) the hold's periodic factors (zoh, foh, exact), or None.
+    A, B, gamma0, gamma1, adjugate : the hold's one-step matrices (holds), or None.
+    harmonic_gains : (pairs, 2) the state that each resonant pair's harmonic drives over a
+        step (trig), or None.
+    """
+
+    lam1: NDArray[np.complex128]
+    lam2: NDArray[np.complex128]
+    phi: tuple
+    factors: NDArray[np.complex128]
+    on_circle: NDArray[np.bool_] | None
+    time_domain: NDArray[np.bool_]
+    slow_gamma0: NDArray[np.float64]
+    compliance: NDArray[np.complex128] | None = None
+    multipliers: NDArray[np.complex128] | None = None
+    A: NDArray[np.float64] | None = None
+    B: NDArray[np.float64] | None = None
+    gamma0: NDArray[np.float64] | None = None
+    gamma1: NDArray[np.float64] | None = None
+    adjugate: NDArray[np.float64] | None = None
+    harmonic_gains: NDArray[np.complex128] | None = None
+
+
+def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
+    """The per-mode, per-bin factors of the real normal modes on a grid: characteristic
+    values, Phi over one step, 1/den and w/den of the transient, and the periodic part's
+    1/D(w_n) (trig) or hold multipliers (zoh, foh, exact); the modes solved in the time
+    domain (rigid, and slow for this record: |lam| T < SLOW_MODE) and the resonant
+    (mode, bin) pairs, whose periodic part is taken in the time domain (zero here)."""
+    omega_k, c = modes.omega, modes.c
+    m = omega_k.size
+    w, back, dt = grid.omega, grid.back, grid.dt
+    lam1, lam2 = characteristic_values(omega_k, c)
+    slow = modes.rigid | (np.minimum(np.abs(lam1), np.abs(lam2)) * grid.n * dt < SLOW_MODE)
+    phi = tuple(free_response_matrix(omega_k, c, dt))
+    p11, p12, p21, p22 = phi
+    for entry in phi:
+        entry.setflags(write=False)
+    factors = np.empty((2, m, w.size), dtype=complex)
+    on_circle = _inverse_denominator(p11 + p22, np.exp(-c * dt), lam1, lam2, grid, slow, factors[0])
+    np.multiply(factors[0], back, out=factors[1])
+    A, B = second_order_matrices(omega_k, c)
+    _, slow_gamma0, _ = one_step(A[slow], B[slow], dt, "zoh")
+    common = dict(
+        lam1=lam1,
+        lam2=lam2,
+        phi=phi,
+        factors=factors,
+        on_circle=on_circle,
+        time_domain=slow,
+        slow_gamma0=slow_gamma0,
+    )
+    if interpolation == "trig":
+        dynamic_stiffness = np.empty((m, w.size), dtype=complex)
+        np.subtract(omega_k[:, None] ** 2, w**2, out=dynamic_stiffness.real)
+        np.multiply(c[:, None], w, out=dynamic_stiffness.imag)
+        dynamic_stiffness[slow, 0] = 1.0  # the mean force on a slow mode: time domain
+        gains = None
+        if on_circle is not None:
+            dynamic_stiffness[on_circle] = 1.0
+        compliance = np.divide(1.0, dynamic_stiffness, out=dynamic_stiffness)  # 1/D
+        if on_circle is not None:
+            compliance[on_circle] = 0.0  # resonant pairs: time domain
+            gains = _harmonic_gains(A, B, on_circle, w, dt)
+        return _freeze(SecondOrderPlan(**common, compliance=compliance, harmonic_gains=gains))
+    _, gamma0, gamma1 = one_step(A, B, dt, interpolation)
+    adjugate = np.stack([np.stack([p22, -p12], -1), np.stack([-p21, p11], -1)], -2)
+    g, h = gamma0 - gamma1, gamma1
+    a0, a1, a2 = h, g - np.einsum("mij,mj->mi", adjugate, h), -np.einsum("mij,mj->mi", adjugate, g)
+    multipliers = np.empty((2, m, w.size), dtype=complex)
+    for component in (0, 1):
+        # (a0 + a1 w + a2 w^2) / den, with w = cos - i sin; 0 at the resonant pairs
+        polynomial = multipliers[component]
+        np.multiply(a1[:, component, None], grid.cos1, out=polynomial.real)
+        polynomial.real += a2[:, component, None] * grid.cos2
+        polynomial.real += a0[:, component, None]
+        np.multiply(a1[:, component, None], grid.sin1, out=polynomial.imag)
+        polynomial.imag += a2[:, component, None] * grid.sin2
+        np.negative(polynomial.imag, out=polynomial.imag)
+        polynomial *= factors[0]
+    plan = SecondOrderPlan(
+        **common,
+        multipliers=multipliers,
+        A=A,
+        B=B,
+        gamma0=gamma0,
+        gamma1=gamma1,
+        adjugate=adjugate,
+    )
+    return _freeze(plan)
+
+
+def _harmonic_gains(A, B, on_circle, w, dt):
+    """For each resonant (mode, bin) pair of the trigonometric reading: the 2-vector
+    ``int_0^dt exp(A (dt - s)) B exp(i w_n s) ds``, the state that the harmonic
+    exp(i w_n t) drives over one step (Van Loan's augmented exponential)."""
+    modes, bins = np.nonzero(on_circle)
+    augmented = np.zeros((modes.size, 3, 3), dtype=complex)
+    augmented[:, :2, :2] = A[modes] * dt
+    augmented[:, :2, 2:] = B[modes] * dt
+    augmented[:, 2, 2] = 1j * w[bins] * dt
+    return expm_stack(augmented)[:, :2, 2]
+
+
+def _inverse_denominator(trace, det, lam1, lam2, grid, skip, out):
+    """1 / ((1 - mu1 w_n)(1 - mu2 w_n)) per mode and bin into `out`, and the resonant
+    (mode, bin) pairs: where a factor is small (a lightly or un-damped characteristic value
+    on or next to a bin, or aliased onto one), below `resonance_guard`.
+
+    The quadratic form ``1 - tr w + det w^2`` (real coefficients, so real arithmetic) is
+    cheap; where a factor is small it loses digits, and there the denominator is rebuilt
+    from the factors in expm1 form. At a resonant pair the common-denominator form of the
+    transient is 0/0, and the split into a periodic part and a transient cancels digits:
+    those pairs get 0 here; their transient takes a division-free form and their periodic
+    part is replaced by the exact response to that bin's harmonic in the time domain.
+    `skip` marks the modes whose bin 0 is handled in the time domain (rigid, slow).
+    """
+    w, dt = grid.omega, grid.dt
+    shape = (trace.size, w.size)
+    real = np.multiply(trace[:, None], grid.cos1)
+    np.subtract(1.0, real, out=real)
+    scratch = np.multiply(det[:, None], grid.cos2)
+    real += scratch
+    imag = np.multiply(det[:, None], grid.sin2)  # minus the imaginary part of den
+    np.multiply(trace[:, None], grid.sin1, out=scratch)
+    imag -= scratch
+    np.multiply(real, real, out=scratch)
+    size = np.multiply(imag, imag)
+    size += scratch
+    with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 only where fixed below
+        np.divide(real, size, out=real)
+        np.divide(imag, size, out=imag)
+    out.real, out.imag = real, imag  # conj(den) / |den|^2
+    del real, imag, size, scratch
+    on_circle = np.zeros(shape, dtype=bool)
+    guard = resonance_guard(grid.n)
+    for lam in (lam1, lam2):
+        for k, bins in bins_near(lam, w, dt, max(1e-3, 2 * guard)):
+            if skip[k]:
+                bins = bins[bins != 0]
+            f1 = unit_circle_factor(lam1[k], w[bins], dt)
+            f2 = unit_circle_factor(lam2[k], w[bins], dt)
+            vanishing = np.minimum(np.abs(f1), np.abs(f2)) < guard
+            on_circle[k, bins] |= vanishing
+            with np.errstate(divide="ignore", invalid="ignore"):
+                out[..., k, bins] = np.where(vanishing, 0.0, 1.0 / (f1 * f2))
+    out[..., skip, 0] = 1.0
+    return on_circle if on_circle.any() else None
+
+
+def bins_near(lam, w, dt, radius):
+    """(mode, bins) where |1 - exp((lam - i w_n) dt)| < radius, found without scanning all
+    bins: only a characteristic value within `radius` of the unit circle can come close,
+    and then only at the bins whose angle w_n dt is within about `radius` of its own."""
+    n_bins = w.size
+    step = w[1] * dt if n_bins > 1 else np.pi  # 2 pi / N
+    for k in np.flatnonzero(np.abs(lam.real) * dt < radius):
+        angle = np.mod(lam[k].imag * dt + np.pi, 2 * np.pi) - np.pi  # in (-pi, pi]
+        centre = abs(angle) / step
+        half = int(np.ceil(2 * radius / step)) + 2
+        bins = np.arange(max(0, int(centre) - half), min(n_bins, int(centre) + half + 1))
+        if bins.size == 0:
+            continue
+        bins = bins[np.abs(unit_circle_factor(lam[k], w[bins], dt)) < radius]
+        if bins.size:
+            yield k, bins
+
+
+# ---------------------------------------------------------------------------------------
+# Complex modes
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class FirstOrderPlan:
+    """The factors of the complex modes y' = lam y + g f on one grid.
+
+    Attributes
+    ----------
+    slow : (2e,) bool: zero and slow characteristic values (mean drive and transient in time).
+    resonant : (2e, bins) bool: the resonant pairs (that harmonic in time).
+    periodic : (2e, bins) the periodic part per unit drive (trig: 1/(i w - lam), the
+        Nyquist term a cosine; holds: the hold's factor times w / (1 - mu w)); 0 where the
+        time domain takes over.
+    hold : (2e, bins) the hold's factor g + h z_n, or None (trig).
+    transient : (2e, bins) the DFT of the sampled exponential exp(lam t) (eq. 46).
+    A, B, gamma0, gamma1 : one-step matrices (holds), or None.
+    """
+
+    slow: NDArray[np.bool_]
+    resonant: NDArray[np.bool_]
+    periodic: NDArray[np.complex128]
+    hold: NDArray[np.complex128] | None
+    transient: NDArray[np.complex128]
+    A: NDArray[np.complex128] | None = None
+    B: NDArray[np.float64] | None = None
+    gamma0: NDArray[np.complex128] | None = None
+    gamma1: NDArray[np.complex128] | None = None
+
+
+def first_order_plan(modes: FirstOrderModes, grid: Grid, interpolation: str):
+    w, back, dt, n = grid.omega, grid.back, grid.dt, grid.n
+    lam = modes.lam
+    slow = np.abs(lam) * n * dt < SLOW_MODE
+    factor = unit_circle_factor(lam, w, dt)
+    resonant = np.abs(factor) < resonance_guard(n)
+    resonant[slow, 0] = False
+    transient = geometric_dft(lam, w, dt, n)
+    if interpolation == "trig":
+        denominator = 1j * w[None, :] - lam[:, None]
+        denominator[slow, 0] = np.inf
+        denominator[resonant] = np.inf
+        periodic = 1.0 / denominator
+        if n % 2 == 0:
+            # the Nyquist term is a cosine: half at +w and half at -w
+            nyquist = w[-1]
+            half = 0.5 * (1 / (1j * nyquist - lam) + 1 / (-1j * nyquist - lam))
+            half[resonant[:, -1]] = 0.0
+            periodic[:, -1] = half
+        return _freeze(FirstOrderPlan(slow, resonant, periodic, None, transient))
+    A = lam[:, None, None]
+    B = np.ones((lam.size, 1, 1))
+    _, gamma0, gamma1 = one_step(A, B, dt, interpolation)
+    # d_r = (g + h z_n) y-input, and (z - mu)^-1 = w / (1 - mu w)
+    hold = gamma0 - gamma1 + gamma1 / back[None, :]  # (2e, bins)
+    factor[slow, 0] = np.inf
+    factor[resonant] = np.inf
+    periodic = back / factor
+    return _freeze(FirstOrderPlan(slow, resonant, periodic, hold, transient, A, B, gamma0, gamma1))
+
+
+# ---------------------------------------------------------------------------------------
+# The cache
+# ---------------------------------------------------------------------------------------
+
+
+class PlanCache:
+    """Plans by key, least recently used first out, at most `max_bytes` (the newest plan
+    always stays). Thread-safe: look-ups and insertions under a lock; a plan is built
+    outside it (two threads may build the same plan; the first one stored is kept)."""
+
+    def __init__(self, max_bytes: int = PLAN_CACHE_BYTES) -> None:
+        self.max_bytes = max_bytes
+        self._lock = threading.Lock()
+        self._plans: OrderedDict[Hashable, tuple[Any, int]] = OrderedDict()
+
+    def get(self, key: Hashable, build: Callable[[], Any]) -> Any:
+        with self._lock:
+            entry = self._plans.get(key)
+            if entry is not None:
+                self._plans.move_to_end(key)
+                return entry[0]
+        plan = build()
+        with self._lock:
+            entry = self._plans.get(key)
+            if entry is not None:
+                return entry[0]
+            self._plans[key] = (plan, nbytes(plan))
+            total = sum(size for _, size in self._plans.values())
+            while total > self.max_bytes and len(self._plans) > 1:
+                _, (_, size) = self._plans.popitem(last=False)
+                total -= size
+        return plan
+
+    def forget(self, owner: Hashable) -> None:
+        """Drop every plan whose key starts with `owner`."""
+        with self._lock:
+            for key in [key for key in self._plans if key[0] == owner]:
+                del self._plans[key]
+
+    @property
+    def nbytes(self) -> int:
+        with self._lock:
+            return sum(size for _, size in self._plans.values())
+
+    def __len__(self) -> int:
+        with self._lock:
+            return len(self._plans)
+
+
+#: The one cache of plans: keys (system token, ...), see `plans_for`.
+PLANS = PlanCache()

@@ -1,0 +1,254 @@
+"""The real normal modes in the SAM: periodic part, transient and time-domain terms.
+
+Each mode is q'' + c q' + omega^2 q = p(t) (classical damping, or rigid modes free of
+damping), with characteristic values lam1, lam2 (eq. 42) and transition matrix
+Phi = exp(A dt) over one sample.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from specdyn.sam.formulas import free_response_matrix, transient_constants, transition_matrices
+from specdyn.sam.modes import SecondOrderModes
+from specdyn.sam.plans import SEPARATION, SecondOrderPlan
+from specdyn.sam.spectrum import Spectrum
+
+
+def add_second_order(
+    spectrum: Spectrum, modes: SecondOrderModes, plan: SecondOrderPlan, mu0, mv0
+) -> None:
+    """Real normal modes: periodic part, transient, and the time-domain terms of rigid modes.
+
+    Each mode is q'' + c q' + omega^2 q = p(t), with characteristic values lam1, lam2
+    (eq. 42) and transition matrix Phi = exp(A dt) over one sample. The transient (and, for
+    a hold, the periodic part) is rational in w_n = exp(-i w_n dt) over the common
+    denominator ``(1 - mu1 w_n)(1 - mu2 w_n) = 1 - tr(Phi) w_n + det(Phi) w_n^2``, so that
+    the transient of every case is a combination of two per-mode factors, 1/den and w/den,
+    and goes to the output dofs in the same matrix product as the periodic part.
+    """
+    shapes, omega_k, c = modes.shapes, modes.omega, modes.c
+    dt, n = spectrum.dt, spectrum.n
+    lam1, lam2, phi, on_circle = plan.lam1, plan.lam2, plan.phi, plan.on_circle
+    slow = plan.time_domain  # rigid and slow modes: mean force and transient in time
+    # Eq. (38)-(39): modal force and modal initial conditions (Phi^-1 = Phi^T M)
+    p = spectrum.modal_force(shapes.T)  # (m, batch, bins)
+    q0, q0_dot = mu0 @ shapes, mv0 @ shapes  # (batch, m)
+    factors = plan.factors  # 1/den and w/den
+    mean_drive = None
+    if spectrum.held:
+        periodic_q, periodic_v, mean_drive, resonant = _held_periodic(spectrum, modes, p, plan)
+    else:
+        resonant = None
+        if on_circle is not None:  # the drive of each resonant pair's harmonic over a step
+            k, bins = np.nonzero(on_circle)
+            resonant = plan.harmonic_gains[:, None, :] * p[k, :, bins][:, :, None]
+        # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10)
+        # P = p / D, by the kept 1/D (in place when p is not needed again: modal acceleration)
+        periodic_q = np.multiply(
+            p, plan.compliance[:, None, :], out=None if spectrum.a_needed else p
+        )
+        periodic_q[slow, :, 0] = 0.0
+        # Eq. (35): spectra of the steady-state velocity
+        periodic_v = periodic_q * (1j * spectrum.omega)
+    # Eq. (57c, d): what the transient must supply at t0 (divided by N)
+    x0 = q0 - spectrum.value_at_t0(periodic_q)
+    x0_dot = q0_dot - spectrum.value_at_t0(periodic_v)
+    # Eq. (45)-(46) over the common denominator: H = (A - B w) / den, per case and mode
+    num_a, num_b, num_a_dot, num_b_dot = _transient_numerators(
+        omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, slow
+    )
+    rows = shapes[spectrum.out]
+    terms = {
+        "u": (periodic_q, np.stack([num_a, -num_b], axis=1)),  # coefficients (batch, 2, m)
+        "v": (periodic_v, np.stack([num_a_dot, -num_b_dot], axis=1)),
+    }
+    if spectrum.a_needed:
+        # the modal equation of motion at the samples, bin by bin: q'' = p - c q' - omega^2 q
+        p -= c[:, None, None] * periodic_v
+        p -= (omega_k**2)[:, None, None] * periodic_q
+        accel = [-c * num_a_dot - omega_k**2 * num_a, c * num_b_dot + omega_k**2 * num_b]
+        terms["a"] = (p, np.stack(accel, axis=1))
+    for quantity, (modal, coefficients) in terms.items():
+        spectrum.add_spectra(quantity, spectrum.project(rows, modal, coefficients, factors))
+    del periodic_q, periodic_v, factors
+    if on_circle is not None:
+        _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, phi, x0, x0_dot)
+        _resonant_pairs_in_time(spectrum, shapes, omega_k, c, on_circle, resonant)
+    if slow.any():
+        if mean_drive is None:  # trig: the mean force is a constant, held exactly
+            mean_drive = spectrum.mean_force(shapes.T[slow])[..., None] * plan.slow_gamma0
+        else:
+            mean_drive = mean_drive[:, slow]
+        _time_domain_modes(
+            spectrum,
+            shapes[:, slow],
+            omega_k[slow],
+            c[slow],
+            x0[:, slow],
+            x0_dot[:, slow],
+            mean_drive,
+        )
+
+
+def _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, phi, x0, x0_dot):
+    """Eq. (45)-(46) at the (mode, bin) pairs the common-denominator form leaves out.
+
+    There a characteristic value is (nearly) on the unit circle, mu w_n ~ 1, and the DFT of
+    the transient ``sum_r w_n^r Phi^r x_h0`` is taken without dividing by 1 - mu w_n (nor
+    by lam1 - lam2: critical damping too), as the top-right block of
+    ``[[w_n Phi, I], [0, I]]^N``, whose top-right block is ``sum_{r<N} (w_n Phi)^r``.
+    """
+    back, n = spectrum.back, spectrum.n
+    p11, p12, p21, p22 = phi
+    for k in np.unique(np.nonzero(on_circle)[0]):
+        bins = np.flatnonzero(on_circle[k])
+        block = np.zeros((bins.size, 4, 4), dtype=complex)
+        block[:, :2, :2] = back[bins, None, None] * np.array([[p11[k], p12[k]], [p21[k], p22[k]]])
+        block[:, :2, 2:] = block[:, 2:, 2:] = np.eye(2)
+        total = np.linalg.matrix_power(block, n)[:, :2, 2:]  # (bins, 2, 2)
+        start = np.stack([x0[:, k], x0_dot[:, k]])  # (2, batch)
+        h, h_dot = np.einsum("nij,jb->ibn", total, start.astype(complex))  # (batch, bins)
+        values = {"u": h, "v": h_dot}
+        if spectrum.a_needed:
+            values["a"] = -c[k] * h_dot - omega_k[k] ** 2 * h
+        for quantity, value in values.items():
+            spectrum.spectra[quantity][:, :, bins] += rows[:, k, None, None] * value[None, :, :]
+
+
+def _held_periodic(spectrum, modes, p, plan):
+    """Periodic solution of x_{r+1} = Phi x_r + d_r for a held force, per mode.
+
+    ``d_r = Gamma0 f_r + Gamma1 (f_{r+1} - f_r)`` has the spectrum ``(g + h z_n) p_n`` with
+    g = Gamma0 - Gamma1, h = Gamma1, z_n = exp(i w_n dt) (the cyclic shift; the wrap-around
+    term d_{N-1} never reaches a sample). With ``(z - Phi)^-1 = w (I - w adj(Phi)) / den``:
+    ``X_n = (a0 + a1 w + a2 w^2) p_n / den``, a0 = h, a1 = g - adj(Phi) h, a2 = -adj(Phi) g
+    (the plan's multipliers). Returns the displacement and velocity spectra
+    (m, batch, bins), the mean drive of each mode (batch, m, 2), and the drive spectra
+    ``(g + h z_n) p_n`` (+ exact corrections) at the resonant pairs (pairs, batch, 2) or None.
+    """
+    slow, n, back = plan.time_domain, spectrum.n, spectrum.back
+    inverse, gamma0, gamma1 = plan.factors[0], plan.gamma0, plan.gamma1
+    multipliers = plan.multipliers
+    periodic_q = p * multipliers[0][:, None, :]
+    periodic_v = p * multipliers[1][:, None, :]
+    mean_drive = gamma0[None] * spectrum.mean_force(modes.shapes.T)[..., None]  # (batch, m, 2)
+    corrections = spectrum.exact_corrections(plan.A, plan.B, gamma0, gamma1, modes.shapes.T)
+    if corrections is not None:  # (m, 2, bins): the exact terms of split intervals
+        mean_drive = mean_drive + corrections[None, :, :, 0].real / n
+        adjusted = corrections - back * np.einsum("mij,mjn->min", plan.adjugate, corrections)
+        periodic_q += (back * adjusted[:, 0] * inverse)[:, None, :]
+        periodic_v += (back * adjusted[:, 1] * inverse)[:, None, :]
+    periodic_q[slow, :, 0] = 0.0  # the mean drive of a rigid or slow mode: time domain
+    periodic_v[slow, :, 0] = 0.0
+    resonant = None
+    if plan.on_circle is not None:
+        k, bins = np.nonzero(plan.on_circle)
+        hold = (gamma0 - gamma1)[k] + gamma1[k] / back[bins, None]  # (pairs, 2)
+        resonant = hold[:, None, :] * p[k, :, bins][:, :, None]
+        if corrections is not None:
+            resonant = resonant + corrections[k, :, bins][:, None, :]
+    return periodic_q, periodic_v, mean_drive, resonant
+
+
+def _transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, skip):
+    """A, B (displacement) and A', B' (velocity) of H = (A - B w)/den, per (case, mode).
+
+    Separated characteristic values: the paper's constants a1, a2 (eq. 58-60) and
+    X_j = (1 - mu_j^N) / (1 - mu_j w) (eq. 46), so A = a1 c1 + a2 c2 and
+    B = a1 c1 mu2 + a2 c2 mu1 with c_j = 1 - mu_j^N. Near-critical modes: the same sum
+    written with the transition matrix, ``(I - w adj(Phi)) (I - Phi^N) x_h0``, which never
+    divides by lam1 - lam2. Rigid and slow modes (`skip`): zero here (time domain).
+    """
+    p11, p12, p21, p22 = phi
+    separated = (np.abs(lam1 - lam2) >= SEPARATION * omega_k) & ~skip
+    near_critical = ~separated & ~skip
+    num_a = np.zeros(x0.shape, dtype=complex)
+    num_b, num_a_dot, num_b_dot = np.zeros_like(num_a), np.zeros_like(num_a), np.zeros_like(num_a)
+    if separated.any():
+        k = separated
+        l1, l2 = lam1[k], lam2[k]
+        # Eq. (58)-(60), with Xbar = N
+        a1, a2 = transient_constants(l1, l2, n * x0[:, k], n * x0_dot[:, k], float(n))
+        mu1, mu2 = np.exp(l1 * dt), np.exp(l2 * dt)
+        c1, c2 = -np.expm1(n * l1 * dt), -np.expm1(n * l2 * dt)
+        num_a[:, k] = a1 * c1 + a2 * c2
+        num_b[:, k] = a1 * c1 * mu2 + a2 * c2 * mu1
+        num_a_dot[:, k] = a1 * l1 * c1 + a2 * l2 * c2
+        num_b_dot[:, k] = a1 * l1 * c1 * mu2 + a2 * l2 * c2 * mu1
+    if near_critical.any():
+        k = near_critical
+        n11, n12, n21, n22 = free_response_matrix(omega_k[k], c[k], n * dt)
+        e0 = x0[:, k] - (n11 * x0[:, k] + n12 * x0_dot[:, k])
+        e1 = x0_dot[:, k] - (n21 * x0[:, k] + n22 * x0_dot[:, k])
+        num_a[:, k], num_a_dot[:, k] = e0, e1
+        num_b[:, k] = p22[k] * e0 - p12[k] * e1
+        num_b_dot[:, k] = -p21[k] * e0 + p11[k] * e1
+    return num_a, num_b, num_a_dot, num_b_dot
+
+
+def _time_domain_modes(spectrum, shapes_r, omega_r, c_r, x0, x0_dot, mean_drive):
+    """Rigid and slow modes: their transient and their response to the mean drive, exactly.
+
+    Over one sample the mode's state x = [q, q'] advances as ``x_{r+1} = Phi x_r + d`` with
+    d the mean drive (trig: the constant mean force held over the step, Gamma0 p_mean;
+    holds: the mean of the one-step input terms): the states of ``s_{r+1} = E s_r`` with
+    ``s = [x, d]`` and ``E = [[Phi, I], [0, I]]`` (no division, no cancellation between a
+    large periodic part and its transient).
+    """
+    r = omega_r.size
+    step = np.zeros((r, 4, 4))
+    step[:, :2, :2] = transition_matrices(omega_r, c_r, spectrum.dt)
+    step[:, :2, 2:] = step[:, 2:, 2:] = np.eye(2)
+    start = np.empty((r, 4, x0.shape[0]))
+    start[:, 0], start[:, 1] = x0.T, x0_dot.T
+    start[:, 2:] = np.moveaxis(mean_drive, 0, -1).real  # (r, 2, batch)
+    _add_time_domain_states(spectrum, shapes_r, omega_r, c_r, step, start)
+
+
+def _resonant_pairs_in_time(spectrum, shapes, omega_k, c, on_circle, drives):
+    """The exact response of each resonant (mode k, bin n) pair to the harmonic of bin n.
+
+    The harmonic drives the mode's one-step recurrence with ``Re(D z_n^r)`` (z_n =
+    exp(i w_n dt), D the drive spectrum times w_n / N), from rest: the states of
+    ``s_{r+1} = E s_r`` with ``s = [x, Re G, Im G]``, ``G_r = D z^r`` and
+    ``E = [[Phi, I, 0], [0, cos I, -sin I], [0, sin I, cos I]]``. Near resonance this
+    grows like t, as it should, without the split into a (nearly unbounded) periodic part
+    and a transient that cancels it.
+    """
+    k, bins = np.nonzero(on_circle)
+    angle = spectrum.omega[bins] * spectrum.dt
+    cos, sin = np.cos(angle)[:, None, None], np.sin(angle)[:, None, None]
+    eye = np.eye(2)
+    step = np.zeros((k.size, 6, 6))
+    step[:, :2, :2] = transition_matrices(omega_k[k], c[k], spectrum.dt)
+    step[:, :2, 2:4] = eye
+    step[:, 2:4, 2:4], step[:, 2:4, 4:] = cos * eye, -sin * eye
+    step[:, 4:, 2:4], step[:, 4:, 4:] = sin * eye, cos * eye
+    drives = drives * (spectrum.weights[bins].real / spectrum.n)[:, None, None]
+    start = np.zeros((k.size, 6, drives.shape[1]))
+    start[:, 2:4], start[:, 4:] = np.moveaxis(drives.real, 1, 2), np.moveaxis(drives.imag, 1, 2)
+    _add_time_domain_states(spectrum, shapes[:, k], omega_k[k], c[k], step, start)
+
+
+def _add_time_domain_states(spectrum, shapes_r, omega_r, c_r, step, start):
+    """States s_r = E^r s_0 at every sample, by doubling, into the time-domain terms.
+
+    ``s_{k..2k-1} = E^k s_{0..k-1}``: log2 N products of the small matrices. `step`
+    (r, s, s), `start` (r, s, batch); the first two components are q and q'.
+    """
+    n = spectrum.n
+    states = np.empty(start.shape + (n,))
+    states[..., 0] = start
+    filled, power = 1, step
+    while filled < n:
+        count = min(filled, n - filled)
+        states[..., filled : filled + count] = np.einsum(
+            "rij,rjbk->ribk", power, states[..., :count]
+        )
+        filled += count
+        power = power @ power
+    q, q_dot = states[:, 0], states[:, 1]
+    # q'' = p - c q' - omega^2 q: the force is in the spectral part, the rest of these terms here
+    q_ddot = -c_r[:, None, None] * q_dot - (omega_r**2)[:, None, None] * q
+    spectrum.extras.append((shapes_r[spectrum.out], q, q_dot, q_ddot))

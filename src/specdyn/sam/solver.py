@@ -1,0 +1,201 @@
+"""The SAM solver: the per-load steps in the paper's order, on the cached plans.
+
+1. Eq. (31a): the rfft of the force (of the dofs that carry one).
+2. Eq. (32)-(35), (38)-(39): modal forces and the periodic part bin by bin, by the plan's
+   1/D(w_n) (trig) or hold multipliers.
+3. Eq. (45)-(46), (57)-(60): the transient from the initial conditions still to be met.
+4. Eq. (36), (62): inverse FFTs of u and v; a from the equation of motion.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from specdyn import _validation as check
+from specdyn.loads import PiecewiseLinear
+from specdyn.options import Option, interpolation_option
+from specdyn.response import Response
+from specdyn.sam.first_order import add_first_order
+from specdyn.sam.grid import Grid
+from specdyn.sam.modes import modal_forms
+from specdyn.sam.plans import PLANS, first_order_plan, second_order_plan
+from specdyn.sam.second_order import add_second_order
+from specdyn.sam.spectrum import Spectrum
+from specdyn.system import System
+
+INTERPOLATIONS = ("trig", "zoh", "foh", "exact")
+#: `pad` may be at most this many times the number of samples.
+MAX_PAD_FACTOR = 4
+#: A batch of load cases is solved in chunks whose spectra take about this many bytes.
+CHUNK_BYTES = 2**22
+
+
+def _workers(value):
+    return None if value is None else check.whole_number(value, "workers", low=1)
+
+
+def _pad(value):
+    return check.whole_number(value, "pad", low=0)
+
+
+OPTIONS = (
+    interpolation_option(INTERPOLATIONS, "trig"),
+    Option("pad", 0, _pad),
+    Option("jump_average", False, lambda value: check.flag(value, "jump_average")),
+    Option("workers", None, _workers),
+)
+
+
+def plans_for(system: System, n: int, dt: float, interpolation: str):
+    """The modal forms of `system` and its plans on the grid (n, dt) for `interpolation`,
+    from the plan cache (built on the first call)."""
+    token = system.token
+    second, first = PLANS.get((token, "modal forms"), lambda: modal_forms(system))
+    grid = PLANS.get((token, n, dt, "grid"), lambda: Grid.build(n, dt))
+    reading = "holds" if interpolation in ("foh", "exact") else interpolation  # foh = exact
+
+    def build():
+        return (
+            None if second is None else second_order_plan(second, grid, reading),
+            None if first is None else first_order_plan(first, grid, reading),
+        )
+
+    second_plan, first_plan = PLANS.get((token, n, dt, reading), build)
+    return grid, (second, second_plan), (first, first_plan)
+
+
+def solve_sam(
+    system: System,
+    t: NDArray[np.float64],
+    dt: float,
+    load,
+    u0: NDArray[np.float64],
+    v0: NDArray[np.float64],
+    *,
+    dofs=None,
+    interpolation: str = "trig",
+    pad: int = 0,
+    jump_average: bool = False,
+    workers: int | None = None,
+) -> Response:
+    """The spectral analysis method (SAM): the paper's, for any viscous damping and mode.
+
+    Parameters
+    ----------
+    interpolation : {"trig", "zoh", "foh", "exact"}
+        How the force is read between samples: ``"trig"``, the samples' real trigonometric
+        interpolant (the paper's); ``"zoh"`` / ``"foh"``, held constant / linear between
+        samples (the readings of ``scipy.signal.lsim``); ``"exact"``, a `PiecewiseLinear`
+        force itself (breakpoints and jumps anywhere).
+    pad : int
+        ``"trig"`` only: append `pad` samples (at most 4 n_t) in which the force returns
+        smoothly (a half-cosine) from its last value to its first, and solve over the longer
+        period. The interpolant then has no jump at the period's end to ring into the
+        response; the result is still exact for the interpolant of the padded record.
+    jump_average : bool
+        ``"trig"`` only: at a sample that falls on a jump of a `PiecewiseLinear` force, use
+        the mean of the values before and after the jump (where a Fourier series converges)
+        instead of the later value.
+    workers : int, optional
+        Threads for `scipy.fft` (default: one).
+
+    Returns
+    -------
+    Response
+        ``info`` adds ``N`` and ``period`` (of the padded record), ``pad``,
+        ``natural_frequencies``, ``damping_ratios``, ``classical`` and ``modes``.
+
+    Raises
+    ------
+    ValueError
+        If the first-order form is (nearly) defective (use method 'statespace'), `pad` or
+        `jump_average` is given with another interpolation than 'trig', or 'exact' is asked
+        for a load that is not a `PiecewiseLinear`.
+
+    Notes
+    -----
+    Period ``T = n_t dt``. With ``"trig"``, ``"zoh"`` and ``"foh"`` a `PiecewiseLinear` or
+    callable force is used at the samples (the right-hand value at a jump). Velocity comes
+    from the spectra; acceleration from the equation of motion at the samples (in modal
+    coordinates, through the spectra, when only some dofs are asked for or the modes are
+    truncated). A batch of forces (B, n_dof, n_t) is solved in one vectorised pass.
+    """
+    exact_load = _exact_load(load, interpolation)
+    if pad > MAX_PAD_FACTOR * t.size:
+        raise ValueError(
+            f"`pad` must be a whole number from 0 to {MAX_PAD_FACTOR * t.size} "
+            f"({MAX_PAD_FACTOR} times the samples); got {pad!r}"
+        )
+    if (pad or jump_average) and interpolation != "trig":
+        raise ValueError("`pad` and `jump_average` apply to `interpolation` 'trig' only")
+    n_out = t.size
+    f = load.at(t)
+    if jump_average and isinstance(load, PiecewiseLinear):
+        f = 0.5 * (f + load.left(t))
+    batched = f.ndim == 3
+    f = f if batched else f[np.newaxis]
+    u0, v0 = np.atleast_2d(u0), np.atleast_2d(v0)
+    if pad:
+        f = _padded(f, pad)
+        t = t[0] + dt * np.arange(n_out + pad)
+    out = np.arange(system.n_dof) if dofs is None else np.asarray(dofs)
+    grid, (second, second_plan), (first, first_plan) = plans_for(system, t.size, dt, interpolation)
+    # Eq. (57c, d) use Phi^-1 = Phi^T M: the modal initial conditions need M u0, M v0
+    mu0, mv0 = (system.M @ u0.T).T, (system.M @ v0.T).T  # small: (n, n) @ (n, batch)
+    # a batch goes through in chunks of about CHUNK_BYTES of spectra, which stay in cache
+    chunk = max(1, CHUNK_BYTES // (16 * f.shape[1] * t.size))
+    if chunk < f.shape[0]:
+        u, velocity, acceleration = (np.empty((f.shape[0], out.size, n_out)) for _ in range(3))
+    for start in range(0, f.shape[0], chunk):
+        cases = slice(start, start + chunk)
+        spectrum = Spectrum(grid, t, f[cases], interpolation, exact_load, out, workers)
+        if system.truncated:
+            spectrum.a_needed = True  # the physical equation of motion needs every mode
+        if second is not None:
+            add_second_order(spectrum, second, second_plan, mu0[cases], mv0[cases])
+        if first is not None:
+            add_first_order(spectrum, first, first_plan, mu0[cases], mv0[cases])
+        if chunk >= f.shape[0]:
+            u, velocity, acceleration = spectrum.finish(system, n_out)
+        else:
+            u[cases], velocity[cases], acceleration[cases] = spectrum.finish(system, n_out)
+        del spectrum
+    if system.static_correction is not None:
+        # the quasi-static response of the modes left out, at the requested dofs only
+        u += system.static_correction(f[..., :n_out], out)
+    if not batched:
+        u, velocity, acceleration = u[0], velocity[0], acceleration[0]
+    modes = system.modes
+    info = {
+        "N": t.size,
+        "period": t.size * dt,
+        "pad": pad,
+        "natural_frequencies": modes.omega,
+        "damping_ratios": modes.zeta,
+        "classical": modes.classical,
+        "modes": system.truncation,
+    }
+    return Response(t[:n_out], u, velocity, acceleration, "sam", info)
+
+
+solve_sam.native_batch = True  # type: ignore[attr-defined]
+
+
+def _padded(f, pad):
+    """Append `pad` samples going from the last value back to the first along a half-cosine."""
+    s = np.arange(1, pad + 1) / (pad + 1)
+    blend = 0.5 * (1 - np.cos(np.pi * s))
+    tail = f[..., -1:] + (f[..., :1] - f[..., -1:]) * blend
+    return np.concatenate([f, tail], axis=-1)
+
+
+def _exact_load(load, interpolation):
+    if interpolation != "exact":
+        return None
+    if not isinstance(load, PiecewiseLinear):
+        raise ValueError(
+            "`interpolation` 'exact' needs a PiecewiseLinear force; for array samples use "
+            "'foh' (straight lines between samples) or 'zoh' (held values)"
+        )
+    return load

@@ -1,0 +1,202 @@
+"""The per-load work of the SAM: the force's spectrum and the response being accumulated.
+
+Everything here depends on the load; what depends on the system and the grid only comes
+from the plans (`specdyn.sam.plans`) and is only read.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.fft
+
+from specdyn._blas import gemm_into, matmul_new
+from specdyn._exact import expm_stack, foh_coefficients, group_steps
+from specdyn.sam.grid import Grid
+
+
+class Spectrum:
+    """The force's spectrum and the response spectra being accumulated (rfft bins).
+
+    Layout: modes or dofs first, then the batch of load cases, then bins (or samples), so
+    that mapping modes to dofs is one matrix product over all cases. The modal spectra of
+    each group of modes are mapped to the output dofs as they are added, so that the only
+    arrays of size n_t are those of the output dofs.
+    """
+
+    def __init__(self, grid: Grid, t, f, interpolation, exact_load, out, workers):
+        self.grid = grid
+        self.t, self.dt, self.f = t, grid.dt, f
+        self.n = grid.n
+        self.omega, self.back = grid.omega, grid.back
+        self.interpolation = interpolation
+        self.exact_load = exact_load
+        self.out = out
+        self.workers = workers
+        # Eq. (31a): spectra of the force, of the dofs that carry one
+        by_dof = np.moveaxis(f, 0, 1)  # (n_dof, batch, n_t), a view
+        carries = (by_dof.max(axis=(1, 2)) != 0) | (by_dof.min(axis=(1, 2)) != 0)
+        self.loaded = np.flatnonzero(carries)
+        self.batch = f.shape[0]
+        if self.loaded.size < carries.size:
+            by_dof = by_dof[self.loaded]
+        self.force = scipy.fft.rfft(by_dof, axis=-1, workers=workers)  # (loaded, batch, bins)
+        self.weights = grid.weights
+        # with all dofs out, a comes from the physical equation of motion at the samples;
+        # for a subset, from the modal one through the spectra (it needs no other dof)
+        self.a_needed = not np.array_equal(out, np.arange(f.shape[1]))
+        self.spectra = {"u": None, "v": None, "a": None}  # output-dof spectra, accumulated
+        self.extras = []  # time-domain terms: (shapes_out, q, q_dot, q_ddot)
+
+    @property
+    def held(self) -> bool:
+        return self.interpolation != "trig"
+
+    @property
+    def tau(self):
+        """Time since t0 at the samples."""
+        return self.grid.tau
+
+    def modal_force(self, projection):
+        """Spectra of the modal forces ``projection @ f`` (projection: (m, n_dof)): (m, batch, bins)."""
+        force = self.force.reshape(self.loaded.size, self.batch * self.omega.size)
+        modal = matmul_new(projection[:, self.loaded], force, complex)
+        return modal.reshape(projection.shape[0], self.batch, self.omega.size)
+
+    def value_at_t0(self, spectra):
+        """(1/N) sum over all N bins: the value at t0 of the signal with these rfft spectra.
+
+        spectra (m, batch, bins) -> (batch, m).
+        """
+        flat = spectra.reshape(-1, spectra.shape[-1])
+        total = flat.real @ self.weights  # the real part of sum_n w_n X_n
+        return (total / self.n).reshape(spectra.shape[:-1]).T
+
+    def mean_force(self, projection):
+        """The mean over the record of the modal forces ``projection @ f``: (batch, m)."""
+        return (projection[:, self.loaded] @ self.force[:, :, 0].real).T / self.n
+
+    def add_spectra(self, quantity, term):
+        """Add output-dof spectra (n_out, batch, bins) to a quantity."""
+        if self.spectra[quantity] is None:
+            self.spectra[quantity] = term
+        else:
+            self.spectra[quantity] += term
+
+    def project(self, rows, modal, coefficients=None, factors=None):
+        """``rows @ modal`` plus, per case, ``sum_k rows[:, k] coefficients[b, j, k] factors[j, k]``.
+
+        rows (n_out, m) mode shapes at the output dofs; modal (m, batch, bins) spectra of each
+        case; coefficients (batch, J, m) and factors (J, m, bins): per-case multiples of
+        per-mode factors shared by all cases (the transient's 1/den and w/den). Returns
+        (n_out, batch, bins), by one matrix product for a single case and two for a batch.
+        """
+        m, batch, bins = modal.shape
+        n_out = rows.shape[0]
+        term = matmul_new(rows, modal.reshape(m, batch * bins), complex)
+        if coefficients is not None:
+            blocks = coefficients.shape[1]
+            # weights[o, b, (j, k)] = rows[o, k] coefficients[b, j, k]
+            weights = rows[:, None, None, :] * coefficients[None, :, :, :]
+            gemm_into(
+                term.reshape(n_out * batch, bins),
+                weights.reshape(n_out * batch, blocks * m),
+                factors.reshape(blocks * m, bins),
+            )
+        return term.reshape(n_out, batch, bins)
+
+    def exact_corrections(self, A, B, gamma0, gamma1, projection):
+        """Spectra of (exact d_r - linear d_r) over the intervals that a breakpoint splits.
+
+        The one-step input terms of a force linear from f_r to f_{r+1} are
+        ``d_r = Gamma0 f_r + Gamma1 (f_{r+1} - f_r)``; an interval with breakpoints inside
+        (or a jump at its end) gets its exact term, integrated piece by piece.
+        Returns (m, s, bins) or None.
+        """
+        if self.exact_load is None:
+            return None
+        load, t = self.exact_load, self.t
+        knots = load.breakpoints
+        knots = knots[(knots > t[0]) & (knots <= t[-1])]
+        interval = np.searchsorted(t, knots, side="right") - 1
+        # a kink on a sample is already exact; a jump on a sample ends the interval before it
+        on_sample = np.abs(knots - t[interval]) <= 1e-12 * self.dt
+        jump = np.isin(knots, load.jumps)
+        affected = np.unique(np.concatenate([interval[~on_sample], interval[on_sample & jump] - 1]))
+        affected = affected[(affected >= 0) & (affected < t.size - 1)]
+        if affected.size == 0:
+            return None
+        # the pieces of every affected interval at once: (start, end, interval) in time order
+        inner = knots[~on_sample]
+        points = np.concatenate(
+            [t[affected], t[affected + 1], inner[np.isin(interval[~on_sample], affected)]]
+        )
+        owner = np.concatenate(
+            [affected, affected, interval[~on_sample][np.isin(interval[~on_sample], affected)]]
+        )
+        order = np.lexsort((points, owner))
+        points, owner = points[order], owner[order]
+        same = owner[1:] == owner[:-1]  # consecutive points of one interval bound a piece
+        starts, ends, piece_owner = points[:-1][same], points[1:][same], owner[:-1][same]
+        column = np.searchsorted(affected, piece_owner)  # which affected interval
+        first = np.ones(piece_owner.size, dtype=bool)
+        first[1:] = piece_owner[1:] != piece_owner[:-1]
+        rank = np.arange(piece_owner.size) - np.maximum.accumulate(
+            np.where(first, np.arange(first.size), 0)
+        )
+        steps, index = group_steps(ends - starts)
+        sub_phi, sub_g0, sub_g1 = foh_coefficients(A, B, steps, expm=expm_stack)
+        fa = projection @ load.at(starts)  # (m, pieces)
+        fb = projection @ load.left(ends)
+        # state over each interval, piece by piece (as many passes as the most pieces in one)
+        state = np.zeros((affected.size,) + gamma0.shape, dtype=complex)  # (intervals, m, s)
+        for j in range(int(rank.max()) + 1):
+            piece = np.flatnonzero(rank == j)
+            k, col = index[piece], column[piece]
+            state[col] = np.einsum("pmij,pmj->pmi", sub_phi[k], state[col])
+            state[col] += sub_g0[k][..., 0] * fa[:, piece].T[..., None]
+            state[col] += sub_g1[k][..., 0] * (fb - fa)[:, piece].T[..., None]
+        f = self.f[0]  # an exact load is a single case
+        fa, fb = projection @ f[:, affected], projection @ f[:, affected + 1]  # (m, intervals)
+        linear = gamma0[None] * fa.T[..., None] + gamma1[None] * (fb - fa).T[..., None]
+        # the spectrum of the corrections placed at their intervals: one FFT, O(N log N)
+        sequence = np.zeros(gamma0.shape + (self.n,), dtype=complex)
+        sequence[..., affected] = np.moveaxis(state - linear, 0, -1)
+        return scipy.fft.fft(sequence, axis=-1, workers=self.workers)[..., : self.omega.size]
+
+    def finish(self, system, n_out):
+        """Inverse FFTs (eq. 36, 62) plus the time-domain terms; acceleration from the EOM.
+
+        Returns u, v, a as (batch, n_out, n_t) arrays.
+        """
+        results = {}
+        for quantity in ("u", "v", "a"):
+            spectra = self.spectra.pop(quantity)
+            if spectra is None:
+                if quantity == "a" and not self.a_needed:
+                    continue
+                spectra = np.zeros((self.out.size, self.batch, self.omega.size), dtype=complex)
+            results[quantity] = scipy.fft.irfft(spectra, n=self.n, axis=-1, workers=self.workers)
+            del spectra
+        u, v = results["u"], results["v"]
+        a = results.get("a")
+        for rows, q, q_dot, q_ddot in self.extras:  # (r, batch, n_t) modal time series
+            _add_modes(u, rows, q)
+            _add_modes(v, rows, q_dot)
+            if a is not None:
+                _add_modes(a, rows, q_ddot)
+        u, v = u[..., :n_out], v[..., :n_out]
+        if a is None:
+            # the equation of motion at the samples, in physical coordinates (all dofs here)
+            f = np.moveaxis(self.f[..., :n_out], 0, 1)
+            a = system.acceleration(
+                f.reshape(f.shape[0], -1), u.reshape(u.shape[0], -1), v.reshape(v.shape[0], -1)
+            ).reshape(u.shape)
+        else:
+            a = a[..., :n_out]
+        return tuple(np.moveaxis(x, 0, 1) for x in (u, v, a))
+
+
+def _add_modes(out, rows, modal):
+    """out (n_out, batch, n) += rows (n_out, r) @ modal (r, batch, n), in place."""
+    r = modal.shape[0]
+    gemm_into(out.reshape(out.shape[0], -1), rows, np.ascontiguousarray(modal).reshape(r, -1))
