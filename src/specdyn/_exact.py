@@ -143,10 +143,13 @@ def propagate_piecewise_linear(A, B, x0, t, load_left, load_right, breakpoints):
     phi, gamma0, gamma1 = foh_coefficients(A, B, steps)
     start = load_right(grid[:-1])  # (b, p, n_intervals)
     end = load_left(grid[1:])
-    # Input term of every interval at once: (n_intervals, b, s)
-    drive = np.einsum("jbsp,bpj->jbs", gamma0[step_index], start) + np.einsum(
-        "jbsp,bpj->jbs", gamma1[step_index], end - start
-    )
+    # Input term of every interval, (n_intervals, b, s), a group of equal steps at a time
+    # (never a per-step copy of the coefficients: memory stays that of the output)
+    drive = np.empty((h.size,) + x0.shape, dtype=np.result_type(gamma0, start))
+    for k in range(steps.size):
+        where = np.flatnonzero(step_index == k)
+        drive[where] = np.einsum("bsp,bpj->jbs", gamma0[k], start[..., where])
+        drive[where] += np.einsum("bsp,bpj->jbs", gamma1[k], (end - start)[..., where])
     states = np.empty((grid.size, x0.shape[0], x0.shape[1]))
     states[0] = x0
     state = x0

@@ -118,7 +118,13 @@ class SampledLoad:
         self.t, self.samples = t, samples
         self.n_dof = samples.shape[-2]
         self.batch = samples.shape[0] if samples.ndim == 3 else None
-        self._linear = None if self.batch else PiecewiseLinear(t, samples)
+
+    @property
+    def _linear(self) -> PiecewiseLinear:
+        """The samples as straight lines (built when a method asks between samples)."""
+        if self.batch:
+            raise ValueError("a batch of samples is read one case at a time")
+        return PiecewiseLinear(self.t, self.samples)
 
     def case(self, index: int) -> "SampledLoad":
         """One load case of a batch."""

@@ -23,6 +23,8 @@ CLASSICAL_RTOL = 1e-8
 #: A mode is rigid when its Omega^2 is zero to round-off: at most RIGID_EPS_FACTOR * n * eps
 #: times the largest |Omega^2| (the absolute accuracy of a symmetric eigensolver).
 RIGID_EPS_FACTOR = 16.0
+#: A sparse model of more dofs than this is never made dense (use modes= or newmark).
+DENSE_LIMIT = 4000
 #: Each System gets a token of its own: the key of its plans in the SAM's plan cache.
 _TOKENS = itertools.count()
 #: Natural frequencies squared within this relative distance are one repeated frequency.
@@ -95,9 +97,13 @@ class System:
     ) -> None:
         self._register()
         self.truncated = modes is not None or cutoff is not None
-        if self.truncated:
+        self.sparse = self.truncated or any(scipy.sparse.issparse(x) for x in (M, C, K))
+        if self.sparse:
+            # kept sparse (CSR): newmark factorises them as they are; what needs the dense
+            # matrices (all modes, the first-order form) makes them on demand (`dense`)
             self.M, self.C, self.K = _sparse_matrices(M, C, K)
-            self._mode_request = _mode_request(modes, cutoff, self.M.shape[0])
+            if self.truncated:
+                self._mode_request = _mode_request(modes, cutoff, self.M.shape[0])
             return
         mass, damping, stiffness = (
             check.square_matrix(x.toarray() if scipy.sparse.issparse(x) else x, name)
@@ -116,6 +122,26 @@ class System:
             matrix.setflags(write=False)
         self.M, self.C, self.K = mass, damping, stiffness
 
+    def dense(self, what: str) -> tuple[NDArray[np.float64], ...]:
+        """M, C, K as dense arrays (private, read-only), for `what` needs them; a sparse
+        model larger than `DENSE_LIMIT` dofs is refused with its size."""
+        if not self.sparse:
+            return self.M, self.C, self.K
+        n = self.n_dof
+        if n > DENSE_LIMIT:
+            raise ValueError(
+                f"{what} needs the dense matrices: {n} x {n} ({3 * 8 * n * n / 2**20:.0f} MiB "
+                f"for M, C, K); keep the lowest modes (System(..., modes=k)) or use method "
+                "'newmark', which works on the sparse matrices"
+            )
+        cached = self.__dict__.get("_dense")
+        if cached is None:
+            cached = tuple(x.toarray() for x in (self.M, self.C, self.K))
+            for x in cached:
+                x.setflags(write=False)
+            self.__dict__["_dense"] = cached
+        return cached
+
     def _register(self) -> None:
         """A token of its own, and its plans released when the System is collected."""
         from specdyn.sam.plans import PLANS
@@ -125,7 +151,7 @@ class System:
 
     def __getstate__(self) -> dict:
         # the matrices only: modes and plans are rebuilt where they are needed
-        keep = ("M", "C", "K", "truncated", "_mode_request")
+        keep = ("M", "C", "K", "truncated", "sparse", "_mode_request")
         return {name: value for name, value in self.__dict__.items() if name in keep}
 
     def __setstate__(self, state: dict) -> None:
@@ -262,8 +288,9 @@ class System:
             omega2, shapes = _lowest_modes(self.M, self.K, *self._mode_request)
             modal_c = shapes.T @ (self.C @ shapes)
         else:
-            omega2, shapes = scipy.linalg.eigh(self.K, self.M)
-            modal_c = shapes.T @ self.C @ shapes
+            M, C, K = self.dense("finding all the modes")
+            omega2, shapes = scipy.linalg.eigh(K, M)
+            modal_c = shapes.T @ C @ shapes
         omega2[np.abs(omega2) <= rigid_threshold(omega2, self.n_dof)] = 0.0
         shapes, modal_c = _diagonalise_in_repeated_groups(omega2, shapes, modal_c)
         classical = _is_diagonal(modal_c)
@@ -370,10 +397,11 @@ class System:
         """``(A, B)`` of the first-order form ``x' = A x + B f`` with ``x = [u; v]``."""
         self._require_full("the first-order form")
         n = self.n_dof
-        minv_k = np.linalg.solve(self.M, self.K)
-        minv_c = np.linalg.solve(self.M, self.C)
+        M, C, K = self.dense("the first-order form")
+        minv_k = np.linalg.solve(M, K)
+        minv_c = np.linalg.solve(M, C)
         A = np.block([[np.zeros((n, n)), np.eye(n)], [-minv_k, -minv_c]])
-        B = np.vstack([np.zeros((n, n)), np.linalg.inv(self.M)])
+        B = np.vstack([np.zeros((n, n)), np.linalg.inv(M)])
         A.setflags(write=False)
         B.setflags(write=False)
         return A, B
@@ -402,10 +430,9 @@ class System:
     @cached_property
     def _mass_inverse_products(self):
         self._require_full("the physical equation of motion")
-        factor = scipy.linalg.cho_factor(self.M)
-        return tuple(
-            scipy.linalg.cho_solve(factor, x) for x in (np.eye(self.n_dof), self.C, self.K)
-        )
+        M, C, K = self.dense("the physical equation of motion")
+        factor = scipy.linalg.cho_factor(M)
+        return tuple(scipy.linalg.cho_solve(factor, x) for x in (np.eye(self.n_dof), C, K))
 
     def __repr__(self) -> str:
         kind = "classical" if self.is_classically_damped else "non-classical"
@@ -421,6 +448,7 @@ _DERIVED = (
     "state_eigenvalues",
     "state_matrices",
     "_mass_inverse_products",
+    "_dense",
 )
 
 

@@ -39,21 +39,30 @@ def add_first_order(
     # the periodic part (0 at slow modes' bin 0 and at the resonant pairs: time domain)
     periodic = drive * plan.periodic[:, None, :]
     size = 2 * e
-
-    def to_state(x):  # vectors @ x over modes, for every case and bin
-        return (vectors @ x.reshape(size, -1)).reshape(x.shape)
-
-    state_periodic = to_state(periodic)  # spectra of z = [q; q']
     z0 = np.concatenate([mu0 @ modes.shapes, mv0 @ modes.shapes], axis=-1)  # (batch, 2e)
-    constants = (z0 - spectrum.value_at_t0(state_periodic)) @ modes.inverse.T  # (batch, 2e)
+    # Eq. (57c, d): the value at t0 of z = V y is Re(V sum_n w_n Y_n) / N
+    start = (spectrum.complex_value_at_t0(periodic) @ vectors.T).real
+    constants = (z0 - start) @ modes.inverse.T  # (batch, 2e)
     spectral_constants = np.where(zero, 0.0, constants)
-    transient = spectral_constants.T[:, :, None] * plan.transient[:, None, :]
-    state = state_periodic + to_state(transient)
-    q, q_dot = state[:e], state[e:]
     rows = modes.shapes[spectrum.out]
-    spectrum.add_spectra("u", spectrum.project(rows, q))
-    spectrum.add_spectra("v", spectrum.project(rows, q_dot))
-    if spectrum.a_needed:
+    if not spectrum.a_needed:
+        # u = rows V[:e] (Y_periodic + c X), v likewise with V[e:]: one product each, over
+        # the modes, of the per-case periodic spectra and the plan's transient DFTs X (eq. 46)
+        for quantity, part in (("u", vectors[:e]), ("v", vectors[e:])):
+            spectrum.add_spectra(
+                quantity,
+                spectrum.project(
+                    rows @ part, periodic, spectral_constants[:, None, :], plan.transient[None]
+                ),
+            )
+    else:
+        # the modal acceleration needs q and q' themselves
+        state = (vectors @ periodic.reshape(size, -1)).reshape(periodic.shape)
+        transient = spectral_constants.T[:, :, None] * plan.transient[:, None, :]
+        state += (vectors @ transient.reshape(size, -1)).reshape(transient.shape)
+        q, q_dot = state[:e], state[e:]
+        spectrum.add_spectra("u", spectrum.project(rows, q))
+        spectrum.add_spectra("v", spectrum.project(rows, q_dot))
         q_ddot = spectrum.modal_force(modes.shapes.T)
         q_ddot -= (modes.damping @ q_dot.reshape(e, -1)).reshape(q_dot.shape)
         q_ddot -= (modes.omega**2)[:, None, None] * q

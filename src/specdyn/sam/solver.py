@@ -143,13 +143,15 @@ def solve_sam(
     grid, (second, second_plan), (first, first_plan) = plans_for(system, t.size, dt, interpolation)
     # Eq. (57c, d) use Phi^-1 = Phi^T M: the modal initial conditions need M u0, M v0
     mu0, mv0 = (system.M @ u0.T).T, (system.M @ v0.T).T  # small: (n, n) @ (n, batch)
+    shapes = system.modes.shapes
+    basis = (shapes, system.M @ shapes)  # for records loaded on more dofs than modes
     # a batch goes through in chunks of about CHUNK_BYTES of spectra, which stay in cache
     chunk = max(1, CHUNK_BYTES // (16 * f.shape[1] * t.size))
     if chunk < f.shape[0]:
         u, velocity, acceleration = (np.empty((f.shape[0], out.size, n_out)) for _ in range(3))
     for start in range(0, f.shape[0], chunk):
         cases = slice(start, start + chunk)
-        spectrum = Spectrum(grid, t, f[cases], interpolation, exact_load, out, workers)
+        spectrum = Spectrum(grid, t, f[cases], interpolation, exact_load, out, workers, basis)
         if system.truncated:
             spectrum.a_needed = True  # the physical equation of motion needs every mode
         if second is not None:

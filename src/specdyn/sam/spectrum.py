@@ -23,7 +23,7 @@ class Spectrum:
     arrays of size n_t are those of the output dofs.
     """
 
-    def __init__(self, grid: Grid, t, f, interpolation, exact_load, out, workers):
+    def __init__(self, grid: Grid, t, f, interpolation, exact_load, out, workers, basis=None):
         self.grid = grid
         self.t, self.dt, self.f = t, grid.dt, f
         self.n = grid.n
@@ -37,9 +37,19 @@ class Spectrum:
         carries = (by_dof.max(axis=(1, 2)) != 0) | (by_dof.min(axis=(1, 2)) != 0)
         self.loaded = np.flatnonzero(carries)
         self.batch = f.shape[0]
-        if self.loaded.size < carries.size:
+        self.basis = None
+        if basis is not None and basis[0].shape[1] < self.loaded.size:
+            # more loaded dofs than modes: transform the modal forces Phi^T f instead (every
+            # projection the modes make lies in the span of Phi^T: P = (P M Phi) Phi^T)
+            self.basis = basis[1]  # M Phi
+            shapes = basis[0]
+            by_dof = (shapes.T @ by_dof.reshape(by_dof.shape[0], -1)).reshape(
+                (shapes.shape[1],) + by_dof.shape[1:]
+            )
+        elif self.loaded.size < carries.size:
             by_dof = by_dof[self.loaded]
-        self.force = scipy.fft.rfft(by_dof, axis=-1, workers=workers)  # (loaded, batch, bins)
+        # (loaded dofs or modes, batch, bins)
+        self.force = scipy.fft.rfft(by_dof, axis=-1, workers=workers)
         self.weights = grid.weights
         # with all dofs out, a comes from the physical equation of motion at the samples;
         # for a subset, from the modal one through the spectra (it needs no other dof)
@@ -58,8 +68,8 @@ class Spectrum:
 
     def modal_force(self, projection):
         """Spectra of the modal forces ``projection @ f`` (projection: (m, n_dof)): (m, batch, bins)."""
-        force = self.force.reshape(self.loaded.size, self.batch * self.omega.size)
-        modal = matmul_new(projection[:, self.loaded], force, complex)
+        force = self.force.reshape(self.force.shape[0], self.batch * self.omega.size)
+        modal = matmul_new(self._on_force_rows(projection), force, complex)
         return modal.reshape(projection.shape[0], self.batch, self.omega.size)
 
     def value_at_t0(self, spectra):
@@ -71,9 +81,22 @@ class Spectrum:
         total = flat.real @ self.weights  # the real part of sum_n w_n X_n
         return (total / self.n).reshape(spectra.shape[:-1]).T
 
+    def complex_value_at_t0(self, spectra):
+        """(1/N) sum_n w_n X_n over the rfft bins, complex: spectra (m, batch, bins) ->
+        (batch, m). Its real part is `value_at_t0`; the complex sum is what a complex
+        combination of these spectra (complex modes) needs before the real part is taken."""
+        flat = spectra.reshape(-1, spectra.shape[-1])
+        return (flat @ self.weights / self.n).reshape(spectra.shape[:-1]).T
+
     def mean_force(self, projection):
         """The mean over the record of the modal forces ``projection @ f``: (batch, m)."""
-        return (projection[:, self.loaded] @ self.force[:, :, 0].real).T / self.n
+        return (self._on_force_rows(projection) @ self.force[:, :, 0].real).T / self.n
+
+    def _on_force_rows(self, projection):
+        """`projection` (k, n_dof) as it acts on the rows of `force` (loaded dofs or modes)."""
+        if self.basis is not None:
+            return projection @ self.basis
+        return projection[:, self.loaded]
 
     def add_spectra(self, quantity, term):
         """Add output-dof spectra (n_out, batch, bins) to a quantity."""
