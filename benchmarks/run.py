@@ -30,6 +30,7 @@ import scipy.fft
 import scipy.integrate
 import scipy.signal
 import scipy.sparse
+import scipy.sparse.linalg
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "src"))
 import specdyn as sd  # noqa: E402
@@ -339,6 +340,125 @@ def chain_case(n_dof, n_modes, samples):
     return {"sam": sam, "newmark": newmark}
 
 
+def structure_cases(quick: bool) -> dict:
+    """Case 4: what the plan structure must keep fast and small (one process, in turn)."""
+    say("## Case 4: plans, complex modes, exact loads, sparse models, output rows")
+    say()
+    results = {}
+    P = np.array([[3.0, -2, 0], [-2, 3, -1], [0, -1, 3]])
+    M3 = np.diag([10.0, 10, 5])
+    n = 2**12 if quick else 2**16
+    t = np.arange(n) * (5 / n)
+    f = np.random.default_rng(0).standard_normal((3, n))
+    classical = sd.System(M3, 40 * P, 1000 * P)
+    non_classical = sd.System(M3, np.diag([40.0, 0, 0]) + 4 * P, 1000 * P)
+    for s in (classical, non_classical):
+        sd.solve(s, t, f)  # warm: the plans are made
+    cl, nc, floor = paired_times(
+        lambda: sd.solve(classical, t, f),
+        lambda: sd.solve(non_classical, t, f),
+        lambda: fft_floor(f),
+        repeats=15,
+    )
+    results["warm"] = cl / floor
+    results["non-classical"] = nc / cl
+    say(
+        f"N = {n}, 3 dof, warm (plans kept): sam trig classical {1e3 * cl:.2f} ms, "
+        f"non-classical {1e3 * nc:.2f} ms, FFT floor {1e3 * floor:.2f} ms: "
+        f"classical / floor {cl / floor:.2f}, non-classical / classical {nc / cl:.2f}"
+    )
+    say()
+    # an exact load with a breakpoint inside every interval
+    n_exact = 2**11 if quick else 16384
+    te = np.arange(n_exact) * (5 / n_exact)
+    rng = np.random.default_rng(0)
+    load = sd.PiecewiseLinear(
+        te + rng.uniform(0.1, 0.9, n_exact) * (5 / n_exact), rng.standard_normal((3, n_exact))
+    )
+    exact_time = median_time(
+        lambda: sd.solve(classical, te, load, interpolation="exact"), repeats=3
+    )
+    exact_memory = peak_memory(lambda: sd.solve(classical, te, load, interpolation="exact"))
+    reference = sd.solve(classical, te, load, method="statespace")
+    exact_error = error(sd.solve(classical, te, load, interpolation="exact").u, reference.u)
+    results["exact time"], results["exact memory"] = exact_time, exact_memory / 2**20
+    say(
+        f"exact load, a breakpoint in every interval, N = {n_exact}: sam {exact_time:.2f} s, "
+        f"peak {exact_memory / 2**20:.0f} MiB, error against statespace {exact_error:.1e}"
+    )
+    say()
+    # statespace memory
+    nd = 60
+    K = (
+        np.diag(np.full(nd, 2e4))
+        - np.diag(np.full(nd - 1, 1e4), 1)
+        - np.diag(np.full(nd - 1, 1e4), -1)
+    )
+    chain60 = sd.System(np.eye(nd), np.diag(np.linspace(0, 3, nd)), K)
+    ts = np.arange(3000) * 1e-3
+    fs = np.random.default_rng(1).standard_normal((nd, 3000))
+    sd.solve(chain60, ts[:10], fs[:, :10], method="statespace")
+    response = sd.solve(chain60, ts, fs, method="statespace")
+    returned = response.u.nbytes + response.v.nbytes + response.a.nbytes
+    results["statespace memory"] = (
+        peak_memory(lambda: sd.solve(chain60, ts, fs, method="statespace")) / returned
+    )
+    say(
+        f"statespace, 60 dof x 3000 samples: peak traced memory / returned arrays "
+        f"{results['statespace memory']:.2f}"
+    )
+    say()
+    # newmark on a sparse model given without modes=
+    ns = 1500
+    k = 1e4
+    Ks = scipy.sparse.diags(
+        [np.full(ns, 2 * k), np.full(ns - 1, -k), np.full(ns - 1, -k)], [0, 1, -1], format="csr"
+    )
+    Ms = scipy.sparse.identity(ns, format="csr")
+    Cs = 0.01 * Ms + 1e-4 * Ks
+    sparse_system = sd.System(Ms, Cs, Ks)
+    tn = np.arange(2000) * 1e-3
+    fn = np.zeros((ns, 2000))
+    fn[-1] = np.sin(30 * tn)
+    newmark_time = median_time(lambda: sd.solve(sparse_system, tn, fn, method="newmark"), repeats=3)
+    lu = scipy.sparse.linalg.splu((Ks + (0.5 / (0.25 * 1e-3)) * Cs + Ms / (0.25 * 1e-6)).tocsc())
+
+    def bare_loop():
+        x = np.zeros(ns)
+        for i in range(1999):
+            x = lu.solve(fn[:, i + 1] + Ms @ x + Cs @ x)
+
+    bare = median_time(bare_loop, repeats=3)
+    results["newmark sparse"] = newmark_time / bare
+    say(
+        f"newmark, 1500-dof sparse chain without modes=, 2000 steps: {newmark_time:.3f} s; a bare "
+        f"sparse-LU loop of the same steps {bare:.3f} s; ratio {newmark_time / bare:.1f}"
+    )
+    say()
+    # output rows of a truncated model
+    nt = 2000
+    Kt = scipy.sparse.diags(
+        [np.full(nt, 2e6), np.full(nt - 1, -1e6), np.full(nt - 1, -1e6)], [0, 1, -1], format="csr"
+    )
+    Mt = scipy.sparse.identity(nt, format="csr")
+    truncated = sd.System(Mt, 0.02 * Mt, Kt, modes=30)
+    tt = np.arange(2048) * 1e-3
+    ft = np.random.default_rng(2).standard_normal((nt, 2048))
+    sd.solve(truncated, tt, ft, dofs=[nt - 1])
+    every, top = paired_times(
+        lambda: sd.solve(truncated, tt, ft),
+        lambda: sd.solve(truncated, tt, ft, dofs=[nt - 1]),
+        repeats=3,
+    )
+    results["rows"] = top / every
+    say(
+        f"2000-dof chain, 30 modes, force on every dof, 2048 samples: all dofs {every:.3f} s, "
+        f"dofs=[top] {top:.3f} s, ratio {top / every:.3f}"
+    )
+    say()
+    return results
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
@@ -352,10 +472,12 @@ def main() -> int:
         paper_results = paper_cases([2**11, 2**12], slow_up_to=2**12)
         batch = batch_case(16, 1024)
         chain = chain_case(200, 20, 1024)
+        structure = structure_cases(quick=True)
     else:
         paper_results = paper_cases([2**k for k in range(11, 21)], slow_up_to=2**16)
         batch = batch_case(256, 4096)
         chain = chain_case(1000, 50, 4096)
+        structure = structure_cases(quick=False)
     say("## Targets")
     say()
     n16 = 2**16 if 2**16 in paper_results else max(paper_results)
@@ -374,6 +496,18 @@ def main() -> int:
             2.5,
         ),
         ("chain: newmark (full) / sam (modes)", chain["newmark"] / chain["sam"], ">=", 1.0),
+        ("warm sam trig / FFT floor, 3 dof <= 2.0", structure["warm"], "<=", 2.0),
+        ("non-classical / classical warm sam <= 2", structure["non-classical"], "<=", 2.0),
+        (
+            "exact load, breakpoint in every interval: time (s) < 3",
+            structure["exact time"],
+            "<=",
+            3.0,
+        ),
+        ("exact load: peak memory (MiB) < 300", structure["exact memory"], "<=", 300.0),
+        ("statespace peak memory / output <= 4", structure["statespace memory"], "<=", 4.0),
+        ("newmark sparse / bare sparse-LU loop <= 10", structure["newmark sparse"], "<=", 10.0),
+        ("truncated model: dofs=[top] / all dofs <= 0.15", structure["rows"], "<=", 0.15),
     ]
     say("| target | measured | met |")
     say("|---|---|---|")

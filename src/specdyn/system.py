@@ -419,6 +419,21 @@ class System:
         gemm_into(a, minv_k, u, alpha=-1.0)
         return a
 
+    def acceleration_from_state(
+        self, f: NDArray[np.float64], state: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """``a = M^-1 f - [M^-1 K, M^-1 C] [u; v]`` for a stacked state (2 n_dof, n_t):
+        two products instead of three."""
+        minv, stiffness_and_damping = self._state_products
+        a = matmul_new(minv, f, float)
+        gemm_into(a, stiffness_and_damping, state, alpha=-1.0)
+        return a
+
+    @cached_property
+    def _state_products(self):
+        minv, minv_c, minv_k = self._mass_inverse_products
+        return minv, np.hstack([minv_k, minv_c])
+
     def _require_full(self, what: str) -> None:
         if self.truncated:
             raise ValueError(
@@ -448,6 +463,7 @@ _DERIVED = (
     "state_eigenvalues",
     "state_matrices",
     "_mass_inverse_products",
+    "_state_products",
     "_dense",
 )
 

@@ -37,7 +37,8 @@ def add_second_order(
     factors = plan.factors  # 1/den and w/den
     mean_drive = None
     if spectrum.held:
-        periodic_q, periodic_v, mean_drive, resonant = _held_periodic(spectrum, modes, p, plan)
+        periodic, mean_drive, resonant = _held_periodic(spectrum, modes, p, plan)
+        periodic_q, periodic_v = periodic
     else:
         resonant = None
         if on_circle is not None:  # the drive of each resonant pair's harmonic over a step
@@ -45,12 +46,13 @@ def add_second_order(
             resonant = plan.harmonic_gains[:, None, :] * p[k, :, bins][:, :, None]
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10)
         # P = p / D, by the kept 1/D (in place when p is not needed again: modal acceleration)
-        periodic_q = np.multiply(
-            p, plan.compliance[:, None, :], out=None if spectrum.a_needed else p
-        )
+        # (u and v stacked in one array, mapped to the dofs by one product)
+        periodic = np.empty((2,) + p.shape, dtype=complex)
+        periodic_q, periodic_v = periodic
+        np.multiply(p, plan.compliance[:, None, :], out=periodic_q)
         periodic_q[slow, :, 0] = 0.0
         # Eq. (35): spectra of the steady-state velocity
-        periodic_v = periodic_q * (1j * spectrum.omega)
+        np.multiply(periodic_q, 1j * spectrum.omega, out=periodic_v)
     # Eq. (57c, d): what the transient must supply at t0 (divided by N)
     x0 = q0 - spectrum.value_at_t0(periodic_q)
     x0_dot = q0_dot - spectrum.value_at_t0(periodic_v)
@@ -59,19 +61,18 @@ def add_second_order(
         omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, slow
     )
     rows = shapes[spectrum.out]
-    terms = {
-        "u": (periodic_q, np.stack([num_a, -num_b], axis=1)),  # coefficients (batch, 2, m)
-        "v": (periodic_v, np.stack([num_a_dot, -num_b_dot], axis=1)),
-    }
+    # coefficients (2, batch, 2, m) of 1/den and w/den, for u and v
+    coefficients = np.stack(
+        [np.stack([num_a, -num_b], axis=1), np.stack([num_a_dot, -num_b_dot], axis=1)]
+    )
+    spectrum.add_spectra("uv", spectrum.project_pair(rows, periodic, coefficients, factors))
     if spectrum.a_needed:
         # the modal equation of motion at the samples, bin by bin: q'' = p - c q' - omega^2 q
         p -= c[:, None, None] * periodic_v
         p -= (omega_k**2)[:, None, None] * periodic_q
         accel = [-c * num_a_dot - omega_k**2 * num_a, c * num_b_dot + omega_k**2 * num_b]
-        terms["a"] = (p, np.stack(accel, axis=1))
-    for quantity, (modal, coefficients) in terms.items():
-        spectrum.add_spectra(quantity, spectrum.project(rows, modal, coefficients, factors))
-    del periodic_q, periodic_v, factors
+        spectrum.add_spectra("a", spectrum.project(rows, p, np.stack(accel, axis=1), factors))
+    del periodic, periodic_q, periodic_v, factors
     if on_circle is not None:
         _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, phi, x0, x0_dot)
         _resonant_pairs_in_time(spectrum, shapes, omega_k, c, on_circle, resonant)
@@ -113,7 +114,8 @@ def _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, phi, x0
         if spectrum.a_needed:
             values["a"] = -c[k] * h_dot - omega_k[k] ** 2 * h
         for quantity, value in values.items():
-            spectrum.spectra[quantity][:, :, bins] += rows[:, k, None, None] * value[None, :, :]
+            target = spectrum.a if quantity == "a" else spectrum.uv["uv".index(quantity)]
+            target[:, :, bins] += rows[:, k, None, None] * value[None, :, :]
 
 
 def _held_periodic(spectrum, modes, p, plan):
@@ -123,15 +125,17 @@ def _held_periodic(spectrum, modes, p, plan):
     g = Gamma0 - Gamma1, h = Gamma1, z_n = exp(i w_n dt) (the cyclic shift; the wrap-around
     term d_{N-1} never reaches a sample). With ``(z - Phi)^-1 = w (I - w adj(Phi)) / den``:
     ``X_n = (a0 + a1 w + a2 w^2) p_n / den``, a0 = h, a1 = g - adj(Phi) h, a2 = -adj(Phi) g
-    (the plan's multipliers). Returns the displacement and velocity spectra
-    (m, batch, bins), the mean drive of each mode (batch, m, 2), and the drive spectra
+    (the plan's multipliers). Returns the displacement and velocity spectra stacked
+    (2, m, batch, bins), the mean drive of each mode (batch, m, 2), and the drive spectra
     ``(g + h z_n) p_n`` (+ exact corrections) at the resonant pairs (pairs, batch, 2) or None.
     """
     slow, n, back = plan.time_domain, spectrum.n, spectrum.back
     inverse, gamma0, gamma1 = plan.factors[0], plan.gamma0, plan.gamma1
     multipliers = plan.multipliers
-    periodic_q = p * multipliers[0][:, None, :]
-    periodic_v = p * multipliers[1][:, None, :]
+    periodic = np.empty((2,) + p.shape, dtype=complex)
+    periodic_q, periodic_v = periodic
+    np.multiply(p, multipliers[0][:, None, :], out=periodic_q)
+    np.multiply(p, multipliers[1][:, None, :], out=periodic_v)
     mean_drive = gamma0[None] * spectrum.mean_force(modes.shapes.T)[..., None]  # (batch, m, 2)
     corrections = spectrum.exact_corrections(plan.A, plan.B, gamma0, gamma1, modes.shapes.T)
     if corrections is not None:  # (m, 2, bins): the exact terms of split intervals
@@ -148,7 +152,7 @@ def _held_periodic(spectrum, modes, p, plan):
         resonant = hold[:, None, :] * p[k, :, bins][:, :, None]
         if corrections is not None:
             resonant = resonant + corrections[k, :, bins][:, None, :]
-    return periodic_q, periodic_v, mean_drive, resonant
+    return periodic, mean_drive, resonant
 
 
 def _transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, skip):

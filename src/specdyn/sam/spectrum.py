@@ -54,7 +54,10 @@ class Spectrum:
         # with all dofs out, a comes from the physical equation of motion at the samples;
         # for a subset, from the modal one through the spectra (it needs no other dof)
         self.a_needed = not np.array_equal(out, np.arange(f.shape[1]))
-        self.spectra = {"u": None, "v": None, "a": None}  # output-dof spectra, accumulated
+        # output-dof spectra, accumulated: u and v stacked (2, n_out, batch, bins), so that
+        # one product maps modes to both and one inverse transform returns both
+        self.uv = None
+        self.a = None
         self.extras = []  # time-domain terms: (shapes_out, q, q_dot, q_ddot)
 
     @property
@@ -99,11 +102,41 @@ class Spectrum:
         return projection[:, self.loaded]
 
     def add_spectra(self, quantity, term):
-        """Add output-dof spectra (n_out, batch, bins) to a quantity."""
-        if self.spectra[quantity] is None:
-            self.spectra[quantity] = term
-        else:
-            self.spectra[quantity] += term
+        """Add output-dof spectra to "u" or "v" or "a" (n_out, batch, bins), or to "uv"
+        (2, n_out, batch, bins)."""
+        if quantity == "a":
+            if self.a is None:
+                self.a = term
+            else:
+                self.a += term
+            return
+        if quantity == "uv" and self.uv is None:
+            self.uv = term
+            return
+        if self.uv is None:
+            self.uv = np.zeros((2, self.out.size, self.batch, self.omega.size), dtype=complex)
+        target = self.uv if quantity == "uv" else self.uv["uv".index(quantity)]
+        target += term
+
+    def project_pair(self, rows, modal, coefficients, factors):
+        """`project` for u and v at once: modal (2, m, batch, bins) and coefficients
+        (2, batch, J, m) (displacement, velocity) with shared factors (J, m, bins); returns
+        (2, n_out, batch, bins) by one product for the periodic parts and one for the
+        transients."""
+        _, m, batch, bins = modal.shape
+        n_out = rows.shape[0]
+        pair = np.zeros((2 * n_out, 2 * m))
+        pair[:n_out, :m] = pair[n_out:, m:] = rows
+        term = matmul_new(pair, modal.reshape(2 * m, batch * bins), complex)
+        blocks = coefficients.shape[2]
+        # weights[(q, o), b, (j, k)] = rows[o, k] coefficients[q, b, j, k]
+        weights = rows[None, :, None, None, :] * coefficients[:, None, :, :, :]
+        gemm_into(
+            term.reshape(2 * n_out * batch, bins),
+            weights.reshape(2 * n_out * batch, blocks * m),
+            factors.reshape(blocks * m, bins),
+        )
+        return term.reshape(2, n_out, batch, bins)
 
     def project(self, rows, modal, coefficients=None, factors=None):
         """``rows @ modal`` plus, per case, ``sum_k rows[:, k] coefficients[b, j, k] factors[j, k]``.
@@ -191,31 +224,29 @@ class Spectrum:
 
         Returns u, v, a as (batch, n_out, n_t) arrays.
         """
-        results = {}
-        for quantity in ("u", "v", "a"):
-            spectra = self.spectra.pop(quantity)
-            if spectra is None:
-                if quantity == "a" and not self.a_needed:
-                    continue
-                spectra = np.zeros((self.out.size, self.batch, self.omega.size), dtype=complex)
-            results[quantity] = scipy.fft.irfft(spectra, n=self.n, axis=-1, workers=self.workers)
-            del spectra
-        u, v = results["u"], results["v"]
-        a = results.get("a")
+        shape = (self.out.size, self.batch, self.omega.size)
+        if self.uv is None:
+            self.uv = np.zeros((2,) + shape, dtype=complex)
+        uv = scipy.fft.irfft(self.uv, n=self.n, axis=-1, workers=self.workers)
+        self.uv = None
+        u, v = uv
+        a = None
+        if self.a_needed:
+            a = self.a if self.a is not None else np.zeros(shape, dtype=complex)
+            a = scipy.fft.irfft(a, n=self.n, axis=-1, workers=self.workers)
+            self.a = None
         for rows, q, q_dot, q_ddot in self.extras:  # (r, batch, n_t) modal time series
             _add_modes(u, rows, q)
             _add_modes(v, rows, q_dot)
             if a is not None:
                 _add_modes(a, rows, q_ddot)
-        u, v = u[..., :n_out], v[..., :n_out]
         if a is None:
             # the equation of motion at the samples, in physical coordinates (all dofs here)
-            f = np.moveaxis(self.f[..., :n_out], 0, 1)
-            a = system.acceleration(
-                f.reshape(f.shape[0], -1), u.reshape(u.shape[0], -1), v.reshape(v.shape[0], -1)
+            f = np.moveaxis(self.f, 0, 1)
+            a = system.acceleration_from_state(
+                f.reshape(f.shape[0], -1), uv.reshape(2 * u.shape[0], -1)
             ).reshape(u.shape)
-        else:
-            a = a[..., :n_out]
+        u, v, a = u[..., :n_out], v[..., :n_out], a[..., :n_out]
         return tuple(np.moveaxis(x, 0, 1) for x in (u, v, a))
 
 

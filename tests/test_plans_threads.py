@@ -1,0 +1,209 @@
+"""Plans, threads and side effects: the SAM's cache, thread safety, and what stays behind."""
+
+import concurrent.futures
+import gc
+import tracemalloc
+
+import numpy as np
+import pytest
+import scipy.sparse
+import threadpoolctl
+
+import reference as ref
+import specdyn as sd
+from specdyn.sam.plans import PLANS
+
+P = np.array([[3.0, -2, 0], [-2, 3, -1], [0, -1, 3]])
+M3 = np.diag([10.0, 10, 5])
+
+
+def mixed_cases():
+    """(grid, interpolation, force, u0) cases on two grids and every reading."""
+    rng = np.random.default_rng(0)
+    cases = []
+    for n in (256, 1000):
+        t = np.arange(n) * (5 / n)
+        for interpolation in ("trig", "zoh", "foh"):
+            cases.append((t, interpolation, rng.standard_normal((3, n)), rng.standard_normal(3)))
+        load = sd.PiecewiseLinear([0, 1.2, 1.2, 5], [[0, 0, 0, 0], [0, 0, 0, 0], [4, 4, 0, 0]])
+        cases.append((t, "exact", load, rng.standard_normal(3)))
+    return cases
+
+
+@pytest.mark.parametrize("damping", ["classical", "non-classical"])
+def test_one_system_shared_by_eight_threads(damping):
+    C = 40 * P if damping == "classical" else np.diag([40.0, 0, 0]) + 4 * P
+    cases = mixed_cases()
+    alone = [
+        sd.solve(sd.System(M3, C, 1000 * P), t, f, u0, interpolation=i) for t, i, f, u0 in cases
+    ]
+    shared = sd.System(M3, C, 1000 * P)
+    before = threadpoolctl.threadpool_info()
+    jobs = [k % len(cases) for k in range(160)]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=8) as pool:
+        results = list(
+            pool.map(
+                lambda k: sd.solve(
+                    shared, cases[k][0], cases[k][2], cases[k][3], interpolation=cases[k][1]
+                ),
+                jobs,
+            )
+        )
+    for k, res in zip(jobs, results):
+        scale = np.abs(alone[k].u).max()
+        np.testing.assert_allclose(res.u, alone[k].u, rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(res.v, alone[k].v, rtol=0, atol=1e-12 * np.abs(alone[k].v).max())
+    assert threadpoolctl.threadpool_info() == before
+
+
+def test_solving_leaves_the_thread_pools_as_they_were():
+    before = threadpoolctl.threadpool_info()
+    system = sd.System(M3, 40 * P, 1000 * P)
+    for n in (64, 2**12, 2**17):
+        t = np.arange(n) * 1e-3
+        sd.solve(system, t, np.ones((3, n)))
+    with threadpoolctl.threadpool_limits(limits=1):
+        sd.solve(system, np.arange(64) * 1e-3, np.ones((3, 64)))
+        inside = threadpoolctl.threadpool_info()
+    assert threadpoolctl.threadpool_info() == before
+    assert all(pool["num_threads"] == 1 for pool in inside)
+
+
+def test_forget_releases_every_plan():
+    system = sd.System(M3, 40 * P, 1000 * P)
+    n = 2**18
+    t = np.arange(n) * (5 / n)
+    f = np.random.default_rng(0).standard_normal((3, n))
+    gc.collect()
+    tracemalloc.start()
+    start = tracemalloc.get_traced_memory()[0]
+    for interpolation in ("trig", "foh"):
+        sd.solve(system, t, f, interpolation=interpolation)
+    held = tracemalloc.get_traced_memory()[0] - start
+    system.forget()
+    gc.collect()
+    after = tracemalloc.get_traced_memory()[0] - start
+    tracemalloc.stop()
+    assert held > 20 * 2**20  # the plans of two readings on a 2^18 grid were kept
+    assert after < 8 * 2**20
+    assert not [key for key in PLANS._plans if key[0] == system.token]
+
+
+def test_plans_of_a_collected_system_are_released():
+    system = sd.System(M3, 40 * P, 1000 * P)
+    token = system.token
+    sd.solve(system, np.arange(512) * 0.01, np.ones((3, 512)))
+    assert [key for key in PLANS._plans if key[0] == token]
+    del system
+    gc.collect()
+    assert not [key for key in PLANS._plans if key[0] == token]
+
+
+def test_the_cache_is_bounded():
+    cache_bytes = PLANS.max_bytes
+    systems = [sd.System(M3, (40 + k) * P, 1000 * P) for k in range(12)]
+    t = np.arange(2**16) * 1e-4
+    for system in systems:
+        sd.solve(system, t, np.ones((3, t.size)))
+    assert PLANS.nbytes <= cache_bytes
+
+
+def test_plans_are_read_only():
+    from specdyn.sam import plans_for
+
+    system = sd.System(M3, 40 * P, 1000 * P)
+    grid, (_, second), _ = plans_for(system, 128, 0.01, "foh")
+    for array in (grid.omega, grid.back, second.factors, second.multipliers, second.lam1):
+        assert not array.flags.writeable
+
+
+@pytest.mark.parametrize("method", ["sam", "modal", "statespace", "rk4", "rk45", "newmark"])
+def test_one_info_schema_for_every_method(method):
+    system = sd.System(M3, 40 * P, 1000 * P)
+    t = np.arange(64) * 0.01
+    res = sd.solve(system, t, np.ones((3, 64)), method=method, dofs=[2])
+    assert {"method", "interpolation", "n_t", "dt", "dofs"} <= set(res.info)
+    assert res.info["method"] == method and res.info["n_t"] == 64
+    assert res.info["dt"] == pytest.approx(0.01)
+    assert list(res.info["dofs"]) == [2]
+    expected = {"sam": "trig", "modal": "foh", "statespace": "foh"}.get(method)
+    assert res.info["interpolation"] == expected
+
+
+def test_dofs_is_a_parameter_of_solve_not_an_option():
+    from specdyn.solve import method_options
+
+    assert all("dofs" not in method_options(m) for m in sd.METHODS)
+
+
+def chain(n, k=1e4):
+    K = scipy.sparse.diags(
+        [np.full(n, 2 * k), np.full(n - 1, -k), np.full(n - 1, -k)], [0, 1, -1], format="csr"
+    )
+    M = scipy.sparse.identity(n, format="csr")
+    return M, 0.01 * M + 1e-4 * K, K
+
+
+def test_a_sparse_model_stays_sparse_for_newmark():
+    M, C, K = chain(1500)
+    system = sd.System(M, C, K)
+    assert scipy.sparse.issparse(system.K)
+    t = np.arange(200) * 1e-3
+    f = np.zeros((1500, 200))
+    f[-1] = np.sin(30 * t)
+    res = sd.solve(system, t, f, method="newmark")
+    dense = sd.solve(sd.System(M.toarray(), C.toarray(), K.toarray()), t, f, method="newmark")
+    np.testing.assert_allclose(res.u, dense.u, rtol=0, atol=1e-9 * np.abs(dense.u).max())
+
+
+def test_a_small_sparse_model_solves_with_every_method():
+    M, C, K = chain(12)
+    system = sd.System(M, C, K)
+    t = np.arange(128) * 1e-3
+    f = np.random.default_rng(0).standard_normal((12, 128))
+    exact = ref.lsim(M.toarray(), C.toarray(), K.toarray(), t, f, np.zeros(12), np.zeros(12))[0]
+    for method in ("sam", "modal", "statespace"):
+        res = sd.solve(system, t, f, method=method, interpolation="foh")
+        np.testing.assert_allclose(res.u, exact, rtol=0, atol=1e-9 * np.abs(exact).max())
+
+
+def test_a_large_sparse_model_is_not_made_dense():
+    M, C, K = chain(5000)
+    system = sd.System(M, C, K)
+    with pytest.raises(
+        ValueError, match=r"needs the dense matrices: 5000 x 5000 .*modes=k.*'newmark'"
+    ):
+        sd.solve(system, np.arange(16) * 1e-3, np.zeros((5000, 16)), method="sam")
+
+
+def test_statespace_memory_is_bounded_by_its_output():
+    n = 60
+    K = (
+        np.diag(np.full(n, 2e4))
+        - np.diag(np.full(n - 1, 1e4), 1)
+        - np.diag(np.full(n - 1, 1e4), -1)
+    )
+    system = sd.System(np.eye(n), np.diag(np.linspace(0, 3, n)), K)
+    t = np.arange(3000) * 1e-3
+    f = np.random.default_rng(0).standard_normal((n, 3000))
+    sd.solve(system, t[:10], f[:, :10], method="statespace")  # the state matrices, once
+    tracemalloc.start()
+    res = sd.solve(system, t, f, method="statespace")
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak <= 4 * (res.u.nbytes + res.v.nbytes + res.a.nbytes)
+
+
+def test_output_dofs_of_a_truncated_model_equal_the_rows_of_the_full_solve():
+    M, C, K = chain(400, k=1e6)
+    system = sd.System(M, 0.02 * M, K, modes=20)
+    t = np.arange(512) * 1e-3
+    f = np.random.default_rng(1).standard_normal((400, 512))
+    full = sd.solve(system, t, f, interpolation="foh")
+    top = sd.solve(system, t, f, dofs=[399, 17], interpolation="foh")
+    for quantity in ("u", "v", "a"):
+        whole, rows = getattr(full, quantity), getattr(top, quantity)
+        np.testing.assert_allclose(rows, whole[[399, 17]], rtol=0, atol=1e-12 * np.abs(whole).max())
+    # and the modal method (which transforms the physical force) agrees
+    modal = sd.solve(system, t, f, method="modal", interpolation="foh")
+    np.testing.assert_allclose(full.u, modal.u, rtol=0, atol=1e-9 * np.abs(modal.u).max())
