@@ -207,3 +207,23 @@ def test_output_dofs_of_a_truncated_model_equal_the_rows_of_the_full_solve():
     # and the modal method (which transforms the physical force) agrees
     modal = sd.solve(system, t, f, method="modal", interpolation="foh")
     np.testing.assert_allclose(full.u, modal.u, rtol=0, atol=1e-9 * np.abs(modal.u).max())
+
+
+def test_truncated_non_classical_model_loaded_on_every_dof():
+    # more loaded dofs than kept modes: the SAM transforms the modal forces; reference: the
+    # reduced model in its modal coordinates by statespace, plus the static correction
+    # (K^-1 - Phi Omega^-2 Phi^T) f computed here with dense matrices
+    M, _, K = chain(60, k=1e4)
+    C = scipy.sparse.diags(np.r_[5.0, np.zeros(59)], format="csr")  # one damper: non-classical
+    system = sd.System(M, C, K, modes=8)
+    assert not system.is_classically_damped
+    t = np.arange(256) * 2e-3
+    f = np.random.default_rng(3).standard_normal((60, 256))
+    res = sd.solve(system, t, f, interpolation="foh")
+    phi, omega = system.modes.shapes, system.modes.omega
+    reduced = sd.System(np.eye(8), phi.T @ C.toarray() @ phi, np.diag(omega**2))
+    q = sd.solve(reduced, t, phi.T @ f, method="statespace", interpolation="foh")
+    static = np.linalg.solve(K.toarray(), f) - phi @ ((phi.T @ f) / omega[:, None] ** 2)
+    u = phi @ q.u + static
+    np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
+    np.testing.assert_allclose(res.v, phi @ q.v, rtol=0, atol=1e-9 * np.abs(q.v).max())

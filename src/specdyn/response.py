@@ -22,7 +22,12 @@ class Response:
     method : str
         The method that computed it.
     info : dict
-        What is needed to judge the answer: step, period, interpolation, modal data, ...
+        What is needed to judge the answer. Every method gives ``method``,
+        ``interpolation`` (the reading of the force; None for a time-stepper that takes
+        none), ``n_t``, ``dt`` and ``dofs`` (the 0-based rows returned); each method adds
+        its own keys (the SAM: ``N``, ``period``, ``pad``, ``natural_frequencies``,
+        ``damping_ratios``, ``classical``, ``modes``; rk4: ``step``, ``substeps``; rk45:
+        ``rtol``, ``atol``, ``ivp_method``; newmark: ``beta``, ``gamma``).
     """
 
     t: NDArray[np.float64]

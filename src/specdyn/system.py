@@ -273,7 +273,7 @@ class System:
                 unit = np.zeros((f.shape[-2], len(rows)))
                 unit[rows, np.arange(len(rows))] = 1.0
                 inverse_rows = solve(unit).T
-                out = np.einsum("on,bnt->bot", inverse_rows, flat)
+                out = np.matmul(inverse_rows, flat)
                 phi_rows = shapes[rows]
             out -= phi_rows @ (inverse_w2[:, None] * (shapes.T @ flat))
             return out.reshape(f.shape[:-2] + out.shape[-2:])

@@ -26,7 +26,7 @@ def add_first_order(
     e = modes.shapes.shape[1]
     zero, resonant = plan.slow, plan.resonant
     drive = spectrum.modal_force(modes.gain)  # (2e, batch, bins)
-    mean_drive = (modes.gain[:, spectrum.loaded] @ spectrum.force[:, :, 0]).T / n  # (batch, 2e)
+    mean_drive = spectrum.mean_force(modes.gain)  # (batch, 2e)
     if spectrum.held:
         drive *= plan.hold[:, None, :]
         corrections = spectrum.exact_corrections(

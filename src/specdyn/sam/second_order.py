@@ -31,25 +31,29 @@ def add_second_order(
     dt, n = spectrum.dt, spectrum.n
     lam1, lam2, phi, on_circle = plan.lam1, plan.lam2, plan.phi, plan.on_circle
     slow = plan.time_domain  # rigid and slow modes: mean force and transient in time
-    # Eq. (38)-(39): modal force and modal initial conditions (Phi^-1 = Phi^T M)
-    p = spectrum.modal_force(shapes.T)  # (m, batch, bins)
+    # Eq. (38)-(39): modal force and modal initial conditions (Phi^-1 = Phi^T M). The
+    # periodic displacement and velocity spectra are stacked in one array (one product maps
+    # them to the dofs), and the modal force is made in its place: no array of its own
+    # unless the modal acceleration needs it afterwards.
+    periodic = np.empty((2, shapes.shape[1], spectrum.batch, spectrum.omega.size), dtype=complex)
+    periodic_q, periodic_v = periodic
+    p = spectrum.modal_force(shapes.T, out=periodic_v if spectrum.held else periodic_q)
+    force = p.copy() if spectrum.a_needed else None
+    if spectrum.drop_force_after_second_order:
+        spectrum.force = None
     q0, q0_dot = mu0 @ shapes, mv0 @ shapes  # (batch, m)
     factors = plan.factors  # 1/den and w/den
     mean_drive = None
     if spectrum.held:
-        periodic, mean_drive, resonant = _held_periodic(spectrum, modes, p, plan)
-        periodic_q, periodic_v = periodic
+        mean_drive, resonant = _held_periodic(spectrum, modes, periodic, plan)
     else:
         resonant = None
         if on_circle is not None:  # the drive of each resonant pair's harmonic over a step
             k, bins = np.nonzero(on_circle)
             resonant = plan.harmonic_gains[:, None, :] * p[k, :, bins][:, :, None]
-        # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10)
-        # P = p / D, by the kept 1/D (in place when p is not needed again: modal acceleration)
-        # (u and v stacked in one array, mapped to the dofs by one product)
-        periodic = np.empty((2,) + p.shape, dtype=complex)
-        periodic_q, periodic_v = periodic
-        np.multiply(p, plan.compliance[:, None, :], out=periodic_q)
+        # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10),
+        # by the kept 1/D, in place
+        periodic_q *= plan.compliance[:, None, :]
         periodic_q[slow, :, 0] = 0.0
         # Eq. (35): spectra of the steady-state velocity
         np.multiply(periodic_q, 1j * spectrum.omega, out=periodic_v)
@@ -68,6 +72,7 @@ def add_second_order(
     spectrum.add_spectra("uv", spectrum.project_pair(rows, periodic, coefficients, factors))
     if spectrum.a_needed:
         # the modal equation of motion at the samples, bin by bin: q'' = p - c q' - omega^2 q
+        p = force
         p -= c[:, None, None] * periodic_v
         p -= (omega_k**2)[:, None, None] * periodic_q
         accel = [-c * num_a_dot - omega_k**2 * num_a, c * num_b_dot + omega_k**2 * num_b]
@@ -118,24 +123,29 @@ def _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, phi, x0
             target[:, :, bins] += rows[:, k, None, None] * value[None, :, :]
 
 
-def _held_periodic(spectrum, modes, p, plan):
+def _held_periodic(spectrum, modes, periodic, plan):
     """Periodic solution of x_{r+1} = Phi x_r + d_r for a held force, per mode.
 
     ``d_r = Gamma0 f_r + Gamma1 (f_{r+1} - f_r)`` has the spectrum ``(g + h z_n) p_n`` with
     g = Gamma0 - Gamma1, h = Gamma1, z_n = exp(i w_n dt) (the cyclic shift; the wrap-around
     term d_{N-1} never reaches a sample). With ``(z - Phi)^-1 = w (I - w adj(Phi)) / den``:
     ``X_n = (a0 + a1 w + a2 w^2) p_n / den``, a0 = h, a1 = g - adj(Phi) h, a2 = -adj(Phi) g
-    (the plan's multipliers). Returns the displacement and velocity spectra stacked
-    (2, m, batch, bins), the mean drive of each mode (batch, m, 2), and the drive spectra
+    (the plan's multipliers). `periodic` (2, m, batch, bins) holds the modal force in its
+    second half on entry and the displacement and velocity spectra on return; returns the mean drive of each mode (batch, m, 2), and the drive spectra
     ``(g + h z_n) p_n`` (+ exact corrections) at the resonant pairs (pairs, batch, 2) or None.
     """
     slow, n, back = plan.time_domain, spectrum.n, spectrum.back
     inverse, gamma0, gamma1 = plan.factors[0], plan.gamma0, plan.gamma1
     multipliers = plan.multipliers
-    periodic = np.empty((2,) + p.shape, dtype=complex)
     periodic_q, periodic_v = periodic
+    p = periodic_v  # the modal force is there on entry
+    resonant = None
+    if plan.on_circle is not None:
+        k, bins = np.nonzero(plan.on_circle)
+        hold = (gamma0 - gamma1)[k] + gamma1[k] / back[bins, None]  # (pairs, 2)
+        resonant = hold[:, None, :] * p[k, :, bins][:, :, None]
     np.multiply(p, multipliers[0][:, None, :], out=periodic_q)
-    np.multiply(p, multipliers[1][:, None, :], out=periodic_v)
+    periodic_v *= multipliers[1][:, None, :]
     mean_drive = gamma0[None] * spectrum.mean_force(modes.shapes.T)[..., None]  # (batch, m, 2)
     corrections = spectrum.exact_corrections(plan.A, plan.B, gamma0, gamma1, modes.shapes.T)
     if corrections is not None:  # (m, 2, bins): the exact terms of split intervals
@@ -145,14 +155,10 @@ def _held_periodic(spectrum, modes, p, plan):
         periodic_v += (back * adjusted[:, 1] * inverse)[:, None, :]
     periodic_q[slow, :, 0] = 0.0  # the mean drive of a rigid or slow mode: time domain
     periodic_v[slow, :, 0] = 0.0
-    resonant = None
-    if plan.on_circle is not None:
+    if resonant is not None and corrections is not None:
         k, bins = np.nonzero(plan.on_circle)
-        hold = (gamma0 - gamma1)[k] + gamma1[k] / back[bins, None]  # (pairs, 2)
-        resonant = hold[:, None, :] * p[k, :, bins][:, :, None]
-        if corrections is not None:
-            resonant = resonant + corrections[k, :, bins][:, None, :]
-    return periodic, mean_drive, resonant
+        resonant = resonant + corrections[k, :, bins][:, None, :]
+    return mean_drive, resonant
 
 
 def _transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, skip):

@@ -154,6 +154,7 @@ def solve_sam(
         spectrum = Spectrum(grid, t, f[cases], interpolation, exact_load, out, workers, basis)
         if system.truncated:
             spectrum.a_needed = True  # the physical equation of motion needs every mode
+        spectrum.drop_force_after_second_order = first is None
         if second is not None:
             add_second_order(spectrum, second, second_plan, mu0[cases], mv0[cases])
         if first is not None:

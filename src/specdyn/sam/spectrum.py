@@ -34,7 +34,7 @@ class Spectrum:
         self.workers = workers
         # Eq. (31a): spectra of the force, of the dofs that carry one
         by_dof = np.moveaxis(f, 0, 1)  # (n_dof, batch, n_t), a view
-        carries = (by_dof.max(axis=(1, 2)) != 0) | (by_dof.min(axis=(1, 2)) != 0)
+        carries = np.any(by_dof, axis=(1, 2))
         self.loaded = np.flatnonzero(carries)
         self.batch = f.shape[0]
         self.basis = None
@@ -50,6 +50,9 @@ class Spectrum:
             by_dof = by_dof[self.loaded]
         # (loaded dofs or modes, batch, bins)
         self.force = scipy.fft.rfft(by_dof, axis=-1, workers=workers)
+        self.force_mean = self.force[:, :, 0].real.copy()  # bin 0: the mean force (times N)
+        # the force's spectra may be dropped once the last group of modes has its modal forces
+        self.drop_force_after_second_order = False
         self.weights = grid.weights
         # with all dofs out, a comes from the physical equation of motion at the samples;
         # for a subset, from the modal one through the spectra (it needs no other dof)
@@ -69,10 +72,15 @@ class Spectrum:
         """Time since t0 at the samples."""
         return self.grid.tau
 
-    def modal_force(self, projection):
-        """Spectra of the modal forces ``projection @ f`` (projection: (m, n_dof)): (m, batch, bins)."""
+    def modal_force(self, projection, out=None):
+        """Spectra of the modal forces ``projection @ f`` (projection: (m, n_dof)):
+        (m, batch, bins), into `out` (C-contiguous) when given."""
         force = self.force.reshape(self.force.shape[0], self.batch * self.omega.size)
-        modal = matmul_new(self._on_force_rows(projection), force, complex)
+        rows = self._on_force_rows(projection)
+        if out is None:
+            modal = matmul_new(rows, force, complex)
+        else:
+            modal = gemm_into(out.reshape(rows.shape[0], -1), rows, force, beta=0.0)
         return modal.reshape(projection.shape[0], self.batch, self.omega.size)
 
     def value_at_t0(self, spectra):
@@ -93,7 +101,7 @@ class Spectrum:
 
     def mean_force(self, projection):
         """The mean over the record of the modal forces ``projection @ f``: (batch, m)."""
-        return (self._on_force_rows(projection) @ self.force[:, :, 0].real).T / self.n
+        return (self._on_force_rows(projection) @ self.force_mean).T / self.n
 
     def _on_force_rows(self, projection):
         """`projection` (k, n_dof) as it acts on the rows of `force` (loaded dofs or modes)."""
@@ -224,16 +232,18 @@ class Spectrum:
 
         Returns u, v, a as (batch, n_out, n_t) arrays.
         """
+        self.force = None  # the force's spectra are not needed any more
         shape = (self.out.size, self.batch, self.omega.size)
         if self.uv is None:
             self.uv = np.zeros((2,) + shape, dtype=complex)
-        uv = scipy.fft.irfft(self.uv, n=self.n, axis=-1, workers=self.workers)
+        # the spectra are not needed after their transform: it may work in their memory
+        uv = scipy.fft.irfft(self.uv, n=self.n, axis=-1, workers=self.workers, overwrite_x=True)
         self.uv = None
         u, v = uv
         a = None
         if self.a_needed:
             a = self.a if self.a is not None else np.zeros(shape, dtype=complex)
-            a = scipy.fft.irfft(a, n=self.n, axis=-1, workers=self.workers)
+            a = scipy.fft.irfft(a, n=self.n, axis=-1, workers=self.workers, overwrite_x=True)
             self.a = None
         for rows, q, q_dot, q_ddot in self.extras:  # (r, batch, n_t) modal time series
             _add_modes(u, rows, q)
