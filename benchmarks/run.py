@@ -459,6 +459,27 @@ def structure_cases(quick: bool) -> dict:
     return results
 
 
+def _structure_cases_quietly(quick: bool):
+    """`structure_cases` in a child process: its lines and results come back to the parent."""
+    import contextlib
+    import io
+
+    LINES.clear()
+    with contextlib.redirect_stdout(io.StringIO()):
+        results = structure_cases(quick)
+    return list(LINES), results
+
+
+def structure_cases_fresh(quick: bool) -> dict:
+    """Case 4 in a fresh process, like each size of case 1 (no state left by the others)."""
+    context = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=context) as pool:
+        lines, results = pool.submit(_structure_cases_quietly, quick).result()
+    for line in lines:
+        say(line)
+    return results
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
@@ -472,12 +493,12 @@ def main() -> int:
         paper_results = paper_cases([2**11, 2**12], slow_up_to=2**12)
         batch = batch_case(16, 1024)
         chain = chain_case(200, 20, 1024)
-        structure = structure_cases(quick=True)
+        structure = structure_cases_fresh(quick=True)
     else:
         paper_results = paper_cases([2**k for k in range(11, 21)], slow_up_to=2**16)
         batch = batch_case(256, 4096)
         chain = chain_case(1000, 50, 4096)
-        structure = structure_cases(quick=False)
+        structure = structure_cases_fresh(quick=False)
     say("## Targets")
     say()
     n16 = 2**16 if 2**16 in paper_results else max(paper_results)
