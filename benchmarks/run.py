@@ -228,9 +228,9 @@ def paper_cases(sizes, slow_up_to):
         "so its difference from the reference is that of the interpolation, not an error of "
         "the solver. Ratios: peer time / specdyn time (trig, foh), each peer timed in turn with "
         "the SAM. Each N runs in a fresh process, so that one size's memory does not slow the "
-        "next. A System keeps the per-bin factors of the last grid it was solved on (like an "
-        "FFT plan); the last column is the time of a solve on a new System (factors made "
-        "afresh), and the memory column is measured on such a solve."
+        "next. The SAM keeps its plans (the per-mode, per-bin factors of a system on a grid, "
+        "like FFT plans) in its plan cache; the last column is the time of a solve on a new "
+        "System (plans made afresh), and the memory column is measured on such a solve."
     )
     say()
     say(
