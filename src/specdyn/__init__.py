@@ -8,8 +8,19 @@ time-stepping reference methods, all through one entry point, `solve`.
 from specdyn.loads import PiecewiseLinear
 from specdyn.response import Response
 from specdyn.solve import METHODS, solve
+from specdyn.spectra import ResponseSpectrum, response_spectrum
 from specdyn.system import Modes, System
 
 __version__ = "0.1.0"
 
-__all__ = ["METHODS", "Modes", "PiecewiseLinear", "Response", "System", "__version__", "solve"]
+__all__ = [
+    "METHODS",
+    "Modes",
+    "PiecewiseLinear",
+    "Response",
+    "ResponseSpectrum",
+    "System",
+    "__version__",
+    "response_spectrum",
+    "solve",
+]

@@ -82,6 +82,41 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--quiet", action="store_true", help="print nothing but errors")
     solve.set_defaults(run=run_solve)
 
+    spectrum = commands.add_parser(
+        "spectrum",
+        help="response spectra of a ground-acceleration record (CSV t,ag or PEER .AT2)",
+        description="Peak relative displacement SD, relative velocity SV, absolute "
+        "acceleration SA, and PSV = w SD, PSA = w^2 SD of damped oscillators from rest, exact "
+        "for the record read as straight lines between samples (or held), peaks between "
+        "samples included. CSV columns: period [s], damping, sd, sv, sa, psv, psa, in the "
+        "record's length unit (m for a CSV in m/s^2; --length for an AT2 record in g).",
+    )
+    spectrum.add_argument("record", type=Path, metavar="RECORD", help="CSV (t,ag) or .AT2 file")
+    spectrum.add_argument(
+        "--damping", default="0.05", metavar="Z1,Z2", help="damping ratios (default 0.05)"
+    )
+    spectrum.add_argument(
+        "--periods",
+        default="0.05:5:100",
+        metavar="P",
+        help="periods in s: a list 0.1,0.2,... or FROM:TO:COUNT, log-spaced (default 0.05:5:100)",
+    )
+    spectrum.add_argument(
+        "--interpolation", default="foh", choices=["foh", "zoh"], help="reading of the record"
+    )
+    spectrum.add_argument(
+        "--length",
+        default="m",
+        metavar="UNIT",
+        help="length unit for an AT2 record (m, cm, mm, ft, in)",
+    )
+    spectrum.add_argument(
+        "--out", type=Path, metavar="FILE", help="CSV output (default spectrum.csv)"
+    )
+    spectrum.add_argument("--plot", type=Path, metavar="FILE", help="PNG/PDF/SVG plot of PSA")
+    spectrum.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    spectrum.set_defaults(run=run_spectrum)
+
     info = commands.add_parser(
         "info",
         help="describe a model: modes, damping, and advice on dt and period",
@@ -167,6 +202,102 @@ def write_plot(path: Path, response, dofs, units, relative: bool, file_format: s
         fig.savefig(path, dpi=110, format=file_format)
     finally:
         plt.close(fig)
+
+
+def _numbers(text: str, option: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise UsageError(f"{option} {text!r}: not a list of numbers") from None
+
+
+def _periods(text: str):
+    import numpy as np
+
+    if ":" in text:
+        parts = text.split(":")
+        try:
+            low, high, count = float(parts[0]), float(parts[1]), int(parts[2])
+        except (ValueError, IndexError):
+            raise UsageError(f"--periods {text!r}: expected FROM:TO:COUNT") from None
+        if not (0 < low < high and count >= 2) or len(parts) != 3:
+            raise UsageError(f"--periods {text!r}: need 0 < FROM < TO and COUNT >= 2")
+        return np.logspace(np.log10(low), np.log10(high), count)
+    return np.array(_numbers(text, "--periods"))
+
+
+def read_ground_record(path: Path, length: str):
+    """(t, ag, unit) from a PEER .AT2 file (in g, converted to `length`/s^2) or a CSV record
+    with a time column and one acceleration column (or one named ag)."""
+    from specdyn import io, records
+
+    if path.suffix.lower() == ".at2":
+        t, ag, _ = records.read_at2(path, length)
+        return t, ag, length
+    t, columns = io.read_record(path, "record")
+    if len(columns) == 1:
+        return t, next(iter(columns.values())), "m"
+    if "ag" in columns:
+        return t, columns["ag"], "m"
+    raise UsageError(f"{path}: a record needs one acceleration column (or one named ag)")
+
+
+def run_spectrum(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from specdyn import io
+    from specdyn.spectra import response_spectrum
+
+    t, ag, unit = read_ground_record(args.record, args.length)
+    result = response_spectrum(
+        t,
+        ag,
+        _periods(args.periods),
+        _numbers(args.damping, "--damping"),
+        interpolation=args.interpolation,
+    )
+    output = args.out or Path("spectrum.csv")
+    if output.suffix.lower() != ".csv":
+        raise UsageError(f"{output}: the file name must end in .csv")
+    header = f"period [s],damping,sd [{unit}],sv [{unit}/s],sa [{unit}/s^2],psv [{unit}/s],psa [{unit}/s^2]"
+    rows = []
+    for k, zeta in enumerate(result.damping):
+        for j, period in enumerate(result.periods):
+            rows.append(
+                [period, zeta]
+                + [
+                    np.atleast_2d(getattr(result, q))[k, j]
+                    for q in ("sd", "sv", "sa", "psv", "psa")
+                ]
+            )
+
+    def write_csv(target: Path) -> None:
+        np.savetxt(target, np.array(rows), delimiter=",", header=header, comments="", fmt="%.17g")
+
+    writers = [(output, write_csv)]
+    if args.plot is not None:
+        if args.plot.suffix.lower() not in (".png", ".pdf", ".svg"):
+            raise UsageError(f"{args.plot}: the file name must end in .png, .pdf or .svg")
+
+        def write_figure(target: Path) -> None:
+            from specdyn.plotting import _pyplot
+
+            plt = _pyplot()
+            fig = result.plot("psa")
+            fig.axes[0].set_ylabel(f"PSA [{unit}/s^2]")
+            try:
+                fig.savefig(target, dpi=110, format=args.plot.suffix[1:].lower())
+            finally:
+                plt.close(fig)
+
+        writers.append((args.plot, write_figure))
+    io.write_all(writers)
+    if not args.quiet:
+        written = ", ".join(str(p) for p, _ in writers)
+        print(
+            f"spectrum: {result.periods.size} periods x {result.damping.size} damping -> {written}"
+        )
+    return 0
 
 
 def run_info(args: argparse.Namespace) -> int:

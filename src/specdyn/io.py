@@ -482,6 +482,18 @@ def output_columns(response, dofs) -> tuple[list[str], np.ndarray]:
     return header, np.column_stack(columns)
 
 
+def current_umask() -> int:
+    """The process's umask, read without changing it (Linux: /proc/self/status)."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except OSError:
+        pass
+    return 0o022  # the usual default where it cannot be read without setting it
+
+
 def write_all(writers) -> None:
     """Write each (path, write) through a temporary file beside it; rename them all only
     when every one has been written, so that a failure leaves no partial output."""
@@ -498,6 +510,8 @@ def write_all(writers) -> None:
             os.close(handle)
             staged.append((Path(temporary), path))
             write(Path(temporary))
+            # mkstemp makes the file private (0600): give it the mode of any new file
+            os.chmod(temporary, 0o666 & ~current_umask())
         for temporary, path in staged:
             os.replace(temporary, path)
             renamed.append(path)
