@@ -35,6 +35,7 @@ import scipy.sparse.linalg
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "src"))
 import specdyn as sd  # noqa: E402
 from specdyn import paper  # noqa: E402
+from specdyn._exact import foh_coefficients  # noqa: E402
 
 try:
     import control
@@ -459,6 +460,111 @@ def structure_cases(quick: bool) -> dict:
     return results
 
 
+def spectrum_case(quick: bool) -> dict:
+    """Case 5: response spectra of El Centro N-S against eqsig, pyrotd and loops."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+    from reference import refined_peaks
+
+    say("## Case 5: response spectrum, El Centro 1940 N-S (1559 samples, dt = 0.02 s)")
+    say()
+    data = np.loadtxt(
+        Path(__file__).resolve().parent.parent / "examples" / "elcentro-ns.csv",
+        delimiter=",",
+        skiprows=1,
+    )
+    t, ag = data[:, 0], data[:, 1]
+    dt = t[1] - t[0]
+    count = 40 if quick else 200
+    periods = np.logspace(np.log10(0.05), np.log10(5), count)
+    zetas = np.array([0.02, 0.05, 0.1])
+    check = np.arange(0, count, max(1, count // 12))
+    exact = np.array(
+        [[refined_peaks(t, ag, periods[j], z, 32, "foh")[0] for j in check] for z in zetas]
+    )
+
+    def error(sd_values):  # against the exact peak displacements at the checked periods
+        return float(np.max(np.abs(np.asarray(sd_values)[:, check] - exact) / exact))
+
+    rows = []
+    ours = median_time(lambda: sd.response_spectrum(t, ag, periods, zetas), repeats=5)
+    spectrum = sd.response_spectrum(t, ag, periods, zetas)
+    rows.append(
+        ("specdyn response_spectrum (exact peaks between samples)", ours, error(spectrum.sd))
+    )
+    omega = np.tile(2 * np.pi / periods, zetas.size)
+    damping = 2 * np.repeat(zetas, count) * omega
+
+    def recursion():  # the exact first-order-hold recursion, peaks at the samples only
+        m = omega.size
+        A = np.zeros((m, 2, 2))
+        A[:, 0, 1], A[:, 1, 0], A[:, 1, 1] = 1.0, -(omega**2), -damping
+        B = np.zeros((m, 2, 1))
+        B[:, 1, 0] = 1.0
+        phi, g0, g1 = (x[0] for x in foh_coefficients(A, B, np.array([dt])))
+        g0, g1 = g0[..., 0], g1[..., 0]
+        u, v, peak = np.zeros(m), np.zeros(m), np.zeros(m)
+        f = -ag
+        for r in range(t.size - 1):
+            jump = f[r + 1] - f[r]
+            u, v = (
+                phi[:, 0, 0] * u + phi[:, 0, 1] * v + g0[:, 0] * f[r] + g1[:, 0] * jump,
+                phi[:, 1, 0] * u + phi[:, 1, 1] * v + g0[:, 1] * f[r] + g1[:, 1] * jump,
+            )
+            np.maximum(peak, np.abs(u), out=peak)
+        return peak.reshape(zetas.size, count)
+
+    loop = median_time(recursion, repeats=5)
+    rows.append(("vectorised exact-hold recursion, peaks at the samples", loop, error(recursion())))
+    per_period = median_time(
+        lambda: [
+            sd.solve(sd.System(1.0, c, w * w), t, -ag, interpolation="foh")
+            for w, c in zip(omega, damping)
+        ],
+        repeats=1,
+    )
+    rows.append((f"specdyn solve, one System per oscillator ({omega.size})", per_period, None))
+    results = {"ours": ours, "recursion": loop, "error": error(spectrum.sd)}
+    try:
+        import eqsig.sdof
+
+        eq = median_time(
+            lambda: [eqsig.sdof.pseudo_response_spectra(ag, dt, periods, z) for z in zetas],
+            repeats=3,
+        )
+        eq_sd = np.array([eqsig.sdof.pseudo_response_spectra(ag, dt, periods, z)[0] for z in zetas])
+        rows.append(("eqsig pseudo_response_spectra (Nigam-Jennings)", eq, error(eq_sd)))
+    except ImportError:
+        say("(eqsig not installed: pip install '.[bench]')")
+    try:
+        import pyrotd
+
+        pyrotd.processes = 1
+        freqs = 1.0 / periods
+
+        def rotd():
+            return [
+                pyrotd.calc_spec_accels(dt, ag / 9.80665, freqs, z, osc_type="sd") for z in zetas
+            ]
+
+        py = median_time(rotd, repeats=3)
+        py_sd = np.array([np.asarray(r["spec_accel"]) * 9.80665 for r in rotd()])
+        rows.append(("pyrotd calc_spec_accels (frequency domain, no padding)", py, error(py_sd)))
+    except ImportError:
+        say("(pyrotd not installed: pip install '.[bench]')")
+    say(
+        f"{count} log-spaced periods 0.05-5 s x damping 2, 5, 10 %; error: largest relative "
+        f"error of SD at {check.size} periods x 3 ratios against the exact continuous peaks "
+        "(an independent exact recursion on a 32 times finer grid, parabolic peak)."
+    )
+    say()
+    say("| method | time (ms) | SD error |")
+    say("|---|---|---|")
+    for name, seconds, err in rows:
+        say(f"| {name} | {1e3 * seconds:.1f} | {'' if err is None else f'{err:.1e}'} |")
+    say()
+    return results
+
+
 def _structure_cases_quietly(quick: bool):
     """`structure_cases` in a child process: its lines and results come back to the parent."""
     import contextlib
@@ -494,11 +600,13 @@ def main() -> int:
         batch = batch_case(16, 1024)
         chain = chain_case(200, 20, 1024)
         structure = structure_cases_fresh(quick=True)
+        spectra = spectrum_case(quick=True)
     else:
         paper_results = paper_cases([2**k for k in range(11, 21)], slow_up_to=2**16)
         batch = batch_case(256, 4096)
         chain = chain_case(1000, 50, 4096)
         structure = structure_cases_fresh(quick=False)
+        spectra = spectrum_case(quick=False)
     say("## Targets")
     say()
     n16 = 2**16 if 2**16 in paper_results else max(paper_results)
@@ -529,6 +637,13 @@ def main() -> int:
         ("statespace peak memory / output <= 4", structure["statespace memory"], "<=", 4.0),
         ("newmark sparse / bare sparse-LU loop <= 10", structure["newmark sparse"], "<=", 10.0),
         ("truncated model: dofs=[top] / all dofs <= 0.15", structure["rows"], "<=", 0.15),
+        ("spectrum: SD error against exact peaks <= 1e-3", spectra["error"], "<=", 1e-3),
+        (
+            "spectrum: time / samples-only recursion <= 1",
+            spectra["ours"] / spectra["recursion"],
+            "<=",
+            1.0,
+        ),
     ]
     say("| target | measured | met |")
     say("|---|---|---|")

@@ -206,3 +206,44 @@ def trig_exact_expm(M, C, K, t, samples, u0, v0):
         out[:, r] = x[: 2 * n]
         x = step @ x
     return out[:n], out[n:]
+
+
+def refined_peaks(t, ag, period, zeta, refine, hold):
+    """Peaks of |u|, |v|, |a_abs| from an independent exact recursion on a grid `refine`
+    times finer (the same reading of the record: straight lines or held samples), with a
+    parabola through the largest sample and its neighbours (error ~ (w h)^4)."""
+    dt = (t[1] - t[0]) / refine
+    if hold == "foh":
+        fine = np.interp(np.arange((t.size - 1) * refine + 1) * dt, t - t[0], ag)
+    else:
+        fine = np.concatenate([np.repeat(ag[:-1], refine), ag[-1:]])
+    w = 2 * np.pi / period
+    c = 2 * zeta * w
+    A = np.array([[0.0, 1.0], [-w * w, -c]])
+    block = np.zeros((4, 4))
+    block[:2, :2] = A * dt
+    block[1, 2] = dt  # a unit force over the step
+    block[2, 3] = 1.0  # and a unit ramp (force = s / dt)
+    E = scipy.linalg.expm(block)
+    phi, g0, g1 = E[:2, :2], E[:2, 2], E[:2, 3]
+    force = -fine
+    x = np.zeros(2)
+    states = np.empty((fine.size, 2))
+    states[0] = x
+    for r in range(fine.size - 1):
+        ramp = force[r + 1] - force[r] if hold == "foh" else 0.0
+        x = phi @ x + g0 * force[r] + g1 * ramp
+        states[r + 1] = x
+    u, v = states[:, 0], states[:, 1]
+    a_abs = -(c * v + w * w * u)
+    return [_parabola_peak(np.abs(y)) for y in (u, v, a_abs)]
+
+
+def _parabola_peak(y):
+    k = int(np.argmax(y))
+    if 0 < k < y.size - 1:
+        left, mid, right = y[k - 1], y[k], y[k + 1]
+        denominator = left - 2 * mid + right
+        if denominator < 0:
+            return mid - 0.125 * (right - left) ** 2 / denominator
+    return y[k]
