@@ -173,7 +173,15 @@ def _read_system(table: dict, folder: Path, name: str) -> System:
     for key in ("mass", "stiffness"):
         if key not in table:
             raise InputError(f"{name}: [system] needs {key!r}")
-    mass = read_matrix(table["mass"], folder, f"{name}: [system] mass")
+    lumped = table["mass"]
+    if (
+        isinstance(lumped, list)
+        and len(lumped) > 1
+        and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in lumped)
+    ):
+        mass = np.diag(np.asarray(lumped, dtype=float))  # lumped masses, one per dof
+    else:
+        mass = read_matrix(table["mass"], folder, f"{name}: [system] mass")
     stiffness = read_matrix(table["stiffness"], folder, f"{name}: [system] stiffness")
     damping = table.get("damping", 0.0)
     where = f"{name}: [system] damping"
@@ -188,10 +196,27 @@ def _read_system(table: dict, folder: Path, name: str) -> System:
         truncation["cutoff"] = _number(truncation["cutoff"], f"{name}: [system] cutoff")
     try:
         if isinstance(damping, dict):
-            if len(damping) != 1 or next(iter(damping)) not in ("rayleigh", "modal"):
+            kinds = ("rayleigh", "modal", "rayleigh_ratios")
+            if len(damping) != 1 or next(iter(damping)) not in kinds:
                 raise InputError(
-                    f"{where}: a table must be {{ rayleigh = [alpha, beta] }} or "
-                    f"{{ modal = ratio or [ratios] }}; got keys {sorted(damping)}"
+                    f"{where}: a table must be {{ rayleigh = [alpha, beta] }}, "
+                    "{ modal = ratio or [ratios] } or { rayleigh_ratios = { modes = [i, j], "
+                    f"ratios = [zi, zj] }}; got keys {sorted(damping)}"
+                )
+            if "rayleigh_ratios" in damping:
+                target = damping["rayleigh_ratios"]
+                if not (
+                    isinstance(target, dict)
+                    and set(target) == {"modes", "ratios"}
+                    and all(isinstance(target[k], list) and len(target[k]) == 2 for k in target)
+                ):
+                    raise InputError(
+                        f"{where}: rayleigh_ratios needs {{ modes = [i, j], ratios = [zi, zj] }}; "
+                        f"got {target!r}"
+                    )
+                ratios = [_number(x, f"{where} rayleigh_ratios ratios") for x in target["ratios"]]
+                return System.rayleigh_from_mode_ratios(
+                    mass, stiffness, tuple(target["modes"]), tuple(ratios), **truncation
                 )
             if "rayleigh" in damping:
                 coefficients = damping["rayleigh"]

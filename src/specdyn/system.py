@@ -105,6 +105,7 @@ class System:
             if self.truncated:
                 self._mode_request = _mode_request(modes, cutoff, self.M.shape[0])
             return
+        M = _lumped(M)
         mass, damping, stiffness = (
             check.square_matrix(x.toarray() if scipy.sparse.issparse(x) else x, name)
             for x, name in ((M, "M"), (C, "C"), (K, "K"))
@@ -151,7 +152,7 @@ class System:
 
     def __getstate__(self) -> dict:
         # the matrices only: modes and plans are rebuilt where they are needed
-        keep = ("M", "C", "K", "truncated", "sparse", "_mode_request")
+        keep = ("M", "C", "K", "truncated", "sparse", "_mode_request", "rayleigh_coefficients")
         return {name: value for name, value in self.__dict__.items() if name in keep}
 
     def __setstate__(self, state: dict) -> None:
@@ -166,13 +167,15 @@ class System:
         `truncation`: ``modes=`` or ``cutoff=`` as for `System`)."""
         mass, stiffness = (
             x if scipy.sparse.issparse(x) else check.square_matrix(x, name)
-            for x, name in ((M, "M"), (K, "K"))
+            for x, name in ((_lumped(M), "M"), (K, "K"))
         )
         if mass.shape != stiffness.shape:
             raise ValueError(
                 f"`M` and `K` must have the same shape; got {mass.shape} and {stiffness.shape}"
             )
-        return cls(mass, alpha * mass + beta * stiffness, stiffness, **truncation)
+        system = cls(mass, alpha * mass + beta * stiffness, stiffness, **truncation)
+        system.rayleigh_coefficients = (float(alpha), float(beta))
+        return system
 
     @classmethod
     def rayleigh_from_ratios(
@@ -181,19 +184,73 @@ class System:
         K: ArrayLike,
         first: tuple[float, float],
         second: tuple[float, float],
+        **truncation,
     ) -> "System":
         """Rayleigh damping that gives ratio zeta_i at frequency omega_i (rad/s), i = 1, 2.
 
-        ``zeta(omega) = alpha / (2 omega) + beta omega / 2`` through the two (omega, zeta) pairs.
+        ``zeta(omega) = alpha / (2 omega) + beta omega / 2`` through the two (omega, zeta)
+        pairs; `truncation`: ``modes=`` or ``cutoff=`` as for `System`. The coefficients are
+        kept as ``system.rayleigh_coefficients``.
         """
-        (w1, z1), (w2, z2) = first, second
-        if not (w1 > 0 and w2 > 0 and w1 != w2):
+        alpha, beta = rayleigh_coefficients(first, second)
+        system = cls.rayleigh(M, K, alpha, beta, **truncation)
+        system.rayleigh_coefficients = (alpha, beta)
+        return system
+
+    @classmethod
+    def rayleigh_from_mode_ratios(
+        cls,
+        M: ArrayLike,
+        K: ArrayLike,
+        modes: tuple[int, int],
+        ratios: tuple[float, float],
+        **truncation,
+    ) -> "System":
+        """Rayleigh damping with ratio ``ratios[i]`` in mode ``modes[i]`` (1-based) of the
+        undamped system, i = 1, 2 (the engineer's usual choice: modes 1 and 3, 5 %)."""
+        (i, j), (zi, zj) = modes, ratios
+        M = _lumped(M)
+        undamped = cls(
+            M, 0 * M if scipy.sparse.issparse(M) else np.zeros(np.shape(M)), K, **truncation
+        )
+        omega = undamped.modes.omega
+        for index in (i, j):
+            if not (isinstance(index, (int, np.integer)) and 1 <= index <= omega.size):
+                raise ValueError(
+                    f"`modes` must be two mode numbers from 1 to {omega.size}; got {modes!r}"
+                )
+        return cls.rayleigh_from_ratios(M, K, (omega[i - 1], zi), (omega[j - 1], zj), **truncation)
+
+    @classmethod
+    def shear_building(
+        cls, masses: ArrayLike, stiffnesses: ArrayLike, damping: ArrayLike | None = None
+    ) -> "System":
+        """A shear building: floor masses m_1..m_n (bottom up) and storey stiffnesses
+        k_1..k_n (k_1 between the ground and floor 1); `damping` a modal ratio for all
+        modes, one per mode, or None (undamped).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> building = sd.System.shear_building([1e5, 1e5], [2e8, 1e8], damping=0.05)
+        >>> building.K.tolist()
+        [[300000000.0, -100000000.0], [-100000000.0, 100000000.0]]
+        """
+        m = check.as_finite_array(masses, "masses")
+        k = check.as_finite_array(stiffnesses, "stiffnesses")
+        if m.ndim != 1 or m.size == 0 or k.shape != m.shape:
             raise ValueError(
-                "the two Rayleigh target frequencies must be positive and different; "
-                f"got {w1!r} and {w2!r}"
+                f"`masses` and `stiffnesses` must be 1-D of the same length; got {m.shape} "
+                f"and {k.shape}"
             )
-        alpha, beta = np.linalg.solve([[0.5 / w1, 0.5 * w1], [0.5 / w2, 0.5 * w2]], [z1, z2])
-        return cls.rayleigh(M, K, alpha, beta)
+        if np.any(m <= 0) or np.any(k <= 0):
+            raise ValueError("`masses` and `stiffnesses` must be positive")
+        K = np.diag(k)
+        K[:-1, :-1] += np.diag(k[1:])
+        K -= np.diag(k[1:], 1) + np.diag(k[1:], -1)
+        if damping is None:
+            return cls(np.diag(m), np.zeros_like(K), K)
+        return cls.modal_damping(np.diag(m), K, damping)
 
     @classmethod
     def modal_damping(cls, M: ArrayLike, K: ArrayLike, zetas: ArrayLike) -> System:
@@ -202,6 +259,7 @@ class System:
         ``C = M Phi diag(2 zeta_k omega_k) Phi.T M`` with the mass-normalised modes Phi
         of (K, M); rigid-body modes get no damping.
         """
+        M = _lumped(M)
         undamped = cls(M, np.zeros_like(check.square_matrix(M, "M")), K)
         modes = undamped.modes
         ratios = check.as_finite_array(zetas, "zetas")
@@ -375,18 +433,49 @@ class System:
         values.setflags(write=False)
         return values
 
+    def participation(self, direction: ArrayLike | None = None):
+        """Modal participation factors and effective modal masses for a ground motion in
+        `direction` (the influence vector r; ones by default).
+
+        ``Gamma_k = phi_k^T M r`` (mass-normalised modes) and ``m_eff,k = Gamma_k^2``; the
+        effective masses add up to ``r^T M r`` (the total mass for r = ones) over all modes.
+
+        Returns
+        -------
+        factors, effective_masses : ndarrays (n_modes,)
+        """
+        r = (
+            np.ones(self.n_dof)
+            if direction is None
+            else check.as_finite_array(direction, "direction")
+        )
+        if r.shape != (self.n_dof,):
+            raise ValueError(f"`direction` has shape {r.shape}; expected ({self.n_dof},)")
+        factors = self.modes.shapes.T @ (self.M @ r)
+        return factors, factors**2
+
     def summary(self) -> str:
         """A text table of the modes: what kind of system this is."""
         modes = self.modes
+        factors, effective = self.participation()
+        total = float(np.ones(self.n_dof) @ (self.M @ np.ones(self.n_dof)))
         lines = [
             f"{self.n_dof} dof, damping {'classical' if modes.classical else 'non-classical'}, "
             f"{self.n_rigid_modes} rigid-body mode(s)",
             f"modes used by the modal methods: {self.truncation}",
-            "mode  omega [rad/s]   f [Hz]        zeta (modal)",
+            "mode  omega [rad/s]   f [Hz]        zeta (modal)  participation  eff. mass (% of total)",
         ]
         for k, (w, z) in enumerate(zip(modes.omega, modes.zeta)):
             ratio = "rigid" if w == 0 else f"{z:.6g}"
-            lines.append(f"{k + 1:4d}  {w:<14.6g}  {w / (2 * np.pi):<12.6g}  {ratio}")
+            lines.append(
+                f"{k + 1:4d}  {w:<14.6g}  {w / (2 * np.pi):<12.6g}  {ratio:<12}  "
+                f"{factors[k]:<13.6g}  {effective[k]:.6g} ({100 * effective[k] / total:.3g} %)"
+            )
+        if getattr(self, "rayleigh_coefficients", None) is not None:
+            alpha, beta = self.rayleigh_coefficients
+            lines.append(
+                f"Rayleigh damping C = alpha M + beta K: alpha = {alpha:.6g}, beta = {beta:.6g}"
+            )
         if not modes.classical:
             lines.append("state-space eigenvalues (non-classical damping):")
             lines += [f"  {value:.6g}" for value in self.state_eigenvalues if value.imag >= 0]
@@ -455,6 +544,19 @@ class System:
         return f"System(n_dof={self.n_dof}, damping={kind}, rigid_modes={self.n_rigid_modes}{kept})"
 
 
+def rayleigh_coefficients(first, second) -> tuple[float, float]:
+    """alpha, beta of ``zeta(omega) = alpha / (2 omega) + beta omega / 2`` through two
+    (omega, zeta) pairs."""
+    (w1, z1), (w2, z2) = first, second
+    if not (w1 > 0 and w2 > 0 and w1 != w2):
+        raise ValueError(
+            "the two Rayleigh target frequencies must be positive and different; "
+            f"got {w1!r} and {w2!r}"
+        )
+    alpha, beta = np.linalg.solve([[0.5 / w1, 0.5 * w1], [0.5 / w2, 0.5 * w2]], [z1, z2])
+    return float(alpha), float(beta)
+
+
 #: What `System.forget` releases besides the plans (recomputed when needed).
 _DERIVED = (
     "modes",
@@ -519,6 +621,16 @@ def _diagonalise_in_repeated_groups(omega2, shapes, modal_c):
             omega2[start:stop] = omega2[start:stop].mean()
         start = stop
     return shapes @ rotation, rotation.T @ modal_c @ rotation
+
+
+def _lumped(M):
+    """A 1-D mass (lumped masses, one per dof) as the diagonal matrix it stands for."""
+    if scipy.sparse.issparse(M) or M is None:
+        return M
+    array = np.asarray(M) if not np.iscomplexobj(M) else M
+    if isinstance(array, np.ndarray) and array.ndim == 1 and array.size > 1:
+        return np.diag(check.as_finite_array(array, "M"))
+    return M
 
 
 def _sparse_matrices(M, C, K):
