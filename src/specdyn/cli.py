@@ -79,6 +79,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="how the force is read between samples: trig, zoh, foh, exact "
         "(the methods that take it)",
     )
+    solve.add_argument(
+        "--no-plot", action="store_true", help="write no plot, whatever the model says"
+    )
     solve.add_argument("--quiet", action="store_true", help="print nothing but errors")
     solve.set_defaults(run=run_solve)
 
@@ -157,12 +160,15 @@ def run_solve(args: argparse.Namespace) -> int:
             raise UsageError(f"--interpolation: method {method!r} does not take an interpolation")
         options["interpolation"] = args.interpolation
     output = args.out or model.output
-    plot = args.plot or model.plot
-    for target in (output, plot):
+    plot = None if args.no_plot else (args.plot or model.plot)
+    summary = model.summary
+    for target in (output, plot, summary):
         if target is not None and target.resolve() in model.inputs:
             raise UsageError(f"{target}: is an input of {args.model}; choose another output file")
-    if output is None and plot is None:
-        raise UsageError(f"{args.model}: no output: give [output] file or plot, or --out/--plot")
+    if output is None and plot is None and summary is None:
+        raise UsageError(
+            f"{args.model}: no output: give [output] file, plot or summary, or --out/--plot"
+        )
     for path, suffixes in ((output, (".csv", ".npz")), (plot, (".png", ".pdf", ".svg"))):
         if path is not None and path.suffix.lower() not in suffixes:
             raise UsageError(f"{path}: the file name must end in {' or '.join(suffixes)}")
@@ -183,12 +189,49 @@ def run_solve(args: argparse.Namespace) -> int:
                 ),
             )
         )
+    if summary is not None:
+        rows = peak_rows(model, response)
+        writers.append((summary, lambda target: io.write_peaks(target, rows)))
     progress("writing " + ", ".join(str(path) for path, _ in writers))
     io.write_all(writers)
     if not args.quiet:
-        written = ", ".join(str(p) for p in (output, plot) if p is not None)
+        written = ", ".join(str(path) for path, _ in writers)
         print(f"{method}: {model.system.n_dof} dof, {model.t.size} samples -> {written}")
     return 0
+
+
+def peak_rows(model, response):
+    """The rows of peaks.csv: u, v, a at the output dofs; for a ground motion a_abs and the
+    base shear; storey drifts with [output] drifts = true."""
+    import numpy as np
+
+    from specdyn.outputs import ground_motion_outputs, peak_table
+
+    dofs = model.dofs if model.dofs is not None else list(range(model.system.n_dof))
+    quantities = {"u": response.u, "v": response.v, "a": response.a}
+    rows = []
+    extra = {}
+    if model.ground is not None or model.drifts:
+        if response.u.shape[0] != model.system.n_dof:
+            raise UsageError(f"{model.path}: [output] summary needs the response of every dof")
+        if model.ground is not None:
+            ag, direction = model.ground
+            extra = ground_motion_outputs(model.system, response, ag, direction)
+    for name, values in quantities.items():
+        selected = np.asarray(values)[dofs] if values.shape[0] == model.system.n_dof else values
+        rows += [
+            (n, dofs[d - 1] + 1, p, t) for n, d, p, t in peak_table(response.t, {name: selected})
+        ]
+    if "a_abs" in extra:
+        rows += [
+            (n, dofs[d - 1] + 1, p, t)
+            for n, d, p, t in peak_table(response.t, {"a_abs": extra["a_abs"][dofs]})
+        ]
+        rows += peak_table(response.t, {"base_shear": extra["base_shear"]})
+    if model.drifts:
+        drift = np.diff(response.u, axis=0, prepend=0.0)
+        rows += peak_table(response.t, {"drift": drift})
+    return rows
 
 
 def write_plot(path: Path, response, dofs, units, relative: bool, file_format: str) -> None:

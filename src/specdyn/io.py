@@ -31,7 +31,7 @@ SECTIONS = {
     "initial": {"displacement", "velocity"},
     "load": {"file", "piecewise", "ground", "direction"},
     "analysis": {"method", "interpolation", "dt", "duration"},
-    "output": {"file", "plot", "dofs"},
+    "output": {"file", "plot", "dofs", "summary", "drifts"},
     "units": {"length", "time"},
 }
 LOAD_KINDS = ("file", "piecewise", "ground")
@@ -57,6 +57,9 @@ class Model:
     units: dict = field(default_factory=dict)
     base_excitation: bool = False
     inputs: tuple[Path, ...] = ()  # the files read: never to be written over
+    ground: tuple | None = None  # (a_g at t, direction r) for a ground motion
+    summary: Path | None = None  # [output] summary: peaks.csv
+    drifts: bool = False
 
 
 def read_model(path: str | os.PathLike) -> Model:
@@ -95,7 +98,8 @@ def read_model(path: str | os.PathLike) -> Model:
             f"{name}: [analysis] unknown key {unknown[0]!r} for method {method!r} "
             f"(it takes: {', '.join(sorted(allowed | {'method', 'dt', 'duration'}))})"
         )
-    t, force, base = _read_load(document.get("load"), folder, name, system, dt, duration)
+    t, force, ground = _read_load(document.get("load"), folder, name, system, dt, duration)
+    base = ground is not False
     output = document.get("output", {})
     dofs = output.get("dofs")
     if dofs is not None:
@@ -124,7 +128,25 @@ def read_model(path: str | os.PathLike) -> Model:
         units=dict(document.get("units", {})),
         base_excitation=base,
         inputs=(path.resolve(),) + _files_named(document, folder),
+        ground=ground if base else None,
+        summary=_output_path(output.get("summary"), folder, name, (".csv",)),
+        drifts=_flag(output.get("drifts", False), f"{name}: [output] drifts"),
     )
+
+
+def _flag(value, where: str) -> bool:
+    if not isinstance(value, bool):
+        raise InputError(f"{where} must be true or false; got {value!r}")
+    return value
+
+
+def write_peaks(path: Path, rows) -> None:
+    """peaks.csv: quantity,dof,peak,time (dof 1-based; 0 for the base shear)."""
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["quantity", "dof", "peak", "time"])
+        for quantity, dof, peak, time in rows:
+            writer.writerow([quantity, dof, repr(peak), repr(time)])
 
 
 def _files_named(document: dict, folder: Path) -> tuple[Path, ...]:
@@ -352,7 +374,7 @@ def _read_load(table, folder: Path, name: str, system: System, dt, duration):
         direction = _vector(table.get("direction", [1.0] * n), n, f"{name}: [load] direction")
         # base excitation: relative response to f = -M r a_g
         force = -(system.M @ direction)[:, None] * columns["ag"][None, :]
-        return t, force, True
+        return t, force, (columns["ag"], direction)
     return (*_read_piecewise(table["piecewise"], name, n, dt, duration), False)
 
 
