@@ -5,6 +5,7 @@ analysis method (SAM) of Lee, Kim & Cho (J. Sound Vib. 288, 2005) and by exact a
 time-stepping reference methods, all through one entry point, `solve`.
 """
 
+from specdyn import outputs, records
 from specdyn.loads import PiecewiseLinear
 from specdyn.response import Response
 from specdyn.solve import METHODS, solve
@@ -21,6 +22,8 @@ __all__ = [
     "ResponseSpectrum",
     "System",
     "__version__",
+    "outputs",
+    "records",
     "response_spectrum",
     "solve",
 ]
