@@ -183,3 +183,41 @@ def test_solve_outputs_honour_the_umask(tmp_path, capsys):
     finally:
         os.umask(previous)
     assert stat.S_IMODE((tmp_path / "out.csv").stat().st_mode) == 0o644
+
+
+def test_an_at2_ground_record_in_a_model_gives_the_csv_response(tmp_path):
+    import shutil
+
+    from specdyn import io
+
+    t, ag = elcentro()
+    write_at2(tmp_path / "elcentro.AT2", ag / 9.80665, 0.02)
+    for name in ("frame-elcentro.toml", "elcentro-ns.csv", "frame-K.mtx"):
+        shutil.copy(EXAMPLES / name, tmp_path / name)
+    text = (tmp_path / "frame-elcentro.toml").read_text()
+    (tmp_path / "at2.toml").write_text(text.replace('"elcentro-ns.csv"', '"elcentro.AT2"'))
+    csv_model, at2_model = (
+        io.read_model(tmp_path / n) for n in ("frame-elcentro.toml", "at2.toml")
+    )
+    a = sd.solve(csv_model.system, csv_model.t, csv_model.force, interpolation="foh")
+    b = sd.solve(at2_model.system, at2_model.t, at2_model.force, interpolation="foh")
+    np.testing.assert_allclose(b.u, a.u, rtol=0, atol=1e-6 * np.abs(a.u).max())
+    # in centimetres, with [units] length = "cm"
+    (tmp_path / "cm.toml").write_text(
+        text.replace('"elcentro-ns.csv"', '"elcentro.AT2"').replace('length = "m"', 'length = "cm"')
+    )
+    cm = io.read_model(tmp_path / "cm.toml")
+    np.testing.assert_allclose(cm.ground[0], 100 * at2_model.ground[0], rtol=1e-14)
+
+
+def test_info_says_how_an_at2_record_is_converted(tmp_path, capsys):
+    import shutil
+
+    t, ag = elcentro()
+    write_at2(tmp_path / "elcentro.AT2", ag / 9.80665, 0.02)
+    for name in ("frame-elcentro.toml", "frame-K.mtx"):
+        shutil.copy(EXAMPLES / name, tmp_path / name)
+    text = (tmp_path / "frame-elcentro.toml").read_text()
+    (tmp_path / "at2.toml").write_text(text.replace('"elcentro-ns.csv"', '"elcentro.AT2"'))
+    assert cli.main(["info", str(tmp_path / "at2.toml")]) == 0
+    assert "PEER AT2, values in g converted to m/s^2" in capsys.readouterr().out

@@ -349,6 +349,8 @@ def run_info(args: argparse.Namespace) -> int:
     model = io.read_model(args.model)
     print(f"model: {args.model}")
     print(model.system.summary())
+    for note in model.notes:
+        print(note)
     print(advice(model))
     return 0
 

@@ -59,6 +59,7 @@ class Model:
     inputs: tuple[Path, ...] = ()  # the files read: never to be written over
     ground: tuple | None = None  # (a_g at t, direction r) for a ground motion
     summary: Path | None = None  # [output] summary: peaks.csv
+    notes: tuple[str, ...] = ()  # what `specdyn info` should say about the inputs
     drifts: bool = False
 
 
@@ -98,7 +99,8 @@ def read_model(path: str | os.PathLike) -> Model:
             f"{name}: [analysis] unknown key {unknown[0]!r} for method {method!r} "
             f"(it takes: {', '.join(sorted(allowed | {'method', 'dt', 'duration'}))})"
         )
-    t, force, ground = _read_load(document.get("load"), folder, name, system, dt, duration)
+    length = document.get("units", {}).get("length", "m")
+    t, force, ground = _read_load(document.get("load"), folder, name, system, dt, duration, length)
     base = ground is not False
     output = document.get("output", {})
     dofs = output.get("dofs")
@@ -131,7 +133,18 @@ def read_model(path: str | os.PathLike) -> Model:
         ground=ground if base else None,
         summary=_output_path(output.get("summary"), folder, name, (".csv",)),
         drifts=_flag(output.get("drifts", False), f"{name}: [output] drifts"),
+        notes=_notes(document.get("load", {}), length),
     )
+
+
+def _notes(load: dict, length: str) -> tuple[str, ...]:
+    ground = load.get("ground")
+    if isinstance(ground, str) and ground.lower().endswith(".at2"):
+        return (
+            f"ground record {ground}: PEER AT2, values in g converted to {length}/s^2 "
+            f"(g = 9.80665 m/s^2; [units] length = {length!r})",
+        )
+    return ()
 
 
 def _flag(value, where: str) -> bool:
@@ -336,7 +349,7 @@ def _vector(value, n: int, where: str) -> np.ndarray:
     return vector
 
 
-def _read_load(table, folder: Path, name: str, system: System, dt, duration):
+def _read_load(table, folder: Path, name: str, system: System, dt, duration, length="m"):
     if table is None:
         raise InputError(f"{name}: missing section [load] (one of: {', '.join(LOAD_KINDS)})")
     given = [kind for kind in LOAD_KINDS if kind in table]
@@ -364,6 +377,16 @@ def _read_load(table, folder: Path, name: str, system: System, dt, duration):
         for column, values in columns.items():
             force[_force_dof(column, n, f"{name}: [load] file {table['file']!r}")] = values
         return t, force, False
+    if kind == "ground" and table["ground"].lower().endswith(".at2"):
+        # a PEER record in g, converted with the model's length unit (metres by default)
+        from specdyn import records
+
+        try:
+            t, ag, _ = records.read_at2(folder / table["ground"], length)
+        except records.RecordError as exc:
+            raise InputError(f"{name}: [load] ground: {exc}") from None
+        direction = _vector(table.get("direction", [1.0] * n), n, f"{name}: [load] direction")
+        return t, -(system.M @ direction)[:, None] * ag[None, :], (ag, direction)
     if kind == "ground":
         t, columns = read_record(folder / table["ground"], f"{name}: [load] ground")
         if list(columns) != ["ag"]:
