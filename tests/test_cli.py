@@ -277,8 +277,8 @@ BAD_CASES = {
     "not equally spaced": (
         PAPER_SYSTEM + GOOD_LOAD,
         "t,f3\n0,1\n0.01,1\n0.02,1\n0.035,1\n0.04,1\n",
-        r"f\.csv': the time column is not equally spaced: at data line 2 "
-        r"\(from t=0\.02",
+        r"f\.csv': the time column is not equally spaced: at line 5 t = 0\.035 is 0\.005 s "
+        r"\(0\.5 of the step 0\.01 s\)",
     ),
     "NaN cell": (
         PAPER_SYSTEM + GOOD_LOAD,

@@ -7,8 +7,10 @@ name and says what is wrong, so that the command line can print it as one line.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
+import re
 import tempfile
 import tomllib
 from dataclasses import dataclass, field
@@ -29,7 +31,7 @@ class InputError(ValueError):
 SECTIONS = {
     "system": {"mass", "stiffness", "damping", "modes", "cutoff"},
     "initial": {"displacement", "velocity"},
-    "load": {"file", "piecewise", "ground", "direction"},
+    "load": {"file", "piecewise", "ground", "direction", "column", "scale", "dt"},
     "analysis": {"method", "interpolation", "dt", "duration"},
     "output": {"file", "plot", "dofs", "summary", "drifts"},
     "units": {"length", "time"},
@@ -371,11 +373,17 @@ def _read_load(table, folder: Path, name: str, system: System, dt, duration, len
             "(a record file sets its own time grid)"
         )
     n = system.n_dof
+    scale = _number(table.get("scale", 1.0), f"{name}: [load] scale")
+    record_dt = table.get("dt")
+    if record_dt is not None:
+        record_dt = _number(record_dt, f"{name}: [load] dt")
+        if not record_dt > 0:
+            raise InputError(f"{name}: [load] dt must be positive; got {record_dt!r}")
     if kind == "file":
-        t, columns = read_record(folder / table["file"], f"{name}: [load] file")
+        t, columns = read_record(folder / table["file"], f"{name}: [load] file", record_dt)
         force = np.zeros((n, t.size))
         for column, values in columns.items():
-            force[_force_dof(column, n, f"{name}: [load] file {table['file']!r}")] = values
+            force[_force_dof(column, n, f"{name}: [load] file {table['file']!r}")] = scale * values
         return t, force, False
     if kind == "ground" and table["ground"].lower().endswith(".at2"):
         # a PEER record in g, converted with the model's length unit (metres by default)
@@ -388,16 +396,22 @@ def _read_load(table, folder: Path, name: str, system: System, dt, duration, len
         direction = _vector(table.get("direction", [1.0] * n), n, f"{name}: [load] direction")
         return t, -(system.M @ direction)[:, None] * ag[None, :], (ag, direction)
     if kind == "ground":
-        t, columns = read_record(folder / table["ground"], f"{name}: [load] ground")
-        if list(columns) != ["ag"]:
+        where = f"{name}: [load] ground {table['ground']!r}"
+        t, columns = read_record(folder / table["ground"], f"{name}: [load] ground", record_dt)
+        chosen = table.get("column")
+        if chosen is None and len(columns) != 1 and "ag" not in columns:
             raise InputError(
-                f"{name}: [load] ground {table['ground']!r} must have the header t,ag; "
-                f"got t,{','.join(columns)}"
+                f"{where} has the columns {', '.join(columns)}: say which is the ground "
+                'acceleration with [load] column = "name"'
             )
+        key = chosen if chosen is not None else ("ag" if "ag" in columns else next(iter(columns)))
+        if key not in columns:
+            raise InputError(f"{where} has no column {key!r} (it has {', '.join(columns)})")
+        ag = scale * columns[key]
         direction = _vector(table.get("direction", [1.0] * n), n, f"{name}: [load] direction")
         # base excitation: relative response to f = -M r a_g
-        force = -(system.M @ direction)[:, None] * columns["ag"][None, :]
-        return t, force, (columns["ag"], direction)
+        force = -(system.M @ direction)[:, None] * ag[None, :]
+        return t, force, (ag, direction)
     return (*_read_piecewise(table["piecewise"], name, n, dt, duration), False)
 
 
@@ -454,81 +468,131 @@ def _read_piecewise(table, name: str, n: int, dt, duration):
     return dt * np.arange(samples), load
 
 
-def read_record(path: Path, where: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """A CSV record with a header: first column t (equally spaced), then named columns."""
+#: Names a time column may have (any case, units in brackets removed).
+TIME_NAMES = ("t", "time")
+#: A record's time stamps may deviate from equal steps by this fraction of the step.
+RECORD_STEP_RTOL = 1e-6
+
+
+def read_record(
+    path: Path, where: str, dt: float | None = None
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """A record from a CSV-like file: a header row of column names, then rows of numbers.
+
+    What data loggers write is read as it is: ``#`` comment lines and blank lines are passed
+    over, a UTF-8 byte-order mark is dropped, the delimiter is found from the header (``,``,
+    ``;``, tab, or white space), units in brackets after a name are dropped
+    (``time [s]`` is ``time``), and the time column may be called ``t`` or ``time`` (any
+    case). Without a time column, `dt` gives the step (times from 0). Time stamps must be
+    equally spaced to `RECORD_STEP_RTOL` of the step plus the rounding of single-precision
+    stamps (stamps rounded when written, or float32, are fine); the times returned are
+    exactly equally spaced.
+
+    Returns
+    -------
+    t : ndarray (n,)
+    columns : dict
+        name -> ndarray (n,) for every other column, in file order.
+    """
     if not path.is_file():
         raise InputError(f"{where}: file {path.name!r} not found ({path})")
     name = f"{where} {path.name!r}"
-    fast = _read_numbers_fast(path)
-    if fast is not None:
-        header, data = fast
-        return _checked_record(name, header, data)
-    with open(path, newline="") as handle:
-        rows = [row for row in csv.reader(handle) if row and any(cell.strip() for cell in row)]
-    if not rows:
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{name}: cannot read it: {exc}") from None
+    lines = [
+        (number, line)
+        for number, line in enumerate(text.splitlines(), start=1)
+        if line.strip() and not line.lstrip().startswith("#")
+    ]
+    if not lines:
         raise InputError(f"{name}: empty file")
-    header = [cell.strip() for cell in rows[0]]
-    if header[0] != "t" or len(header) < 2:
-        raise InputError(f"{name}: the header must be t,<columns>; got {','.join(header)}")
-    if len(set(header)) != len(header):
-        raise InputError(f"{name}: repeated column in the header {','.join(header)}")
-    data = np.empty((len(rows) - 1, len(header)))
-    for i, row in enumerate(rows[1:]):
-        line = i + 2
-        if len(row) != len(header):
+    header_line = lines[0][1]
+    delimiter = next((d for d in (",", ";", "\t") if d in header_line), None)
+    if delimiter is None:  # white space: units in brackets may hold spaces of their own
+        header_line = re.sub(r"\s*[\[(].*?[\])]", "", header_line)
+    header = [_column_name(cell) for cell in _split(header_line, delimiter)]
+    has_time = header[0].lower() in TIME_NAMES
+    if not has_time and dt is None:
+        raise InputError(
+            f"{name}: no time column (the first column must be t or time, e.g. "
+            "'time [s],acc [m/s^2]'); for a file of values only, give dt"
+        )
+    if len(header) < 1 + has_time or len(set(header)) != len(header) or "" in header:
+        raise InputError(f"{name}: the header must be t,<columns>; got {header_line.strip()!r}")
+    data = _numbers(lines[1:], delimiter, header, name)
+    if data.shape[0] < 2:
+        raise InputError(f"{name}: needs at least 2 rows of data")
+    if has_time:
+        t = _equally_spaced(data[:, 0], [number for number, _ in lines[1:]], name)
+        names, values = header[1:], data[:, 1:]
+    else:
+        t = float(dt) * np.arange(data.shape[0])
+        names, values = header, data
+    return t, {column: values[:, j].copy() for j, column in enumerate(names)}
+
+
+def _column_name(cell: str) -> str:
+    """A header cell without quotes and without units in brackets: 'acc [m/s^2]' -> 'acc'."""
+    return re.sub(r"\s*[\[(].*?[\])]\s*", "", cell.strip().strip('"').strip("'")).strip()
+
+
+def _split(line: str, delimiter: str | None) -> list[str]:
+    return line.split() if delimiter is None else next(csv.reader([line], delimiter=delimiter))
+
+
+def _numbers(lines, delimiter, header, name) -> np.ndarray:
+    """The data rows as a float array; numpy's C parser for a clean file, else cell by cell
+    to name the bad cell and its line."""
+    body = "\n".join(line for _, line in lines)
+    try:
+        data = np.loadtxt(
+            io.StringIO(body), delimiter=delimiter, ndmin=2, dtype=float, comments=None
+        )
+        if data.shape[1] == len(header) and np.all(np.isfinite(data)):
+            return data
+    except ValueError:
+        pass
+    data = np.empty((len(lines), len(header)))
+    for row_index, (number, line) in enumerate(lines):
+        cells = _split(line, delimiter)
+        if len(cells) != len(header):
             raise InputError(
-                f"{name}: line {line} has {len(row)} cells; the header has {len(header)}"
+                f"{name}: line {number} has {len(cells)} cells; the header has {len(header)}"
             )
-        for j, cell in enumerate(row):
+        for j, cell in enumerate(cells):
             try:
                 value = float(cell)
             except ValueError:
                 raise InputError(
-                    f"{name}: line {line}, column {header[j]!r}: {cell.strip()!r} is not a number"
+                    f"{name}: line {number}, column {header[j]!r}: {cell.strip()!r} is not a number"
                 ) from None
             if not math.isfinite(value):
                 raise InputError(
-                    f"{name}: line {line}, column {header[j]!r}: {cell.strip()} (NaN or inf)"
+                    f"{name}: line {number}, column {header[j]!r}: {cell.strip()} (NaN or inf)"
                 )
-            data[i, j] = value
-    return _checked_record(name, header, data)
+            data[row_index, j] = value
+    return data
 
 
-def _read_numbers_fast(path: Path):
-    """(header, data) by numpy's C parser when the file is clean; None otherwise (then the
-    cell-by-cell reader finds and names the bad cell)."""
-    with open(path, newline="") as handle:
-        first = handle.readline()
-        skip = 1
-        while first and not first.strip(" ,\r\n"):
-            first, skip = handle.readline(), skip + 1
-    header = [cell.strip() for cell in next(csv.reader([first]), [])]
-    if len(header) < 2 or header[0] != "t" or len(set(header)) != len(header):
-        return None
-    try:
-        data = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2, dtype=float)
-    except ValueError:
-        return None
-    if data.shape[1] != len(header) or not np.all(np.isfinite(data)):
-        return None
-    return header, data
-
-
-def _checked_record(name: str, header: list[str], data: np.ndarray):
-    if data.shape[0] < 2:
-        raise InputError(f"{name}: needs at least 2 rows of data")
-    t = data[:, 0]
-    try:
-        check.time_grid(t)
-    except ValueError as exc:
-        message = str(exc).replace("`t` ", "the time column ")
-        message = (
-            message.replace("step ", "at data line ", 1)
-            if "not equally spaced" in message
-            else message
+def _equally_spaced(times, line_numbers, name) -> np.ndarray:
+    """The time column as exactly equal steps, if it is equally spaced to RECORD_STEP_RTOL."""
+    steps = np.diff(times)
+    dt = (times[-1] - times[0]) / (times.size - 1)
+    if not dt > 0 or np.any(steps <= 0):
+        raise InputError(f"{name}: the time column must increase")
+    deviation = np.abs(times - (times[0] + dt * np.arange(times.size)))
+    worst = int(np.argmax(deviation))
+    # the stamps' own rounding counts too: single precision (float32) holds 2^-24 of |t|
+    tolerance = RECORD_STEP_RTOL * dt + 2.0**-23 * np.abs(times).max()
+    if deviation[worst] > tolerance:
+        raise InputError(
+            f"{name}: the time column is not equally spaced: at line {line_numbers[worst]} "
+            f"t = {float(times[worst])!r} is {deviation[worst]:.3g} s ({deviation[worst] / dt:.3g} of "
+            f"the step {dt:.9g} s) from the equal-step time"
         )
-        raise InputError(f"{name}: {message}") from None
-    return t, {column: data[:, j] for j, column in enumerate(header[1:], start=1)}
+    return times[0] + dt * np.arange(times.size)
 
 
 def _output_path(value, folder: Path, name: str, suffixes) -> Path | None:
