@@ -100,3 +100,14 @@ def test_unequal_stamps_are_named_with_their_file_line(tmp_path):
     path = write(tmp_path, "bad.csv", text)
     with pytest.raises(io.InputError, match=r"at line 6 t = 0\.0301 is .* of the step 0\.01 s"):
         io.read_record(path, "m.toml: [load] ground")
+
+
+def test_a_time_column_in_milliseconds_is_warned_about(tmp_path, capsys):
+    from specdyn import cli
+
+    text = "t,ag\n" + "".join(f"{1000 * t!r},{a!r}\n" for t, a in zip(T.tolist(), AG.tolist()))
+    write(tmp_path, "ms.csv", text)
+    model(tmp_path, "ms.csv")  # writes m.toml
+    assert cli.main(["solve", str(tmp_path / "m.toml"), "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "warning" in err and "milliseconds" in err and err.count("\n") == 1

@@ -172,6 +172,7 @@ def run_solve(args: argparse.Namespace) -> int:
     for path, suffixes in ((output, (".csv", ".npz")), (plot, (".png", ".pdf", ".svg"))):
         if path is not None and path.suffix.lower() not in suffixes:
             raise UsageError(f"{path}: the file name must end in {' or '.join(suffixes)}")
+    warn_about_the_step(model)
     progress(f"solving {model.system.n_dof} dof, {model.t.size} samples by {method}")
     response = solve(
         model.system, model.t, model.force, model.u0, model.v0, method=method, **options
@@ -198,6 +199,23 @@ def run_solve(args: argparse.Namespace) -> int:
         written = ", ".join(str(path) for path, _ in writers)
         print(f"{method}: {model.system.n_dof} dof, {model.t.size} samples -> {written}")
     return 0
+
+
+def warn_about_the_step(model) -> None:
+    """A warning on stderr when the record's step is longer than every natural period (a
+    time column in milliseconds read as seconds, say): the answer is then rarely meant."""
+    import numpy as np
+
+    omega = model.system.natural_frequencies
+    elastic = omega[omega > 0]
+    dt = (model.t[-1] - model.t[0]) / (model.t.size - 1)
+    if elastic.size and dt > 2 * np.pi / elastic.min():
+        print(
+            f"specdyn: warning: {model.path}: the record's step {dt:.6g} s is longer than the "
+            f"longest natural period {2 * np.pi / elastic.min():.6g} s (a time column in "
+            "milliseconds?)",
+            file=sys.stderr,
+        )
 
 
 def peak_rows(model, response):
