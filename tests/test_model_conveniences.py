@@ -121,3 +121,9 @@ def test_ground_motion_outputs_and_peaks_csv(tmp_path, capsys):
     peak, _ = table[("base_shear", 0)]
     assert peak == pytest.approx(np.abs(outputs["base_shear"]).max(), rel=1e-5)
     assert not (tmp_path / "frame-elcentro.png").exists()  # --no-plot
+    header = (tmp_path / "frame-elcentro.csv").read_text().splitlines()[0].split(",")
+    assert header[-3:] == ["a_abs1", "a_abs2", "a_abs3"]
+    data = np.loadtxt(tmp_path / "frame-elcentro.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(
+        data[:, -3:].T, outputs["a_abs"], rtol=0, atol=1e-9 * np.abs(outputs["a_abs"]).max()
+    )

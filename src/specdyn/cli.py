@@ -179,8 +179,14 @@ def run_solve(args: argparse.Namespace) -> int:
     )
     dofs = model.dofs if model.dofs is not None else list(range(model.system.n_dof))
     writers = []
+    extra = None
+    if model.ground is not None and response.u.shape[0] == model.system.n_dof:
+        from specdyn.outputs import ground_motion_outputs
+
+        # a ground motion: absolute accelerations beside the relative response
+        extra = {"a_abs": ground_motion_outputs(model.system, response, *model.ground)["a_abs"]}
     if output is not None:
-        writers.append((output, lambda target: io.write_response(target, response, dofs)))
+        writers.append((output, lambda target: io.write_response(target, response, dofs, extra)))
     if plot is not None:
         writers.append(
             (

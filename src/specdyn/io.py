@@ -605,12 +605,13 @@ def _output_path(value, folder: Path, name: str, suffixes) -> Path | None:
     return folder / value
 
 
-def output_columns(response, dofs) -> tuple[list[str], np.ndarray]:
-    """Header t,u1..,v1..,a1.. (1-based dof numbers) and the matching (n_t, columns) data."""
+def output_columns(response, dofs, extra=None) -> tuple[list[str], np.ndarray]:
+    """Header t,u1..,v1..,a1.. (1-based dof numbers), then any `extra` quantities
+    (name -> (n_dof, n_t), e.g. a_abs1..), and the matching (n_t, columns) data."""
     header = ["t"]
     columns = [response.t]
-    for quantity in "uva":
-        values = getattr(response, quantity)
+    quantities = {q: getattr(response, q) for q in "uva"} | dict(extra or {})
+    for quantity, values in quantities.items():
         header += [f"{quantity}{d + 1}" for d in dofs]
         columns += [values[d] for d in dofs]
     return header, np.column_stack(columns)
@@ -658,9 +659,11 @@ def write_all(writers) -> None:
             temporary.unlink(missing_ok=True)
 
 
-def write_response(path: Path, response, dofs) -> None:
-    """The response as CSV (header t,u1..,v1..,a1.., full precision) or NPZ, by suffix."""
+def write_response(path: Path, response, dofs, extra=None) -> None:
+    """The response as CSV (header t,u1..,v1..,a1.., then `extra` such as a_abs1.., full
+    precision) or NPZ, by suffix."""
     if path.suffix.lower() == ".npz":
+        arrays = {name: values[dofs] for name, values in (extra or {}).items()}
         with open(path, "wb") as handle:
             np.savez(
                 handle,
@@ -670,7 +673,8 @@ def write_response(path: Path, response, dofs) -> None:
                 a=response.a[dofs],
                 dofs=np.array(dofs) + 1,
                 method=np.array(response.method),
+                **arrays,
             )
         return
-    header, data = output_columns(response, dofs)
+    header, data = output_columns(response, dofs, extra)
     np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
