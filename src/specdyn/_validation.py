@@ -194,3 +194,13 @@ def flag(value: object, name: str) -> bool:
     if not isinstance(value, (bool, np.bool_)):
         raise ValueError(f"`{name}` must be True or False; got {value!r}")
     return bool(value)
+
+
+def influence_vector(direction, n_dof: int) -> NDArray[np.float64]:
+    """The influence vector r of a ground motion: `direction` (n_dof,), ones by default."""
+    if direction is None:
+        return np.ones(n_dof)
+    r = as_finite_array(direction, "direction")
+    if r.shape != (n_dof,):
+        raise ValueError(f"`direction` has shape {r.shape}; expected ({n_dof},)")
+    return r

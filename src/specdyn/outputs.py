@@ -50,13 +50,7 @@ def ground_motion_outputs(
     record = check.as_finite_array(ag, "ag")
     if record.shape != response.t.shape:
         raise ValueError(f"`ag` has shape {record.shape}; expected {response.t.shape}")
-    r = (
-        np.ones(system.n_dof)
-        if direction is None
-        else check.as_finite_array(direction, "direction")
-    )
-    if r.shape != (system.n_dof,):
-        raise ValueError(f"`direction` has shape {r.shape}; expected ({system.n_dof},)")
+    r = check.influence_vector(direction, system.n_dof)
     u, v, a = response.u, response.v, response.a
     a_abs = a + r[:, None] * record[None, :]
     base_shear = r @ (system.K @ u + system.C @ v)

@@ -444,13 +444,7 @@ class System:
         -------
         factors, effective_masses : ndarrays (n_modes,)
         """
-        r = (
-            np.ones(self.n_dof)
-            if direction is None
-            else check.as_finite_array(direction, "direction")
-        )
-        if r.shape != (self.n_dof,):
-            raise ValueError(f"`direction` has shape {r.shape}; expected ({self.n_dof},)")
+        r = check.influence_vector(direction, self.n_dof)
         factors = self.modes.shapes.T @ (self.M @ r)
         return factors, factors**2
 
