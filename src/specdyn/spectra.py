@@ -22,7 +22,7 @@ from specdyn._blas import gemm_into
 from specdyn.sam.formulas import free_response_matrix
 from specdyn.sam.grid import Grid
 from specdyn.sam.modes import SecondOrderModes
-from specdyn.sam.plans import second_order_plan
+from specdyn.sam.plans import PLANS, second_order_plan
 from specdyn.sam.second_order import add_second_order
 from specdyn.sam.spectrum import Spectrum
 
@@ -33,9 +33,11 @@ MAX_PHASE_STEP = 1.0
 #: A piece is searched for an interior peak when one of its ends is at least this fraction
 #: of the largest sample.
 SCREEN = 0.8
-#: At most this many safeguarded Newton steps on the exact derivative (they stop when the
-#: root is found to 1e-13 of the piece).
-MAX_NEWTON_STEPS = 60
+#: The root of the derivative is found to this fraction of the piece: at an extremum the
+#: value's error is quadratic in the root's, (w h ROOT_TOLERANCE)^2 / 2 < 1e-14.
+ROOT_TOLERANCE = 1e-7
+#: At most this many safeguarded Newton steps on the exact derivative.
+MAX_NEWTON_STEPS = 40
 
 
 @dataclass(frozen=True, repr=False)
@@ -140,6 +142,10 @@ def response_spectrum(
     by Newton's method, so that the peaks are those of the continuous response, not of its
     samples.
 
+    The oscillators' SAM plans (per mode and bin factors on the record's grid) are kept in
+    the SAM's bounded plan cache, so that the next record of the same length and step (a
+    suite of records) only reads them.
+
     Examples
     --------
     >>> import numpy as np, specdyn as sd
@@ -210,11 +216,18 @@ def _oscillator_states(record, dt, omega, c, interpolation):
     padded = np.zeros(size)
     padded[:n] = -record
     padded[n:] = -record[-1]  # held after the record: no jump within it
-    grid = Grid.build(size, dt)
     m = omega.size
-    modes = SecondOrderModes(np.eye(m), omega, c)
     reading = "holds" if interpolation == "foh" else interpolation
-    plan = second_order_plan(modes, grid, reading)
+    # the plans of a set of oscillators on a grid are kept like any SAM plan: the next
+    # record of the same length (a suite of records) only reads them
+    owner = ("oscillators", omega.tobytes(), c.tobytes())
+
+    def build():
+        grid = Grid.build(size, dt)
+        modes = SecondOrderModes(np.eye(m), omega, c)
+        return grid, modes, second_order_plan(modes, grid, reading)
+
+    grid, modes, plan = PLANS.get((owner, size, dt, reading), build)
     times = dt * np.arange(size)
     spectrum = _OscillatorSpectrum(
         grid, times, padded[None, None, :], interpolation, None, np.arange(m), None
@@ -326,7 +339,7 @@ def _derivative(x, g, slope, h, omega, c, osc, piece, which, end):
 def _interior_extrema(x, g, slope, h, omega, c, osc, piece, which, dy_start, dy_end):
     """y at the root of y' inside each (oscillator, piece): Newton on the exact state,
     safeguarded by bisection of the bracket on which y' changes sign, from the chord's root;
-    each pair stops when its root is known to 1e-13 of the piece."""
+    each pair stops when its root is known to ROOT_TOLERANCE of the piece."""
     w, cc = omega[osc], c[osc]
     x0 = x[osc, :, piece]  # (pairs, 2)
     g0, dg = g[piece], slope[piece]
@@ -344,7 +357,7 @@ def _interior_extrema(x, g, slope, h, omega, c, osc, piece, which, dy_start, dy_
             newton = s[k] - dy / ddy
         inside = np.isfinite(newton) & (newton > low[k]) & (newton < high[k])
         moved = np.where(inside, newton, 0.5 * (low[k] + high[k]))
-        converged = (np.abs(moved - s[k]) <= 1e-13 * h) | (dy == 0)
+        converged = (np.abs(moved - s[k]) <= ROOT_TOLERANCE * h) | (dy == 0)
         s[k] = moved
         active = k[~converged]
         if active.size == 0:
