@@ -33,10 +33,8 @@ def interpolation_option(valid: tuple[str, ...], default: str | None) -> Option:
 
 def validated(method: str, declared: tuple[Option, ...], given: dict) -> dict:
     """The options of `method`: defaults for those not given, every value checked."""
-    names = {option.name for option in declared}
     check.check_options(method, given, tuple(option.name for option in declared))
     return {
         option.name: option.check(given[option.name]) if option.name in given else option.default
         for option in declared
-        if option.name in names
     }

@@ -62,8 +62,9 @@ class Response:
         return self.u.shape[0] if self.u.ndim == 3 else None
 
     def with_info(self, info: dict) -> "Response":
-        """The same response with `info`'s keys added to (and first in) its info."""
-        return Response(self.t, self.u, self.v, self.a, self.method, {**info, **self.info, **info})
+        """The same response with `info`'s keys first in its info, their values winning."""
+        rest = {key: value for key, value in self.info.items() if key not in info}
+        return Response(self.t, self.u, self.v, self.a, self.method, {**info, **rest})
 
     def select(self, dofs) -> "Response":
         """The response at the given 0-based dofs only (None: unchanged)."""

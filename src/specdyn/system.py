@@ -619,11 +619,10 @@ def _diagonalise_in_repeated_groups(omega2, shapes, modal_c):
 
 def _lumped(M):
     """A 1-D mass (lumped masses, one per dof) as the diagonal matrix it stands for."""
-    if scipy.sparse.issparse(M) or M is None:
-        return M
-    array = np.asarray(M) if not np.iscomplexobj(M) else M
-    if isinstance(array, np.ndarray) and array.ndim == 1 and array.size > 1:
-        return np.diag(check.as_finite_array(array, "M"))
+    if scipy.sparse.issparse(M) or M is None or np.iscomplexobj(M):
+        return M  # checked, and refused where wrong, by the matrix checks
+    if np.ndim(M) == 1 and np.size(M) > 1:
+        return np.diag(check.as_finite_array(M, "M"))
     return M
 
 
