@@ -18,13 +18,12 @@ import scipy.fft
 from numpy.typing import ArrayLike, NDArray
 
 from specdyn import _validation as check
-from specdyn._blas import gemm_into
 from specdyn.sam.formulas import free_response_matrix
 from specdyn.sam.grid import Grid
 from specdyn.sam.modes import SecondOrderModes
 from specdyn.sam.plans import PLANS, second_order_plan
 from specdyn.sam.second_order import add_second_order
-from specdyn.sam.spectrum import Spectrum
+from specdyn.sam.spectrum import Spectrum, add_modes
 
 #: Readings of the record for which the spectrum is exact between samples.
 SPECTRUM_INTERPOLATIONS = ("foh", "zoh")
@@ -200,12 +199,8 @@ class _OscillatorSpectrum(Spectrum):
     def finish_states(self):
         u, v = scipy.fft.irfft(self.uv, n=self.n, axis=-1, workers=self.workers, overwrite_x=True)
         for rows, q, q_dot, _ in self.extras:  # rows: columns of the identity
-            gemm_into(
-                u.reshape(u.shape[0], -1), rows, np.ascontiguousarray(q).reshape(q.shape[0], -1)
-            )
-            gemm_into(
-                v.reshape(v.shape[0], -1), rows, np.ascontiguousarray(q_dot).reshape(q.shape[0], -1)
-            )
+            add_modes(u, rows, q)
+            add_modes(v, rows, q_dot)
         return u[:, 0], v[:, 0]
 
 

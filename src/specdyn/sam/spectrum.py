@@ -246,10 +246,10 @@ class Spectrum:
             a = scipy.fft.irfft(a, n=self.n, axis=-1, workers=self.workers, overwrite_x=True)
             self.a = None
         for rows, q, q_dot, q_ddot in self.extras:  # (r, batch, n_t) modal time series
-            _add_modes(u, rows, q)
-            _add_modes(v, rows, q_dot)
+            add_modes(u, rows, q)
+            add_modes(v, rows, q_dot)
             if a is not None:
-                _add_modes(a, rows, q_ddot)
+                add_modes(a, rows, q_ddot)
         if a is None:
             # the equation of motion at the samples, in physical coordinates (all dofs here)
             f = np.moveaxis(self.f, 0, 1)
@@ -260,7 +260,7 @@ class Spectrum:
         return tuple(np.moveaxis(x, 0, 1) for x in (u, v, a))
 
 
-def _add_modes(out, rows, modal):
+def add_modes(out, rows, modal):
     """out (n_out, batch, n) += rows (n_out, r) @ modal (r, batch, n), in place."""
     r = modal.shape[0]
     gemm_into(out.reshape(out.shape[0], -1), rows, np.ascontiguousarray(modal).reshape(r, -1))
