@@ -247,3 +247,55 @@ def _parabola_peak(y):
         if denominator < 0:
             return mid - 0.125 * (right - left) ** 2 / denominator
     return y[k]
+
+
+def maxwell_state_space(M, C, K, terms):
+    """x = [u, v, z_1, ..., z_m] with a full n-vector z_j per Maxwell term (K_j, tau_j):
+    tau_j z_j' = u - z_j, force K_j (u - z_j) on the structure (no reduction to a rank)."""
+    M, C, K = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (M, C, K))
+    n, m = M.shape[0], len(terms)
+    Minv = np.linalg.inv(M)
+    size = 2 * n + m * n
+    A = np.zeros((size, size))
+    A[:n, n : 2 * n] = np.eye(n)
+    A[n : 2 * n, :n] = -Minv @ (K + sum(Kj for Kj, _ in terms))
+    A[n : 2 * n, n : 2 * n] = -Minv @ C
+    for j, (Kj, tau) in enumerate(terms):
+        block = slice(2 * n + j * n, 2 * n + (j + 1) * n)
+        A[n : 2 * n, block] = Minv @ Kj
+        A[block, :n] = np.eye(n) / tau
+        A[block, block] = -np.eye(n) / tau
+    B = np.zeros((size, n))
+    B[n : 2 * n] = Minv
+    return A, B
+
+
+def lsim_maxwell(M, C, K, terms, t, samples, u0, v0, interp=True):
+    """u, v of a system with Maxwell terms by lsim on `maxwell_state_space`, relaxed at u0
+    (every z_j starts at u0); samples at times `t` (need not be equally spaced)."""
+    A, B = maxwell_state_space(M, C, K, terms)
+    n = np.atleast_2d(M).shape[0]
+    x0 = np.concatenate([u0, v0] + [u0] * len(terms))
+    sys = scipy.signal.StateSpace(A, B, np.eye(A.shape[0]), np.zeros((A.shape[0], n)))
+    _, y, _ = scipy.signal.lsim(sys, np.atleast_2d(samples).T, t - t[0], X0=x0, interp=interp)
+    return y[:, :n].T, y[:, n : 2 * n].T
+
+
+def expm_maxwell_piecewise_linear(M, C, K, terms, times, values, u0, v0):
+    """u at `times` (increasing) for a force linear between consecutive `times`: each
+    segment by the exponential of [[A, B, 0], [0, 0, I], [0, 0, 0]] acting on the state, the
+    force and its slope (`maxwell_state_space`, relaxed at u0)."""
+    A, B = maxwell_state_space(M, C, K, terms)
+    size, n = A.shape[0], B.shape[1]
+    augmented = np.zeros((size + 2 * n, size + 2 * n))
+    augmented[:size, :size] = A
+    augmented[:size, size : size + n] = B
+    augmented[size : size + n, size + n :] = np.eye(n)
+    x = np.concatenate([u0, v0] + [u0] * len(terms))
+    out = [x[:n]]
+    for i in range(times.size - 1):
+        h = times[i + 1] - times[i]
+        slope = (values[:, i + 1] - values[:, i]) / h
+        x = (scipy.linalg.expm(augmented * h) @ np.concatenate([x, values[:, i], slope]))[:size]
+        out.append(x[:n])
+    return np.array(out).T

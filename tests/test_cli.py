@@ -195,7 +195,7 @@ def test_progress_on_a_terminal_and_quiet(examples, capsys, monkeypatch):
 def test_info(examples, capsys):
     code, out, _ = run(["info", examples / "frame-elcentro.toml"], capsys)
     assert code == 0
-    assert "3 dof, damping classical, 0 rigid-body mode(s)" in out
+    assert "3 dof, viscous damping classical, 0 rigid-body mode(s)" in out
     assert "18.5167" in out and "2.94702" in out  # rad/s and Hz of mode 1
     assert "Nyquist frequency pi/dt = 157.08 rad/s" in out
     assert "decays to" in out

@@ -120,6 +120,25 @@ def build_parser() -> argparse.ArgumentParser:
     spectrum.add_argument("--quiet", action="store_true", help="print nothing but errors")
     spectrum.set_defaults(run=run_spectrum)
 
+    frf = commands.add_parser(
+        "frf",
+        help="frequency response functions H(iw) = D(iw)^-1 of a model (any damping, memory)",
+        description="Receptance H(iw) = D(iw)^-1 of the model's system, with its memory "
+        "terms: magnitude [length/force] and phase [deg] of every entry H_ij against frequency "
+        "in Hz. CSV columns: f [Hz], then |H_ij| and phase_ij for i, j = 1..n. The range is "
+        "from the modes by default (a decade below the lowest to twice the highest).",
+    )
+    frf.add_argument("model", type=Path, metavar="MODEL.toml", help="the model file")
+    frf.add_argument("--fmin", type=float, metavar="HZ", help="lowest frequency (Hz)")
+    frf.add_argument("--fmax", type=float, metavar="HZ", help="highest frequency (Hz)")
+    frf.add_argument(
+        "--points", type=int, default=400, metavar="N", help="log-spaced frequencies (400)"
+    )
+    frf.add_argument("--out", type=Path, metavar="FILE", help="CSV output (default frf.csv)")
+    frf.add_argument("--plot", type=Path, metavar="FILE", help="PNG/PDF/SVG Bode plot")
+    frf.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    frf.set_defaults(run=run_frf)
+
     info = commands.add_parser(
         "info",
         help="describe a model: modes, damping, and advice on dt and period",
@@ -364,6 +383,71 @@ def run_spectrum(args: argparse.Namespace) -> int:
         print(
             f"spectrum: {result.periods.size} periods x {result.damping.size} damping -> {written}"
         )
+    return 0
+
+
+def frf_frequencies(system, fmin, fmax, points):
+    """Log-spaced frequencies in Hz: the given range, or from the modes."""
+    import numpy as np
+
+    omega = system.modes.omega
+    elastic = omega[omega > 0]
+    low_default = elastic.min() / (2 * np.pi) / 10 if elastic.size else 0.01
+    high_default = 2 * elastic.max() / (2 * np.pi) if elastic.size else 100.0
+    low = low_default if fmin is None else fmin
+    high = high_default if fmax is None else fmax
+    if not (np.isfinite(low) and np.isfinite(high) and 0 < low < high):
+        raise UsageError(f"--fmin/--fmax: need 0 < fmin < fmax; got {low!r} and {high!r}")
+    if points < 2:
+        raise UsageError(f"--points: need at least 2; got {points}")
+    return np.geomspace(low, high, points)
+
+
+def run_frf(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from specdyn import io
+
+    system = io.read_system_file(args.model)
+    hz = frf_frequencies(system, args.fmin, args.fmax, args.points)
+    H = system.frf(2 * np.pi * hz).reshape(hz.size, system.n_dof, system.n_dof)
+    output = args.out or Path("frf.csv")
+    if output.suffix.lower() != ".csv":
+        raise UsageError(f"{output}: the file name must end in .csv")
+    n = system.n_dof
+    pairs = [(i, j) for i in range(n) for j in range(n)]
+    header = ",".join(
+        ["f [Hz]"] + [f"|H{i + 1}{j + 1}|,phase{i + 1}{j + 1} [deg]" for i, j in pairs]
+    )
+    columns = [hz]
+    for i, j in pairs:
+        columns += [np.abs(H[:, i, j]), np.degrees(np.angle(H[:, i, j]))]
+
+    def write_csv(target: Path) -> None:
+        np.savetxt(
+            target, np.column_stack(columns), delimiter=",", header=header, comments="", fmt="%.17g"
+        )
+
+    writers = [(output, write_csv)]
+    if args.plot is not None:
+        if args.plot.suffix.lower() not in (".png", ".pdf", ".svg"):
+            raise UsageError(f"{args.plot}: the file name must end in .png, .pdf or .svg")
+
+        def write_figure(target: Path) -> None:
+            from specdyn.plotting import plot_frf, _pyplot
+
+            plt = _pyplot()
+            fig = plot_frf(hz, H)
+            try:
+                fig.savefig(target, dpi=110, format=args.plot.suffix[1:].lower())
+            finally:
+                plt.close(fig)
+
+        writers.append((args.plot, write_figure))
+    io.write_all(writers)
+    if not args.quiet:
+        written = ", ".join(str(p) for p, _ in writers)
+        print(f"frf: {n} x {n} entries at {hz.size} frequencies -> {written}")
     return 0
 
 

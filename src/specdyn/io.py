@@ -29,7 +29,7 @@ class InputError(ValueError):
 
 
 SECTIONS = {
-    "system": {"mass", "stiffness", "damping", "modes", "cutoff"},
+    "system": {"mass", "stiffness", "damping", "modes", "cutoff", "memory"},
     "initial": {"displacement", "velocity"},
     "load": {"file", "piecewise", "ground", "direction", "column", "scale", "dt"},
     "analysis": {"method", "interpolation", "dt", "duration"},
@@ -65,9 +65,7 @@ class Model:
     drifts: bool = False
 
 
-def read_model(path: str | os.PathLike) -> Model:
-    """Read and check a model file (see the README for the format)."""
-    path = Path(path)
+def _read_document(path: Path) -> dict:
     name = str(path)
     if not path.is_file():
         raise InputError(f"{name}: model file not found")
@@ -79,6 +77,21 @@ def read_model(path: str | os.PathLike) -> Model:
     except UnicodeDecodeError as exc:
         raise InputError(f"{name}: not valid TOML: {exc}") from None
     _check_keys(document, name)
+    return document
+
+
+def read_system_file(path: str | os.PathLike) -> System:
+    """The [system] of a model file only (no load needed), e.g. for its FRF."""
+    path = Path(path)
+    document = _read_document(path)
+    return _read_system(document["system"], path.resolve().parent, str(path))
+
+
+def read_model(path: str | os.PathLike) -> Model:
+    """Read and check a model file (see the README for the format)."""
+    path = Path(path)
+    name = str(path)
+    document = _read_document(path)
     folder = path.resolve().parent
     system = _read_system(document.get("system"), folder, name)
     n = system.n_dof
@@ -206,7 +219,78 @@ def _check_keys(document: dict, name: str) -> None:
         raise InputError(f"{name}: missing section [system]")
 
 
+#: The keys of each [[system.memory]] table, by kind.
+MEMORY_KEYS = {
+    "maxwell": {"tau"},
+    "fractional": {"tau", "alpha"},
+    "hysteretic": {"eta", "band"},
+}
+
+
 def _read_system(table: dict, folder: Path, name: str) -> System:
+    system = _read_viscous_system(table, folder, name)
+    if "memory" not in table:
+        return system
+    terms = _read_memory(table["memory"], folder, name)
+    try:
+        with_memory = System(system.M, system.C, system.K, memory=terms)
+    except ValueError as exc:
+        raise InputError(f"{name}: [[system.memory]]: {_plain(exc)}") from None
+    with_memory.rayleigh_coefficients = getattr(system, "rayleigh_coefficients", None)
+    return with_memory
+
+
+def _read_memory(entries, folder: Path, name: str) -> list:
+    """The [[system.memory]] tables: kind, stiffness (a matrix or a file) and its numbers."""
+    from specdyn.memory import Fractional, Hysteretic, Maxwell
+
+    if not isinstance(entries, list) or not all(isinstance(x, dict) for x in entries):
+        raise InputError(f"{name}: [system] memory must be [[system.memory]] tables")
+    terms = []
+    for j, entry in enumerate(entries):
+        where = f"{name}: [[system.memory]] {j + 1}"
+        kind = entry.get("kind")
+        if kind not in MEMORY_KEYS:
+            raise InputError(
+                f"{where}: kind must be one of {', '.join(map(repr, MEMORY_KEYS))}; got {kind!r}"
+            )
+        allowed = {"kind", "stiffness"} | MEMORY_KEYS[kind]
+        unknown = sorted(set(entry) - allowed)
+        missing = sorted(allowed - set(entry))
+        if unknown or missing:
+            problem = f"unknown key(s) {unknown}" if unknown else f"missing key(s) {missing}"
+            raise InputError(f"{where} ({kind}): {problem} (keys: {', '.join(sorted(allowed))})")
+        stiffness = read_matrix(entry["stiffness"], folder, f"{where} stiffness")
+        try:
+            if kind == "maxwell":
+                terms.append(Maxwell(stiffness, _number(entry["tau"], f"{where} tau")))
+            elif kind == "fractional":
+                terms.append(
+                    Fractional(
+                        stiffness,
+                        _number(entry["tau"], f"{where} tau"),
+                        _number(entry["alpha"], f"{where} alpha"),
+                    )
+                )
+            else:
+                band = entry["band"]
+                if not (isinstance(band, list) and len(band) == 2):
+                    raise InputError(f"{where} band: needs [w_lo, w_hi] in rad/s; got {band!r}")
+                terms.append(
+                    Hysteretic(
+                        stiffness,
+                        _number(entry["eta"], f"{where} eta"),
+                        tuple(_number(x, f"{where} band") for x in band),
+                    )
+                )
+        except InputError:
+            raise
+        except ValueError as exc:
+            raise InputError(f"{where}: {exc}") from None
+    return terms
+
+
+def _read_viscous_system(table: dict, folder: Path, name: str) -> System:
     for key in ("mass", "stiffness"):
         if key not in table:
             raise InputError(f"{name}: [system] needs {key!r}")

@@ -44,6 +44,7 @@ def solve_modal(
     ValueError
         If the damping is not classical (use "sam" or "statespace").
     """
+    system.refuse_memory("modal")
     modes = system.modes
     if not modes.classical:
         raise ValueError(

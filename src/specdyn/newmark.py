@@ -62,6 +62,7 @@ def solve_newmark(
     beta, gamma : float
         Newmark's parameters (beta > 0, gamma >= 0).
     """
+    system.refuse_memory("newmark")
     M, C, K = system.M, system.C, system.K
     f = load.at(t)
     sparse = scipy.sparse.issparse(M)

@@ -53,7 +53,11 @@ def ground_motion_outputs(
     r = check.influence_vector(direction, system.n_dof)
     u, v, a = response.u, response.v, response.a
     a_abs = a + r[:, None] * record[None, :]
-    base_shear = r @ (system.K @ u + system.C @ v)
+    if system.memory:
+        # the memory terms' forces too: from equilibrium, r^T (K u + C v + p) = -r^T M a_abs
+        base_shear = -(r @ (system.M @ a_abs))
+    else:
+        base_shear = r @ (system.K @ u + system.C @ v)
     drift = np.diff(u, axis=0, prepend=0.0)
     return {"a_abs": a_abs, "base_shear": np.asarray(base_shear), "drift": drift}
 

@@ -61,3 +61,25 @@ def plot_comparison(panels, path, title):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_frf(hz, H):
+    """A Bode plot of every entry H_ij: magnitude (log-log) and phase (deg) against Hz."""
+    import numpy as np
+
+    plt = _pyplot()
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
+    n = H.shape[-1]
+    for i in range(n):
+        for j in range(i, n) if n > 1 else range(1):
+            entry = H[:, i, j]
+            top.loglog(hz, np.abs(entry), label=f"H{i + 1}{j + 1}")
+            bottom.semilogx(hz, np.degrees(np.angle(entry)))
+    top.set_ylabel("|H| [length/force]")
+    bottom.set_ylabel("phase [deg]")
+    bottom.set_xlabel("frequency [Hz]")
+    top.legend(fontsize="small", ncol=2)
+    for ax in (top, bottom):
+        ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    return fig

@@ -26,6 +26,9 @@ def solve_statespace(
 ) -> Response:
     """Exact response of ``x' = A x + B f`` for any damping, by matrix exponentials.
 
+    Rational memory terms (Maxwell, Hysteretic) are in the state: one internal variable per
+    Maxwell branch (see `specdyn.System.state_matrices`); non-rational ones are refused.
+
     Over each interval on which the force is linear the state advances by
     ``Phi x + Gamma0 f_a + Gamma1 (f_b - f_a)``, all from one matrix exponential of an
     augmented matrix (the discretisation behind ``scipy.signal.lsim``); the input terms of
@@ -40,7 +43,7 @@ def solve_statespace(
     """
     linear, interpolation = held_piecewise_linear(load, t, interpolation)
     A, B = system.state_matrices
-    x0 = np.concatenate([u0, v0])[np.newaxis, :]
+    x0 = system.initial_state(u0, v0)[np.newaxis, :]
     states = propagate_piecewise_linear(
         A[np.newaxis],
         B[np.newaxis],
@@ -50,7 +53,5 @@ def solve_statespace(
         lambda times: linear.at(times)[np.newaxis],
         linear.breakpoints,
     )[0]
-    n = system.n_dof
-    u, v = states[:n], states[n:]
-    a = system.acceleration(load.at(t), u, v)
+    u, v, a = system.from_states(states, load.at(t))
     return Response(t, u, v, a, "statespace", {"interpolation": interpolation})

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import weakref
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -15,6 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from specdyn import _validation as check
 from specdyn._blas import gemm_into, matmul_new
+from specdyn.memory import Branches, MemoryTerm, checked_terms, evaluate_terms, rational_branches
 
 #: Damping is classical when the modal damping Phi^T C Phi, in a basis of real modes chosen
 #: within each group of repeated frequencies, is diagonal: its off-diagonal part (symmetric
@@ -69,6 +71,14 @@ class System:
         Mass (symmetric positive definite), damping (any real matrix: non-symmetric
         gyroscopic or other damping is allowed) and stiffness (symmetric positive
         semi-definite) matrices. Three scalars make a 1-dof system.
+    modes, cutoff : int or float, optional
+        Keep the lowest `modes` modes, or those up to `cutoff` rad/s (large sparse models).
+    memory : sequence of memory terms, optional
+        Frequency-dependent terms ``g_j(s) K_j`` (`Maxwell`, `Fractional`, `Hysteretic`,
+        `FrequencyDependent`): the dynamic stiffness is then
+        ``D(s) = s^2 M + s C + K + sum_j g_j(s) K_j``. The initial conditions are "relaxed
+        at u0": the structure was held at u0 until every memory relaxed, and is released at
+        t0 with velocity v0 (for a Maxwell branch: its internal variable starts at u0).
 
     Raises
     ------
@@ -94,6 +104,7 @@ class System:
         *,
         modes: int | None = None,
         cutoff: float | None = None,
+        memory: Sequence[MemoryTerm] | MemoryTerm | None = None,
     ) -> None:
         self._register()
         self.truncated = modes is not None or cutoff is not None
@@ -104,6 +115,12 @@ class System:
             self.M, self.C, self.K = _sparse_matrices(M, C, K)
             if self.truncated:
                 self._mode_request = _mode_request(modes, cutoff, self.M.shape[0])
+                if memory:
+                    raise ValueError(
+                        "`memory` terms need the full matrices; build the System without "
+                        "modes= or cutoff="
+                    )
+            self.memory = checked_terms(memory, self.M.shape[0])
             return
         M = _lumped(M)
         mass, damping, stiffness = (
@@ -122,6 +139,7 @@ class System:
         for matrix in (mass, damping, stiffness):  # private copies (square_matrix copies)
             matrix.setflags(write=False)
         self.M, self.C, self.K = mass, damping, stiffness
+        self.memory = checked_terms(memory, mass.shape[0])
 
     def dense(self, what: str) -> tuple[NDArray[np.float64], ...]:
         """M, C, K as dense arrays (private, read-only), for `what` needs them; a sparse
@@ -152,12 +170,98 @@ class System:
 
     def __getstate__(self) -> dict:
         # the matrices only: modes and plans are rebuilt where they are needed
-        keep = ("M", "C", "K", "truncated", "sparse", "_mode_request", "rayleigh_coefficients")
+        keep = (
+            "M", "C", "K", "memory", "truncated", "sparse", "_mode_request",
+            "rayleigh_coefficients",
+        )
         return {name: value for name, value in self.__dict__.items() if name in keep}
 
     def __setstate__(self, state: dict) -> None:
+        state.setdefault("memory", ())
         self.__dict__.update(state)
         self._register()
+
+    # -- frequency-dependent terms --------------------------------------------------------
+
+    @property
+    def rational(self) -> bool:
+        """Whether every memory term is rational (Maxwell, Hysteretic): the system then has
+        a finite state space, solved exactly (no memory terms: True)."""
+        return all(term.rational for term in self.memory)
+
+    @property
+    def static_stiffness(self) -> NDArray[np.float64]:
+        """``D(0) = K + sum_j g_j(0) K_j``, the stiffness once every memory has relaxed."""
+        K = self.dense("the static stiffness")[2]
+        return K + sum((term.g0 * term.stiffness for term in self.memory), np.zeros_like(K))
+
+    def dynamic_stiffness(self, s: ArrayLike) -> NDArray[np.complex128]:
+        """``D(s) = s^2 M + s C + K + sum_j g_j(s) K_j`` at the complex values `s`.
+
+        Returns (len(s), n, n) for a 1-D `s`, (n, n) for a scalar; for one dof the matrix
+        axes are dropped ((len(s),) or a scalar).
+        """
+        values = np.asarray(s, dtype=complex)
+        if values.ndim > 1:
+            raise ValueError(f"`s` must be a scalar or 1-D; got shape {values.shape}")
+        if not np.all(np.isfinite(values)):
+            raise ValueError("`s` contains NaN or inf")
+        points = np.atleast_1d(values)
+        M, C, K = self.dense("the dynamic stiffness")
+        D = points[:, None, None] ** 2 * M + points[:, None, None] * C + K
+        for term, g in zip(self.memory, evaluate_terms(self.memory, points)):
+            D += g[:, None, None] * term.stiffness
+        if self.n_dof == 1:
+            D = D[:, 0, 0]
+        return D if values.ndim else D[0]
+
+    def frf(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """The receptance ``H(i w) = D(i w)^-1`` at the angular frequencies `omega` (rad/s):
+        (len(omega), n, n), or (len(omega),) for one dof; a scalar `omega` drops that axis.
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> H = sd.System(1.0, 0.0, 4.0).frf([0.0, 1.0])
+        >>> H.real.round(6).tolist()
+        [0.25, 0.333333]
+        """
+        w = check.as_finite_array(omega, "omega")
+        if w.ndim > 1:
+            raise ValueError(f"`omega` must be a scalar or 1-D; got shape {w.shape}")
+        D = self.dynamic_stiffness(1j * np.atleast_1d(w))
+        H = 1.0 / D if self.n_dof == 1 else np.linalg.inv(D)
+        return H if w.ndim else H[0]
+
+    @cached_property
+    def branches(self) -> Branches:
+        """The Maxwell branches of the rational memory terms (physical coordinates)."""
+        return rational_branches(self.memory)
+
+    def initial_state(self, u0: NDArray[np.float64], v0: NDArray[np.float64]):
+        """The first-order state ``[u0, v0, y0]`` relaxed at u0 (each internal variable of a
+        Maxwell branch at ``V_b^T u0``): (2 n + r,) for (n,) vectors."""
+        internal = [vectors.T @ u0 for vectors in self.branches.vectors]
+        return np.concatenate([u0, v0, *internal])
+
+    def from_states(self, states: NDArray[np.float64], f: NDArray[np.float64]):
+        """u, v and a = v' (each (n, n_t)) from first-order states (2 n + r, n_t) and the
+        force (n, n_t) at the same times."""
+        n = self.n_dof
+        u, v = states[:n], states[n : 2 * n]
+        if not self.memory:
+            return u, v, self.acceleration(f, u, v)
+        A, B = self.state_matrices
+        return u, v, A[n : 2 * n] @ states + B[n : 2 * n] @ f
+
+    def refuse_memory(self, method: str) -> None:
+        """A clear error for a method that does not take memory terms."""
+        if self.memory:
+            works = "'sam' or 'statespace'" if self.rational else "'sam'"
+            raise ValueError(
+                f"method {method!r} does not take memory (frequency-dependent) terms; "
+                f"use method {works}"
+            )
 
     @classmethod
     def rayleigh(
@@ -454,7 +558,8 @@ class System:
         factors, effective = self.participation()
         total = float(np.ones(self.n_dof) @ (self.M @ np.ones(self.n_dof)))
         lines = [
-            f"{self.n_dof} dof, damping {'classical' if modes.classical else 'non-classical'}, "
+            f"{self.n_dof} dof, viscous damping "
+            f"{'classical' if modes.classical else 'non-classical'}, "
             f"{self.n_rigid_modes} rigid-body mode(s)",
             f"modes used by the modal methods: {self.truncation}",
             "mode  omega [rad/s]   f [Hz]        zeta (modal)  participation  eff. mass (% of total)",
@@ -470,21 +575,54 @@ class System:
             lines.append(
                 f"Rayleigh damping C = alpha M + beta K: alpha = {alpha:.6g}, beta = {beta:.6g}"
             )
-        if not modes.classical:
+        if self.memory:
+            kind = "rational: solved exactly" if self.rational else "non-rational"
+            lines.append(f"memory terms ({kind}; the modes above are those of K and M):")
+            lines += [f"  {j + 1}. {term!r}" for j, term in enumerate(self.memory)]
+        elif not modes.classical:
             lines.append("state-space eigenvalues (non-classical damping):")
             lines += [f"  {value:.6g}" for value in self.state_eigenvalues if value.imag >= 0]
         return "\n".join(lines)
 
     @cached_property
     def state_matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(A, B)`` of the first-order form ``x' = A x + B f`` with ``x = [u; v]``."""
+        """``(A, B)`` of the first-order form ``x' = A x + B f`` with ``x = [u; v]``, and
+        with rational memory terms ``x = [u; v; y_1; ...]``: each Maxwell branch
+        ``S_b = V_b diag(k_b) V_b^T`` adds internal variables ``tau_b y_b' = V_b^T u - y_b``
+        and the force ``V_b diag(k_b) (V_b^T u - y_b)``."""
         self._require_full("the first-order form")
+        if not self.rational:
+            raise ValueError(
+                "`system` has non-rational memory terms (Fractional, FrequencyDependent): "
+                "it has no finite first-order form; use method 'sam' with interpolation "
+                "'foh', 'zoh' or 'exact'"
+            )
         n = self.n_dof
         M, C, K = self.dense("the first-order form")
-        minv_k = np.linalg.solve(M, K)
-        minv_c = np.linalg.solve(M, C)
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-minv_k, -minv_c]])
-        B = np.vstack([np.zeros((n, n)), np.linalg.inv(M)])
+        branches = self.branches
+        r = branches.size
+        stiff = K.copy()
+        couple = np.zeros((n, r))
+        relax = np.zeros((r, n))
+        decay = np.zeros(r)
+        start = 0
+        for vectors, k, tau in zip(branches.vectors, branches.stiffness, branches.taus):
+            stop = start + k.size
+            stiff += (vectors * k) @ vectors.T
+            couple[:, start:stop] = vectors * k
+            relax[start:stop] = vectors.T / tau
+            decay[start:stop] = 1.0 / tau
+            start = stop
+        factor = scipy.linalg.cho_factor(M)
+        A = np.zeros((2 * n + r, 2 * n + r))
+        A[:n, n : 2 * n] = np.eye(n)
+        A[n : 2 * n, :n] = -scipy.linalg.cho_solve(factor, stiff)
+        A[n : 2 * n, n : 2 * n] = -scipy.linalg.cho_solve(factor, C)
+        A[n : 2 * n, 2 * n :] = scipy.linalg.cho_solve(factor, couple)
+        A[2 * n :, :n] = relax
+        A[2 * n :, 2 * n :] = -np.diag(decay)
+        B = np.zeros((2 * n + r, n))
+        B[n : 2 * n] = scipy.linalg.cho_solve(factor, np.eye(n))
         A.setflags(write=False)
         B.setflags(write=False)
         return A, B
@@ -535,7 +673,11 @@ class System:
     def __repr__(self) -> str:
         kind = "classical" if self.is_classically_damped else "non-classical"
         kept = f", modes={self.modes.omega.size}" if self.truncated else ""
-        return f"System(n_dof={self.n_dof}, damping={kind}, rigid_modes={self.n_rigid_modes}{kept})"
+        memory = f", memory={len(self.memory)}" if self.memory else ""
+        return (
+            f"System(n_dof={self.n_dof}, damping={kind}, rigid_modes={self.n_rigid_modes}"
+            f"{kept}{memory})"
+        )
 
 
 def rayleigh_coefficients(first, second) -> tuple[float, float]:
@@ -558,6 +700,7 @@ _DERIVED = (
     "rigid_modes_free_of_damping",
     "state_eigenvalues",
     "state_matrices",
+    "branches",
     "_mass_inverse_products",
     "_state_products",
     "_dense",

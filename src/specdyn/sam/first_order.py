@@ -38,8 +38,10 @@ def add_first_order(
     resonant_drive = drive.transpose(0, 2, 1)[resonant]  # (pairs, batch)
     # the periodic part (0 at slow modes' bin 0 and at the resonant pairs: time domain)
     periodic = drive * plan.periodic[:, None, :]
-    size = 2 * e
-    z0 = np.concatenate([mu0 @ modes.shapes, mv0 @ modes.shapes], axis=-1)  # (batch, 2e)
+    size = lam.size
+    q0 = mu0 @ modes.shapes
+    # the state relaxed at u0: each internal variable at its branch's share of q0
+    z0 = np.concatenate([q0, mv0 @ modes.shapes, q0 @ modes.internal.T], axis=-1)  # (batch, s)
     # Eq. (57c, d): the value at t0 of z = V y is Re(V sum_n w_n Y_n) / N
     start = (spectrum.complex_value_at_t0(periodic) @ vectors.T).real
     constants = (z0 - start) @ modes.inverse.T  # (batch, 2e)
@@ -48,7 +50,7 @@ def add_first_order(
     if not spectrum.a_needed:
         # u = rows V[:e] (Y_periodic + c X), v likewise with V[e:]: one product each, over
         # the modes, of the per-case periodic spectra and the plan's transient DFTs X (eq. 46)
-        for quantity, part in (("u", vectors[:e]), ("v", vectors[e:])):
+        for quantity, part in (("u", vectors[:e]), ("v", vectors[e : 2 * e])):
             spectrum.add_spectra(
                 quantity,
                 spectrum.project(
@@ -60,12 +62,11 @@ def add_first_order(
         state = (vectors @ periodic.reshape(size, -1)).reshape(periodic.shape)
         transient = spectral_constants.T[:, :, None] * plan.transient[:, None, :]
         state += (vectors @ transient.reshape(size, -1)).reshape(transient.shape)
-        q, q_dot = state[:e], state[e:]
+        q, q_dot = state[:e], state[e : 2 * e]
         spectrum.add_spectra("u", spectrum.project(rows, q))
         spectrum.add_spectra("v", spectrum.project(rows, q_dot))
         q_ddot = spectrum.modal_force(modes.shapes.T)
-        q_ddot -= (modes.damping @ q_dot.reshape(e, -1)).reshape(q_dot.shape)
-        q_ddot -= (modes.omega**2)[:, None, None] * q
+        q_ddot += (modes.restoring @ state.reshape(size, -1)).reshape(q_ddot.shape)
         spectrum.add_spectra("a", spectrum.project(rows, q_ddot))
     if zero.any():
         # y' = lam y + g f with a constant mean drive g: y = c e^{lam t} + g t phi1(lam t)
@@ -77,18 +78,19 @@ def add_first_order(
         y = mean_drive.T[zero][:, :, None] * ramp[:, None, :]  # (slow, batch, n_t)
         y += constants.T[zero][:, :, None] * np.exp(slow_lam * tau)[:, None, :]
         z = (vectors[:, zero] @ y.reshape(y.shape[0], -1)).real.reshape(size, y.shape[1], n)
-        q_t, q_dot_t = z[:e], z[e:]
-        q_ddot_t = -(modes.damping @ q_dot_t.reshape(e, -1)).reshape(q_dot_t.shape)
-        q_ddot_t -= (modes.omega**2)[:, None, None] * q_t
-        spectrum.extras.append((rows, q_t, q_dot_t, q_ddot_t))
+        spectrum.extras.append(_time_domain_terms(rows, z, modes))
     if resonant.any():
         y = _resonant_complex_modes(spectrum, lam, resonant, resonant_drive)
         k = np.nonzero(resonant)[0]
-        z = np.einsum("sp,pbt->sbt", vectors[:, k], y).real  # (2e, batch, n_t)
-        q_t, q_dot_t = z[:e], z[e:]
-        q_ddot_t = -(modes.damping @ q_dot_t.reshape(e, -1)).reshape(q_dot_t.shape)
-        q_ddot_t -= (modes.omega**2)[:, None, None] * q_t
-        spectrum.extras.append((rows, q_t, q_dot_t, q_ddot_t))
+        z = np.einsum("sp,pbt->sbt", vectors[:, k], y).real  # (s, batch, n_t)
+        spectrum.extras.append(_time_domain_terms(rows, z, modes))
+
+
+def _time_domain_terms(rows, z, modes: FirstOrderModes):
+    """(rows, q, q', q'' without the force) of a modal state history z (s, batch, n_t)."""
+    e = modes.shapes.shape[1]
+    q_ddot = (modes.restoring @ z.reshape(z.shape[0], -1)).reshape((e,) + z.shape[1:])
+    return rows, z[:e], z[e : 2 * e], q_ddot
 
 
 def _resonant_complex_modes(spectrum, lam, resonant, drive):

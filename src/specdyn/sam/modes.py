@@ -12,6 +12,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from specdyn.memory import rational_branches
 from specdyn.system import System
 
 #: The eigenvector matrix of the (balanced) first-order form may have at most this
@@ -34,15 +35,16 @@ class SecondOrderModes:
 
 @dataclass(frozen=True)
 class FirstOrderModes:
-    """Complex modes y' = lam y + g f of z = [q; q'] in the modal coordinates `shapes`."""
+    """Complex modes y' = lam y + g f of the state z = [q; q'; w] in the modal coordinates
+    `shapes` (w: the internal variables of Maxwell branches, none for viscous damping)."""
 
     shapes: NDArray[np.float64]  # (n_dof, e): u = shapes q
-    lam: NDArray[np.complex128]  # (2e,)
-    vectors: NDArray[np.complex128]  # (2e, 2e): z = vectors y
+    lam: NDArray[np.complex128]  # (s,), s = 2e + r
+    vectors: NDArray[np.complex128]  # (s, s): z = vectors y
     inverse: NDArray[np.complex128]  # vectors^-1
-    gain: NDArray[np.complex128]  # (2e, n_dof): y' = lam y + gain f
-    omega: NDArray[np.float64]  # (e,) natural frequencies of the modal coordinates
-    damping: NDArray[np.float64]  # (e, e) modal damping Phi^T C Phi
+    gain: NDArray[np.complex128]  # (s, n_dof): y' = lam y + gain f
+    restoring: NDArray[np.float64]  # (e, s): q'' = shapes^T f + restoring z
+    internal: NDArray[np.float64]  # (r, e): w = internal q when relaxed (the initial state)
 
 
 def modal_forms(system: System):
@@ -54,6 +56,8 @@ def modal_forms(system: System):
     """
     modes = system.modes
     c_diag = np.diag(modes.modal_damping).copy()
+    if system.memory:
+        return _memory_forms(system)
     if modes.classical:
         second = SecondOrderModes(modes.shapes, modes.omega, c_diag)
         c_diag.setflags(write=False)
@@ -72,8 +76,82 @@ def modal_forms(system: System):
     # the state [s q; q'] with s = omega (1 for rigid modes): its eigenvectors are balanced,
     # so that their condition number measures a near-defective form, not a stiffness spread
     omega = modes.omega[keep]
+    restoring = np.hstack([-np.diag(omega**2), -modal_c])
+    first = _complex_modes(phi, omega, restoring, np.zeros((0, e)), np.zeros(0), np.zeros(0))
+    for part in (second, first):
+        if part is not None:
+            for value in vars(part).values():
+                value.setflags(write=False)
+    return second, first
+
+
+def _memory_forms(system: System):
+    """The modal forms of a system with rational memory terms: the rigid-body modes on which
+    neither damping nor memory acts stay second-order, the rest go to the first-order form
+    ``z = [q; q'; w]`` with one internal variable per Maxwell branch and rank of its
+    stiffness: ``q'' = Phi^T f - C_m q' - Omega^2 q - sum_b W_b k_b (W_b^T q - w_b)``,
+    ``tau_b w_b' = W_b^T q - w_b``."""
+    if not system.rational:
+        return None, None  # non-rational: solved by the complex-frequency SAM
+    modes = system.modes
+    rigid = modes.rigid.copy()
+    if rigid.any():
+        phi_r = modes.shapes[:, rigid]
+        acting = np.abs(system.dense("the modes")[1]) + sum(
+            np.abs(term.stiffness) for term in system.memory
+        )
+        free = np.linalg.norm(acting @ phi_r, axis=0) <= 1e-10 * max(
+            np.linalg.norm(acting), np.finfo(float).tiny
+        ) * np.linalg.norm(phi_r, axis=0)
+        rigid[rigid] = free
+    second = None
+    if rigid.any():
+        count = int(np.count_nonzero(rigid))
+        second = SecondOrderModes(modes.shapes[:, rigid], np.zeros(count), np.zeros(count))
+    keep = ~rigid
+    phi = modes.shapes[:, keep]
+    e = phi.shape[1]
+    omega = modes.omega[keep]
+    modal_c = modes.modal_damping[np.ix_(keep, keep)]
+    branches = rational_branches(system.memory, basis=phi)
+    stiffness = np.diag(omega**2)
+    couple, internal, rates = [], [], []
+    for vectors, k, tau in zip(branches.vectors, branches.stiffness, branches.taus):
+        stiffness = stiffness + (vectors * k) @ vectors.T
+        couple.append(vectors * k)
+        internal.append(vectors.T)
+        rates.append(np.full(k.size, 1.0 / tau))
+    couple_all = np.hstack([np.zeros((e, 0)), *couple])
+    internal_all = np.vstack([np.zeros((0, e)), *internal])
+    restoring = np.hstack([-stiffness, -modal_c, couple_all])
+    # the internal variables scaled by sqrt|k| (a frequency in modal units, as s for q)
+    scale = np.sqrt(np.abs(np.concatenate([np.zeros(0), *branches.stiffness])))
+    first = _complex_modes(
+        phi, omega, restoring, internal_all, np.concatenate([np.zeros(0), *rates]), scale
+    )
+    for part in (second, first):
+        if part is not None:
+            for value in vars(part).values():
+                value.setflags(write=False)
+    return second, first
+
+
+def _complex_modes(phi, omega, restoring, internal, rates, internal_scale):
+    """The complex modes of ``q'' = Phi^T f + restoring z``, ``w' = rates (internal q - w)``
+    for the state ``z = [q; q'; w]``, from its balanced form ``[s q; q'; rho w]`` with
+    ``s = omega`` (1 for a zero frequency) and ``rho = internal_scale``: its eigenvectors are
+    balanced, so that their condition number measures a near-defective form, not a
+    stiffness spread."""
+    e, r = phi.shape[1], internal.shape[0]
     s = np.where(omega > 0, omega, 1.0)
-    A = np.block([[np.zeros((e, e)), np.diag(s)], [-np.diag(omega**2 / s), -modal_c]])
+    rho = np.where(internal_scale > 0, internal_scale, 1.0)
+    unscale = np.concatenate([1.0 / s, np.ones(e), 1.0 / rho])
+    size = 2 * e + r
+    A = np.zeros((size, size))
+    A[:e, e : 2 * e] = np.diag(s)
+    A[e : 2 * e] = restoring * unscale[None, :]
+    A[2 * e :, :e] = rho[:, None] * rates[:, None] * internal / s[None, :]
+    A[2 * e :, 2 * e :] = -np.diag(rates)
     lam, balanced = scipy.linalg.eig(A)
     condition = np.linalg.cond(balanced)
     if not condition <= MAX_EIGENVECTOR_CONDITION:
@@ -83,14 +161,8 @@ def modal_forms(system: System):
             "damped mode under non-classical damping); use method 'statespace'"
         )
     lam = np.where(np.abs(lam) <= 1e-12 * np.abs(lam).max(initial=1.0), 0.0, lam)
-    unscale = np.concatenate([1.0 / s, np.ones(e)])
     balanced_inverse = np.linalg.inv(balanced)
-    vectors = unscale[:, None] * balanced  # z = [q; q'] = vectors y
+    vectors = unscale[:, None] * balanced  # z = [q; q'; w] = vectors y
     inverse = balanced_inverse / unscale[None, :]
-    gain = balanced_inverse[:, e:] @ phi.T
-    first = FirstOrderModes(phi, lam, vectors, inverse, gain, modes.omega[keep], modal_c)
-    for part in (second, first):
-        if part is not None:
-            for value in vars(part).values():
-                value.setflags(write=False)
-    return second, first
+    gain = balanced_inverse[:, e : 2 * e] @ phi.T
+    return FirstOrderModes(phi, lam, vectors, inverse, gain, restoring, internal)

@@ -352,22 +352,25 @@ class PlanCache:
                 self._plans.move_to_end(key)
                 return entry[0]
         plan = build()
-        with self._lock:
+        evicted = []  # released after the lock: a plan may own a System, whose finalizer
+        with self._lock:  # calls `forget`
             entry = self._plans.get(key)
             if entry is not None:
                 return entry[0]
             self._plans[key] = (plan, nbytes(plan))
             total = sum(size for _, size in self._plans.values())
             while total > self.max_bytes and len(self._plans) > 1:
-                _, (_, size) = self._plans.popitem(last=False)
-                total -= size
+                _, old = self._plans.popitem(last=False)
+                evicted.append(old)
+                total -= old[1]
+        del evicted
         return plan
 
     def forget(self, owner: Hashable) -> None:
         """Drop every plan whose key starts with `owner`."""
         with self._lock:
-            for key in [key for key in self._plans if key[0] == owner]:
-                del self._plans[key]
+            dropped = [self._plans.pop(key) for key in [k for k in self._plans if k[0] == owner]]
+        del dropped  # outside the lock (see `get`)
 
     @property
     def nbytes(self) -> int:

@@ -22,6 +22,7 @@ from specdyn.sam.modes import modal_forms
 from specdyn.sam.plans import PLANS, first_order_plan, second_order_plan
 from specdyn.sam.second_order import add_second_order
 from specdyn.sam.spectrum import Spectrum
+from specdyn.sam.window import solve_window
 from specdyn.system import System
 
 INTERPOLATIONS = ("trig", "zoh", "foh", "exact")
@@ -122,6 +123,8 @@ def solve_sam(
     truncated). A batch of forces (B, n_dof, n_t) is solved in one vectorised pass.
     """
     exact_load = _exact_load(load, interpolation)
+    if not system.rational:
+        return _solve_non_rational(system, t, dt, load, u0, v0, dofs, interpolation, workers)
     if pad > MAX_PAD_FACTOR * t.size:
         raise ValueError(
             f"`pad` must be a whole number from 0 to {MAX_PAD_FACTOR * t.size} "
@@ -152,8 +155,9 @@ def solve_sam(
     for start in range(0, f.shape[0], chunk):
         cases = slice(start, start + chunk)
         spectrum = Spectrum(grid, t, f[cases], interpolation, exact_load, out, workers, basis)
-        if system.truncated:
-            spectrum.a_needed = True  # the physical equation of motion needs every mode
+        if system.truncated or system.memory:
+            # the physical equation of motion needs every mode (or the internal variables)
+            spectrum.a_needed = True
         spectrum.drop_force_after_second_order = first is None
         if second is not None:
             add_second_order(spectrum, second, second_plan, mu0[cases], mv0[cases])
@@ -176,13 +180,47 @@ def solve_sam(
         "pad": pad,
         "natural_frequencies": modes.omega,
         "damping_ratios": modes.zeta,
-        "classical": modes.classical,
+        "classical": modes.classical and not system.memory,
         "modes": system.truncation,
     }
     return Response(t[:n_out], u, velocity, acceleration, "sam", info)
 
 
 solve_sam.native_batch = True  # type: ignore[attr-defined]
+
+
+def _solve_non_rational(system, t, dt, load, u0, v0, dofs, interpolation, workers):
+    """Non-rational memory terms: the surrogate by the SAM plus the remainder by the
+    complex-frequency SAM (`specdyn.sam.window`)."""
+
+    def solve_surrogate(base):
+        return solve_sam(base, t, dt, load, u0, v0, interpolation=interpolation, workers=workers)
+
+    u, v, a, info = solve_window(
+        system,
+        t,
+        dt,
+        load,
+        u0,
+        v0,
+        dofs=dofs,
+        interpolation=interpolation,
+        workers=workers,
+        solve_surrogate=solve_surrogate,
+    )
+    if np.ndim(u0) == 1:
+        u, v, a = u[0], v[0], a[0]
+    modes = system.modes
+    info |= {
+        "N": t.size,
+        "period": t.size * dt,
+        "pad": 0,
+        "natural_frequencies": modes.omega,
+        "damping_ratios": modes.zeta,
+        "classical": False,
+        "modes": system.truncation,
+    }
+    return Response(t, u, v, a, "sam", info)
 
 
 def _padded(f, pad):

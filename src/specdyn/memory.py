@@ -1,0 +1,407 @@
+"""Frequency-dependent (memory) terms of a system: D(s) = s^2 M + s C + K + sum_j g_j(s) K_j.
+
+Each term is a symmetric matrix K_j times a scalar function g_j of the Laplace variable s:
+
+- `Maxwell`: g(s) = s tau / (1 + s tau), a spring in series with a dashpot (a Prony term);
+- `Fractional`: g(s) = (s tau)^alpha, 0 < alpha < 1 (fractional Kelvin-Voigt terms);
+- `Hysteretic`: a causal constant loss factor eta over a band, as a sum of Maxwell terms;
+- `FrequencyDependent`: any causal g, a vectorised callable of complex s.
+
+Maxwell and Hysteretic terms are *rational*: they have a finite state space (one internal
+variable per Maxwell branch, ``tau z' = u - z``, branch force ``K_j (u - z)``) that the SAM's
+complex modes and the matrix exponential solve exactly. Fractional and general terms are
+not; the SAM solves them with a complex frequency (`specdyn.sam.window`).
+
+`fit_prony` fits a Prony series (a static term plus Maxwell terms) to measured storage and
+loss moduli.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+from numpy.typing import ArrayLike, NDArray
+
+from specdyn import _validation as check
+
+#: Hysteretic terms: Maxwell relaxation times per decade of the band, and decades added on
+#: either side of it (the loss factor of a sum of Maxwell terms falls off at its ends).
+HYSTERETIC_TERMS_PER_DECADE = 3
+HYSTERETIC_MARGIN_DECADES = 1.0
+#: A fitted Hysteretic term's loss factor must stay within this fraction of eta on its band.
+HYSTERETIC_TOLERANCE = 0.1
+
+
+class MemoryTerm:
+    """A frequency-dependent term ``g(s) K_j`` of the dynamic stiffness (see the module)."""
+
+    kind = "memory"
+    #: Whether the term has a finite state space (a sum of Maxwell branches).
+    rational = False
+
+    def __init__(self, stiffness: ArrayLike) -> None:
+        matrix = check.square_matrix(stiffness, f"{self.kind}: stiffness")
+        check.check_symmetric(matrix, f"{self.kind}: stiffness")
+        matrix.setflags(write=False)
+        self.stiffness = matrix
+
+    @property
+    def g0(self) -> float:
+        """g(0): the term's share of the static stiffness, ``D(0) = K + sum_j g_j(0) K_j``."""
+        return 0.0
+
+    def g(self, s: ArrayLike) -> NDArray[np.complex128]:
+        """The scalar function g at the complex values `s` (same shape)."""
+        raise NotImplementedError
+
+    def branches(self) -> list[tuple[float, float]]:
+        """(weight, tau) of the Maxwell branches ``g = sum weight s tau / (1 + s tau)``
+        (rational terms only)."""
+        raise TypeError(f"a {self.kind} term has no finite state space")
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(n_dof={self.stiffness.shape[0]})"
+
+
+class Maxwell(MemoryTerm):
+    """A Maxwell (Prony) term: ``g(s) = s tau / (1 + s tau)``, a spring of stiffness K_j in
+    series with a dashpot of relaxation time `tau` (s).
+
+    At low frequency it is a dashpot ``s tau K_j``; at high frequency the spring K_j.
+
+    Examples
+    --------
+    >>> import specdyn as sd
+    >>> term = sd.Maxwell([[2.0]], tau=0.5)
+    >>> complex(term.g(1j * 2.0))
+    (0.5+0.5j)
+    """
+
+    kind = "Maxwell"
+    rational = True
+
+    def __init__(self, stiffness: ArrayLike, tau: float) -> None:
+        super().__init__(stiffness)
+        self.tau = check.number(tau, f"{self.kind}: tau", low=0.0, low_open=True)
+
+    def g(self, s: ArrayLike) -> NDArray[np.complex128]:
+        st = np.asarray(s, dtype=complex) * self.tau
+        return st / (1.0 + st)
+
+    def branches(self) -> list[tuple[float, float]]:
+        return [(1.0, self.tau)]
+
+    def __repr__(self) -> str:
+        return f"Maxwell(n_dof={self.stiffness.shape[0]}, tau={self.tau:g})"
+
+
+class Fractional(MemoryTerm):
+    """A fractional-derivative term: ``g(s) = (s tau)^alpha`` with 0 < alpha < 1 (principal
+    branch): the fractional Kelvin-Voigt / Bagley-Torvik damper, whose loss factor
+    ``tan(alpha pi / 2)`` is the same at every frequency."""
+
+    kind = "Fractional"
+
+    def __init__(self, stiffness: ArrayLike, tau: float, alpha: float) -> None:
+        super().__init__(stiffness)
+        self.tau = check.number(tau, f"{self.kind}: tau", low=0.0, low_open=True)
+        self.alpha = check.number(alpha, f"{self.kind}: alpha", low=0.0, low_open=True)
+        if not self.alpha < 1.0:
+            raise ValueError(f"`{self.kind}: alpha` must be in (0, 1); got {alpha!r}")
+
+    def g(self, s: ArrayLike) -> NDArray[np.complex128]:
+        return (np.asarray(s, dtype=complex) * self.tau) ** self.alpha
+
+    def __repr__(self) -> str:
+        return f"Fractional(n_dof={self.stiffness.shape[0]}, tau={self.tau:g}, alpha={self.alpha:g})"
+
+
+class Hysteretic(MemoryTerm):
+    """A causal constant loss factor `eta` over `band` = (w_lo, w_hi) rad/s.
+
+    The textbook hysteretic damper ``K_j (1 + i eta sgn w)`` is not causal: its impulse
+    response starts before the impulse (its loss does not vanish at w = 0 and has no
+    Kramers-Kronig real part), so it has no initial-value problem to solve and is not
+    offered for transients. This term is instead a sum of Maxwell terms on log-spaced
+    relaxation times whose non-negative weights (`scipy.optimize.nnls`) make
+    ``Im g(i w) = eta`` across the band, within `HYSTERETIC_TOLERANCE` (checked); its real
+    part is the Kramers-Kronig one that comes with it (0 at w = 0, rising about
+    ``2 eta / pi`` per e-fold of frequency across the band). ``fit_error`` is the largest
+    relative deviation of the loss factor from `eta` on the band.
+    """
+
+    kind = "Hysteretic"
+    rational = True
+
+    def __init__(self, stiffness: ArrayLike, eta: float, band: tuple[float, float]) -> None:
+        super().__init__(stiffness)
+        self.eta = check.number(eta, f"{self.kind}: eta", low=0.0, low_open=True)
+        try:
+            low, high = (float(x) for x in band)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"`{self.kind}: band` must be two frequencies (w_lo, w_hi) in rad/s; got {band!r}"
+            ) from None
+        if not (np.isfinite(low) and np.isfinite(high) and 0.0 < low < high):
+            raise ValueError(
+                f"`{self.kind}: band` must be (w_lo, w_hi) with 0 < w_lo < w_hi; got {band!r}"
+            )
+        self.band = (low, high)
+        self.weights, self.taus, self.fit_error = _constant_loss_fit(self.eta, low, high)
+        if not self.fit_error <= HYSTERETIC_TOLERANCE:  # pragma: no cover - a fit defect
+            raise ValueError(f"`{self.kind}`: the loss-factor fit is off by {self.fit_error:.3g}")
+
+    def g(self, s: ArrayLike) -> NDArray[np.complex128]:
+        st = np.asarray(s, dtype=complex)[..., None] * self.taus
+        return (self.weights * st / (1.0 + st)).sum(axis=-1)
+
+    def branches(self) -> list[tuple[float, float]]:
+        return [(float(w), float(tau)) for w, tau in zip(self.weights, self.taus) if w > 0]
+
+    def __repr__(self) -> str:
+        low, high = self.band
+        return (
+            f"Hysteretic(n_dof={self.stiffness.shape[0]}, eta={self.eta:g}, "
+            f"band=({low:g}, {high:g}), maxwell_terms={len(self.branches())})"
+        )
+
+
+class FrequencyDependent(MemoryTerm):
+    """Any causal term: `g` a vectorised callable of complex s (analytic for Re s > 0,
+    real on the real axis), `g0` = g(0).
+
+    Examples
+    --------
+    A viscous dashpot C2 given as a frequency-dependent term:
+
+    >>> import numpy as np, specdyn as sd
+    >>> term = sd.FrequencyDependent(np.eye(2), lambda s: s, 0.0)
+    >>> complex(term.g(np.array([2j]))[0])
+    2j
+    """
+
+    kind = "FrequencyDependent"
+
+    def __init__(self, stiffness: ArrayLike, g: Callable, g0: float) -> None:
+        super().__init__(stiffness)
+        if not callable(g):
+            raise TypeError(f"`{self.kind}: g` must be a callable of complex s; got {g!r}")
+        self._g = g
+        self._g0 = check.number(g0, f"{self.kind}: g0", low=-np.inf)
+
+    @property
+    def g0(self) -> float:
+        return self._g0
+
+    def g(self, s: ArrayLike) -> NDArray[np.complex128]:
+        s = np.asarray(s, dtype=complex)
+        try:
+            values = np.asarray(self._g(s), dtype=complex)
+        except Exception as exc:  # the user's function: say which term failed
+            raise ValueError(f"`{self.kind}: g` failed at complex s: {exc}") from None
+        if values.shape != s.shape:
+            raise ValueError(
+                f"`{self.kind}: g` returned shape {values.shape} for s of shape {s.shape}; "
+                "it must be vectorised (one value per s)"
+            )
+        if not np.all(np.isfinite(values)):
+            bad = s[~np.isfinite(values)].ravel()[0]
+            raise ValueError(f"`{self.kind}: g` returned NaN or inf at s = {bad:.6g}")
+        return values
+
+
+def _constant_loss_fit(eta: float, low: float, high: float):
+    """Weights (>= 0) and taus of Maxwell terms with ``Im g(i w) = eta`` on [low, high]."""
+    decades = np.log10(high / low) + 2 * HYSTERETIC_MARGIN_DECADES
+    count = max(4, int(np.ceil(decades * HYSTERETIC_TERMS_PER_DECADE)) + 1)
+    omega_terms = np.logspace(
+        np.log10(low) - HYSTERETIC_MARGIN_DECADES, np.log10(high) + HYSTERETIC_MARGIN_DECADES, count
+    )
+    taus = 1.0 / omega_terms
+    w = np.logspace(np.log10(low), np.log10(high), 20 * count)
+    wt = w[:, None] * taus[None, :]
+    loss = wt / (1.0 + wt**2)  # Im of i w tau / (1 + i w tau)
+    weights, _ = scipy.optimize.nnls(loss, np.full(w.size, eta))
+    error = float(np.abs(loss @ weights / eta - 1.0).max())
+    return weights, taus, error
+
+
+# ---------------------------------------------------------------------------------------
+# Fitting measured moduli
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PronyFit:
+    """A Prony series ``E(i w) = static + sum_i weights_i i w tau_i / (1 + i w tau_i)``.
+
+    Attributes
+    ----------
+    static : float
+        The relaxed (static) modulus.
+    weights, taus : ndarrays (n_terms,)
+        Non-negative Maxwell weights and their relaxation times (s); zero weights dropped.
+    error : float
+        The largest relative error ``|E_fit - E_data| / |E_data|`` over the data.
+    """
+
+    static: float
+    weights: NDArray[np.float64]
+    taus: NDArray[np.float64]
+    error: float
+
+    def modulus(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """The fitted complex modulus at `omega` (rad/s)."""
+        st = 1j * np.asarray(omega, dtype=float)[..., None] * self.taus
+        return self.static + (self.weights * st / (1.0 + st)).sum(axis=-1)
+
+    def terms(self, stiffness: ArrayLike) -> list[Maxwell]:
+        """The Maxwell terms for a unit-modulus stiffness pattern: ``weights_i stiffness``
+        (add ``static * stiffness`` to K for the relaxed part)."""
+        pattern = np.asarray(stiffness, dtype=float)
+        return [Maxwell(w * pattern, tau) for w, tau in zip(self.weights, self.taus)]
+
+
+def fit_prony(
+    omega: ArrayLike,
+    storage: ArrayLike,
+    loss: ArrayLike,
+    *,
+    terms_per_decade: float = 5.0,
+) -> PronyFit:
+    """Fit a Prony series to measured storage and loss moduli.
+
+    Relaxation times are log-spaced (`terms_per_decade`) over the data's frequency range
+    (one decade beyond each end); the static modulus and the Maxwell weights are the
+    non-negative least-squares solution (`scipy.optimize.nnls`) of both moduli, each row
+    weighted by 1 / |E(i w)| (a relative fit).
+
+    Parameters
+    ----------
+    omega : array_like (k,)
+        Positive angular frequencies (rad/s) of the measurements.
+    storage, loss : array_like (k,)
+        Storage modulus E' and loss modulus E'' at `omega` (a complex modulus E' + i E''
+        split in two).
+    terms_per_decade : float
+        Density of the relaxation times.
+
+    Returns
+    -------
+    PronyFit
+        With ``error``, the fit's largest relative error on the data.
+
+    Examples
+    --------
+    >>> import numpy as np, specdyn as sd
+    >>> w = np.logspace(0, 2, 30)
+    >>> exact = 2.0 + 3.0 * 1j * w * 0.05 / (1 + 1j * w * 0.05)
+    >>> fit = sd.fit_prony(w, exact.real, exact.imag)
+    >>> bool(fit.error < 0.01)
+    True
+    """
+    w = check.as_finite_array(omega, "omega")
+    e1 = check.as_finite_array(storage, "storage")
+    e2 = check.as_finite_array(loss, "loss")
+    if w.ndim != 1 or w.size < 2 or e1.shape != w.shape or e2.shape != w.shape:
+        raise ValueError(
+            "`omega`, `storage` and `loss` must be 1-D of one length (at least 2); got "
+            f"{w.shape}, {e1.shape} and {e2.shape}"
+        )
+    if np.any(w <= 0):
+        raise ValueError("`omega` must be positive (rad/s)")
+    density = check.number(terms_per_decade, "terms_per_decade", low=0.0, low_open=True)
+    low, high = np.log10(w.min()) - 1.0, np.log10(w.max()) + 1.0
+    count = max(2, int(np.ceil((high - low) * density)) + 1)
+    taus = 1.0 / np.logspace(low, high, count)
+    wt = w[:, None] * taus[None, :]
+    size = np.hypot(e1, e2)
+    if np.any(size == 0):
+        raise ValueError("`storage` and `loss` must not both be zero at a frequency")
+    design = np.vstack(
+        [
+            np.column_stack([np.ones(w.size), wt**2 / (1 + wt**2)]) / size[:, None],
+            np.column_stack([np.zeros(w.size), wt / (1 + wt**2)]) / size[:, None],
+        ]
+    )
+    target = np.concatenate([e1 / size, e2 / size])
+    solution, _ = scipy.optimize.nnls(design, target)
+    keep = solution[1:] > 0
+    fit = PronyFit(float(solution[0]), solution[1:][keep], taus[keep], 0.0)
+    error = float(np.max(np.abs(fit.modulus(w) - (e1 + 1j * e2)) / size))
+    return PronyFit(fit.static, fit.weights, fit.taus, error)
+
+
+# ---------------------------------------------------------------------------------------
+# The terms of a system
+# ---------------------------------------------------------------------------------------
+
+
+def checked_terms(memory, n_dof: int) -> tuple[MemoryTerm, ...]:
+    """The `memory` argument of a System as a tuple of terms of the right size."""
+    if memory is None:
+        return ()
+    if isinstance(memory, MemoryTerm):
+        memory = [memory]
+    terms = tuple(memory)
+    for j, term in enumerate(terms):
+        if not isinstance(term, MemoryTerm):
+            raise TypeError(
+                f"`memory[{j}]` must be a specdyn memory term (Maxwell, Fractional, "
+                f"Hysteretic, FrequencyDependent); got {type(term).__name__}"
+            )
+        if term.stiffness.shape != (n_dof, n_dof):
+            raise ValueError(
+                f"`memory[{j}]` ({term.kind}) has a stiffness of shape {term.stiffness.shape}; "
+                f"expected ({n_dof}, {n_dof}) from M"
+            )
+    return terms
+
+
+def evaluate_terms(terms, s: NDArray[np.complex128]) -> list[NDArray[np.complex128]]:
+    """g_j(s) of each term, each checked (shape and finite values), naming the term."""
+    values = []
+    for j, term in enumerate(terms):
+        try:
+            values.append(term.g(s))
+        except ValueError as exc:
+            raise ValueError(f"`memory[{j}]`: {exc}") from None
+    return values
+
+
+@dataclass(frozen=True)
+class Branches:
+    """The Maxwell branches of the rational terms, each reduced to the range of its
+    stiffness: ``S_b = V_b diag(k_b) V_b^T`` with internal variables ``y_b`` (rank r_b),
+    ``tau_b y_b' = V_b^T u - y_b`` and branch force ``V_b diag(k_b) (V_b^T u - y_b)``."""
+
+    vectors: tuple[NDArray[np.float64], ...]  # V_b (n, r_b)
+    stiffness: tuple[NDArray[np.float64], ...]  # k_b (r_b,)
+    taus: tuple[float, ...]
+
+    @property
+    def size(self) -> int:
+        return sum(v.shape[1] for v in self.vectors)
+
+
+def rational_branches(terms, basis: NDArray[np.float64] | None = None) -> Branches:
+    """The Maxwell branches of the rational `terms`, in physical coordinates, or in the
+    coordinates q of ``u = basis q`` (then ``V_b`` is (e, r_b))."""
+    vectors, stiffness, taus = [], [], []
+    for term in terms:
+        if not term.rational:
+            continue
+        matrix = term.stiffness if basis is None else basis.T @ term.stiffness @ basis
+        values, shapes = np.linalg.eigh((matrix + matrix.T) / 2)
+        scale = np.abs(values).max(initial=0.0)
+        keep = np.abs(values) > 1e-12 * scale
+        if not keep.any():
+            continue
+        for weight, tau in term.branches():
+            vectors.append(shapes[:, keep])
+            stiffness.append(weight * values[keep])
+            taus.append(tau)
+    return Branches(tuple(vectors), tuple(stiffness), tuple(taus))

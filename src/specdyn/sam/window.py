@@ -1,0 +1,343 @@
+"""The SAM with a complex frequency, for non-rational memory terms (Fractional, general g).
+
+A system with terms that have no finite state space is solved in two parts:
+
+1. A *surrogate* that the SAM solves exactly, on the same load and initial conditions:
+   the same M, C, the rational memory terms, and each non-rational term replaced by its
+   static share ``g_j(0) K_j`` (so that the surrogate's static stiffness is D(0)). It takes
+   the initial conditions, the jumps and kinks of the force and everything that is not
+   smooth.
+2. The *remainder* ``r = u - u_s``, whose Laplace transform is, with
+   ``B(s) = F(s) + M v0 - D(0) u0 / s`` and ``E(s) = sum_j (g_j(s) - g_j(0)) K_j`` over the
+   non-rational terms (so that ``D_s = D - E``),
+
+       R(s) = D(s)^-1 B(s) - D_s(s)^-1 B(s) = -D(s)^-1 E(s) D_s(s)^-1 B(s).
+
+   r starts from rest (r(0) = r'(0) = 0) and is smooth; it is sampled by the inverse FFT of
+   ``R`` on the line ``s = sigma + i w_n`` (the exponential window: the time-domain aliasing
+   of the padded period T is damped by exp(-sigma T)), with the spectral aliasing of the
+   samples summed over bands ``w_n + m w_s`` (Poisson's formula: the DFT of the samples
+   ``r_k e^{-sigma t_k}`` is ``(1/dt) sum_m R(s_n + i m w_s)``) until a band adds nothing.
+
+F(s) is the exact transform of the force as it is read (zero- or first-order hold,
+or an exact piecewise-linear load; after the record the last value holds), at complex s.
+
+``info["error_estimate"]`` (in u's units; ``info["error_estimates"]`` for u, v and a) adds
+the difference between the nearest band evaluated at two values of sigma and padding (the
+window's aliasing and round-off) and the estimated sum of the alias bands left out (from how
+fast the last ones fell off).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.fft
+from numpy.typing import NDArray
+
+from specdyn.loads import PiecewiseLinear, held_piecewise_linear
+from specdyn.memory import Maxwell, evaluate_terms
+from specdyn.sam.plans import PLANS
+from specdyn.system import System
+
+#: The padded period is at least this many times the record.
+PAD_FACTOR = 2
+#: sigma is chosen so that exp(-sigma T) equals the round-off growth exp(sigma t_end) times
+#: this relative accuracy of the remainder's spectrum.
+SPECTRUM_ACCURACY = 1e-15
+#: Alias bands are added until one changes the spectrum by less than this (relative).
+BAND_TOLERANCE = 1e-7
+MAX_BANDS = 6
+#: The second evaluation (the error estimate): sigma and the period changed by these factors.
+CHECK_SIGMA = 1.05
+CHECK_PAD = 1.5
+
+
+def surrogate(system: System, dt: float) -> System:
+    """The system that the SAM solves exactly in place of `system` (see the module), for
+    records sampled at `dt`; kept in the plan cache with the system's plans.
+
+    Each non-rational term ``g K_j`` becomes its static share ``g(0) K_j``, plus, when g
+    behaves like ``a + c s`` at the frequencies of the alias bands (a dashpot, a
+    Maxwell-like term that tends to a spring), a dashpot ``c K_j`` and a Maxwell term
+    ``(a - g(0)) K_j`` (relaxation time dt): the surrogate then has the same instantaneous
+    response, so that the remainder starts smoothly from rest.
+    """
+
+    def build():
+        M, C, K = system.dense("the surrogate system")
+        static, damping = K.copy(), C.copy()
+        terms = []
+        for j, term in enumerate(system.memory):
+            if term.rational:
+                terms.append(term)
+                continue
+            static += term.g0 * term.stiffness
+            try:
+                asymptote = _high_frequency_form(term, dt)
+            except ValueError as exc:
+                raise ValueError(f"`memory[{j}]`: {exc}") from None
+            if asymptote is not None:
+                spring, dashpot = asymptote
+                damping += dashpot * term.stiffness
+                if abs(spring - term.g0) > 0:
+                    terms.append(Maxwell((spring - term.g0) * term.stiffness, dt))
+        return System(M, damping, static, memory=terms)
+
+    return PLANS.get((system.token, dt, "surrogate"), build)
+
+
+#: A term is taken as ``a + c s + b / s`` at high frequency when that fit is within this
+#: fraction of g.
+ASYMPTOTE_RTOL = 1e-2
+
+
+def _high_frequency_form(term, dt):
+    """(a, c) with ``g(i w) ~ a + c i w + b / (i w)`` on w in [1, 16] w_s (w_s = 2 pi / dt),
+    or None when g has no such form there (e.g. a fractional power)."""
+    w = 2 * np.pi / dt * np.geomspace(1.0, 16.0, 9)
+    g = term.g(1j * w)
+    zero, one = np.zeros(w.size), np.ones(w.size)
+    # real part a + 0, imaginary part c w - b / w
+    design = np.vstack([np.column_stack([one, zero, zero]), np.column_stack([zero, w, -1 / w])])
+    (a, c, b), *_ = np.linalg.lstsq(design, np.concatenate([g.real, g.imag]), rcond=None)
+    fitted = a + 1j * (c * w - b / w)
+    if np.max(np.abs(fitted - g)) <= ASYMPTOTE_RTOL * np.max(np.abs(g)):
+        return float(a), max(float(c), 0.0)
+    return None
+
+
+def solve_window(
+    system: System, t, dt, load, u0, v0, *, dofs, interpolation, workers, solve_surrogate
+):
+    """u, v, a (batch, n_out, n_t) and the info of the complex-frequency SAM (see module)."""
+    if interpolation == "trig":
+        raise ValueError(
+            "`interpolation` 'trig' is not available for non-rational memory terms "
+            "(Fractional, FrequencyDependent): the trigonometric interpolant never ends, so "
+            "its transient has no exact form here; use interpolation 'foh' (straight lines "
+            "between samples), 'zoh' or 'exact'"
+        )
+    base = surrogate(system, dt)
+    response = solve_surrogate(base)
+    n_out = t.size
+    f = load.at(t)
+    f = f if f.ndim == 3 else f[np.newaxis]
+    u0, v0 = np.atleast_2d(u0), np.atleast_2d(v0)
+    coefficients = _force_coefficients(load, f, t, dt, interpolation)
+    scale = np.array([np.abs(x).max(initial=0.0) for x in (response.u, response.v, response.a)])
+    scale = np.maximum(scale, np.finfo(float).tiny)
+    window = _Window(system, base, coefficients, u0, v0, n_out, dt, workers)
+    n_pad = scipy.fft.next_fast_len(int(np.ceil(PAD_FACTOR * n_out)), real=True)
+    sigma = np.log(1.0 / SPECTRUM_ACCURACY) / ((n_pad + n_out) * dt)
+    remainder, tail, bands = window.remainder(sigma, n_pad, scale)
+    # the check: the same bands with a longer period and another sigma (the alias bands'
+    # part changes little with sigma; the period's aliasing and round-off change)
+    longer = scipy.fft.next_fast_len(int(np.ceil(CHECK_PAD * n_pad)), real=True)
+    check, *_ = window.remainder(CHECK_SIGMA * sigma, longer, scale, bands=bands)
+    out = slice(None) if dofs is None else np.asarray(dofs)
+    u, v, a = (
+        x.reshape((-1,) + x.shape[-2:]) + r[:, out]
+        for x, r in zip((response.u, response.v, response.a), remainder)
+    )
+    sigma_error = np.abs(remainder[:, :, out] - check[:, :, out]).max(axis=(1, 2, 3), initial=0.0)
+    estimate = sigma_error + tail
+    info = {
+        "error_estimate": float(estimate[0]),
+        "error_estimates": {"u": float(estimate[0]), "v": float(estimate[1]), "a": float(estimate[2])},
+        "bands": bands,
+        "path": "complex frequency",
+    }
+    return u, v, a, info
+
+
+def _force_coefficients(load, f, t, dt, interpolation):
+    """The force as ``F(s) = P_A(s) / s + P_B(s) / s^2``, ``P_X(s) = sum_k X_k e^{-s tau_k}``:
+    jumps (A, with the value at t0 as a jump from 0) and slope changes (B) at the knots
+    tau_k after t0. Knots on the samples are (batch, n, n_t) arrays (summed by FFT); an
+    exact load's knots between samples are kept apart (summed directly)."""
+    batch, n, n_t = f.shape
+    on_grid_a = np.zeros((batch, n, n_t))
+    on_grid_b = np.zeros((batch, n, n_t))
+    if interpolation == "zoh":
+        on_grid_a[..., 0] = f[..., 0]
+        on_grid_a[..., 1:] = np.diff(f, axis=-1)
+        return on_grid_a, on_grid_b, None
+    if interpolation == "foh":
+        slopes = np.zeros((batch, n, n_t))
+        slopes[..., :-1] = np.diff(f, axis=-1) / dt  # held after the last sample: slope 0
+        on_grid_a[..., 0] = f[..., 0]
+        on_grid_b[..., 0] = slopes[..., 0]
+        on_grid_b[..., 1:] = np.diff(slopes, axis=-1)
+        return on_grid_a, on_grid_b, None
+    linear, _ = held_piecewise_linear(load, t, "exact")
+    return _exact_coefficients(linear, t, dt, on_grid_a[0], on_grid_b[0])
+
+
+def _exact_coefficients(linear: PiecewiseLinear, t, dt, on_grid_a, on_grid_b):
+    """Jumps and slope changes of a piecewise-linear load after t0 (see above)."""
+    t0 = t[0]
+    knots = linear.breakpoints
+    knots = knots[knots > t0]
+    on_grid_a[:, 0] = linear.at(t[:1])[:, 0]
+    on_grid_b[:, 0] = _slope(linear, np.array([t0]), "right")[:, 0]
+    if knots.size == 0:
+        return on_grid_a[None], on_grid_b[None], None
+    jumps = linear.at(knots) - linear.left(knots)
+    turns = _slope(linear, knots, "right") - _slope(linear, knots, "left")
+    index = np.rint((knots - t0) / dt).astype(int)
+    grid = (np.abs(knots - t0 - index * dt) <= 1e-9 * dt) & (index < t.size)
+    np.add.at(on_grid_a.T, index[grid], jumps[:, grid].T)
+    np.add.at(on_grid_b.T, index[grid], turns[:, grid].T)
+    off = None
+    if (~grid).any():
+        off = (knots[~grid] - t0, jumps[:, ~grid], turns[:, ~grid])
+    return on_grid_a[None], on_grid_b[None], off
+
+
+def _slope(linear: PiecewiseLinear, times, side):
+    """The slope of a piecewise-linear load just after (`side` 'right') or just before
+    ('left') `times`; 0 outside its knots (the end values hold)."""
+    knots, values = linear.times, linear.values
+    if knots.size == 1:
+        return np.zeros((values.shape[0], times.size))
+    i = np.searchsorted(knots, times, side=side) - 1  # the segment [knots[i], knots[i+1]]
+    inside = (i >= 0) & (i < knots.size - 1)
+    i = np.clip(i, 0, knots.size - 2)
+    span = knots[i + 1] - knots[i]
+    rise = values[:, i + 1] - values[:, i]
+    slope = np.divide(rise, span, out=np.zeros_like(rise), where=span > 0)
+    return np.where(inside, slope, 0.0)
+
+
+class _Window:
+    """The remainder r, r', r'' by the exponential window (see the module)."""
+
+    def __init__(self, system, base, coefficients, u0, v0, n_out, dt, workers) -> None:
+        self.model = _Model(system, base)
+        self.coefficients, self.u0, self.v0 = coefficients, u0, v0
+        self.n_out, self.dt, self.workers = n_out, dt, workers
+
+    def remainder(self, sigma, n_pad, scale, bands=None):
+        """(r, r', r'') stacked (3, batch, n, n_out); the estimated error of the alias bands
+        left out (3,); the pairs of bands summed: `bands`, or until the next pair changes
+        u and v by less than BAND_TOLERANCE of `scale` (the sizes of u, v, a)."""
+        on_grid_a, on_grid_b, off = self.coefficients
+        n_out, dt = self.n_out, self.dt
+        period = n_pad * dt
+        damp = np.exp(-sigma * dt * np.arange(n_out))
+        # P_A, P_B at s_n = sigma + i w_n (the same at every alias band: e^{-i m w_s tau_k} = 1)
+        spectra = [
+            scipy.fft.rfft(x * damp, n=n_pad, axis=-1, workers=self.workers)
+            for x in (on_grid_a, on_grid_b)
+        ]
+        omega = 2 * np.pi * np.arange(n_pad // 2 + 1) / period
+        omega_s = 2 * np.pi / dt
+        grow = np.exp(sigma * dt * np.arange(n_out)) / dt
+
+        def samples(spectrum):
+            x = scipy.fft.irfft(spectrum, n=n_pad, axis=-1, workers=self.workers)
+            return x[..., :n_out] * grow
+
+        total = None
+        sizes = []
+        last = MAX_BANDS if bands is None else bands
+        for count in range(last + 1):
+            pair = 0.0
+            for m in (0,) if count == 0 else (count, -count):
+                s = sigma + 1j * (omega + m * omega_s)
+                term = self.model.remainder(s, spectra, off, self.u0, self.v0)
+                pair = pair + np.stack([term, term * s, term * s**2])  # r, r', r''
+            part = samples(pair)
+            total = part if total is None else total + part
+            sizes.append(np.abs(part).max(axis=(1, 2, 3), initial=0.0))
+            if bands is None and count >= 2 and np.all(sizes[-1][:2] <= BAND_TOLERANCE * scale[:2]):
+                break
+        return total, _tail(sizes), count
+
+
+def _tail(sizes):
+    """The sum of the alias bands left out, from the sizes of the last two pairs: they fall
+    off as m^-p, so the rest adds about ``size_B * B / (p - 1)`` (at least the last pair)."""
+    if len(sizes) < 3:
+        return sizes[-1] if len(sizes) > 1 else np.zeros(3)
+    count = len(sizes) - 1
+    before, last = sizes[-2], sizes[-1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = np.log(before / last) / np.log(count / (count - 1))
+    p = np.where(np.isfinite(p), p, np.inf)
+    return np.where(p > 1.5, last * count / np.maximum(p - 1.0, 0.5), last * count)
+
+
+class _Model:
+    """D(s), the surrogate's D_s(s) and their difference E(s) = D(s) - D_s(s) at complex s."""
+
+    def __init__(self, system: System, base: System) -> None:
+        M, C, K = system.dense("the dynamic stiffness")
+        _, C_s, K_s = base.dense("the dynamic stiffness")
+        self.M, self.C, self.static = M, C_s, K_s
+        self.rational = list(base.memory)  # the system's rational terms, then the added ones
+        kept = sum(term.rational for term in system.memory)
+        self.added = self.rational[kept:]
+        self.other = [term for term in system.memory if not term.rational]
+        # the viscous parts of E, from the matrices themselves (no cancellation in s^2 M)
+        self.damping_difference, self.stiffness_difference = C - C_s, K - K_s
+
+    def remainder(self, s, spectra, off, u0, v0):
+        """R(s) (batch, n, bins) at the complex frequencies s (bins,): load transform,
+        initial conditions, then ``-D^-1 E D_s^-1 B``."""
+        p_a, p_b = spectra
+        force = p_a / s + p_b / s**2  # (batch, n, bins)
+        if off is not None:
+            times, jumps, turns = off
+            phase = np.exp(-np.outer(times, s))  # (knots, bins)
+            force = force + ((jumps @ phase) / s + (turns @ phase) / s**2)[None]
+        rhs = force + (self.M @ v0.T).T[:, :, None] - (self.static @ u0.T).T[:, :, None] / s
+        # matrices with the bins last: (n, n, bins), so that elimination runs over the bins
+        surrogate = (
+            self.M[:, :, None] * s**2 + self.C[:, :, None] * s + self.static[:, :, None] + 0j
+        )
+        for term, g in zip(self.rational, evaluate_terms(self.rational, s)):
+            surrogate += term.stiffness[:, :, None] * g
+        E = self.damping_difference[:, :, None] * s + self.stiffness_difference[:, :, None] + 0j
+        for term, g in zip(self.other, evaluate_terms(self.other, s)):
+            E += term.stiffness[:, :, None] * g
+        for term in self.added:
+            E -= term.stiffness[:, :, None] * term.g(s)
+        y = solve_batched(surrogate, rhs.transpose(1, 0, 2))  # (n, batch, bins)
+        Ey = np.einsum("ijk,jbk->ibk", E, y)
+        r = solve_batched(surrogate + E, -Ey)  # D^-1 - D_s^-1 = -D^-1 E D_s^-1
+        return r.transpose(1, 0, 2)  # (batch, n, bins)
+
+
+#: Stacks of matrices up to this size are solved by vectorised elimination (numpy's
+#: batched LAPACK calls cost more than the arithmetic for small matrices).
+SMALL = 12
+#: Elimination swaps rows where another pivot is this many times larger (threshold
+#: partial pivoting).
+PIVOT_THRESHOLD = 4.0
+
+
+def solve_batched(A, b):
+    """x = A^-1 b for matrices A (n, n, k) and right-hand sides b (n, m, k), k of each:
+    Gauss-Jordan elimination with threshold partial pivoting, vectorised over k (for small
+    n; LAPACK otherwise)."""
+    n = A.shape[0]
+    if n > SMALL:
+        x = np.linalg.solve(np.moveaxis(A, -1, 0), np.moveaxis(b, -1, 0))
+        return np.moveaxis(x, 0, -1)
+    a = np.concatenate([A, b], axis=1)  # the augmented matrices, a copy
+    for j in range(n):
+        if j < n - 1:
+            size = np.abs(a[j:, j])
+            best = np.argmax(size, axis=0)
+            swap = np.flatnonzero(size[best, np.arange(best.size)] > PIVOT_THRESHOLD * size[0])
+            if swap.size:
+                p = j + best[swap]
+                row = a[j][:, swap].copy()
+                a[j][:, swap] = a[p, :, swap].T
+                a[p, :, swap] = row.T
+        a[j] *= 1.0 / a[j, j]
+        for i in range(n):
+            if i != j:
+                a[i] -= a[i, j] * a[j]
+    return a[:, n:]
