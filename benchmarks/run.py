@@ -565,6 +565,79 @@ def spectrum_case(quick: bool) -> dict:
     return results
 
 
+def memory_case(quick: bool) -> dict:
+    """Frequency-dependent terms, 3 dofs: the rational path (Maxwell terms in the SAM's
+    complex modes) and the general path (the same physics as `FrequencyDependent`, by the
+    complex-frequency SAM) against the viscous SAM on the same record, in turn."""
+    n = 2**12 if quick else 2**14
+    dt = 0.01
+    M = np.diag([10.0, 10.0, 5.0])
+    pattern = np.array([[3.0, -2.0, 0.0], [-2.0, 3.0, -1.0], [0.0, -1.0, 3.0]])
+    C, K = 40.0 * pattern, 1000.0 * pattern
+    K1 = 800.0 * np.array([[1.0, -1.0, 0.0], [-1.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
+    K2 = np.diag([0.0, 0.0, 1500.0])
+    terms = [(K1, 0.02), (K2, 0.15)]
+    viscous = sd.System(M, C, K)
+    rational = sd.System(M, C, K, memory=[sd.Maxwell(Kj, tau) for Kj, tau in terms])
+    general = sd.System(
+        M,
+        C,
+        K,
+        memory=[
+            sd.FrequencyDependent(Kj, lambda s, tau=tau: s * tau / (1 + s * tau), 0.0)
+            for Kj, tau in terms
+        ],
+    )
+    fractional = sd.System(M, C, K, memory=[sd.Fractional(0.3 * K, 0.05, 0.5)])
+    t = dt * np.arange(n)
+    f = np.random.default_rng(5).standard_normal((3, n)) * 50.0
+    u0, v0 = np.array([0.01, -0.02, 0.015]), np.array([0.1, 0.0, -0.2])
+
+    def run(system, method="sam"):
+        return lambda: sd.solve(system, t, f, u0, v0, method=method, interpolation="foh")
+
+    times = paired_times(
+        run(viscous),
+        run(rational),
+        run(rational, "statespace"),
+        run(general),
+        run(fractional),
+        repeats=3 if quick else 5,
+    )
+    exact = run(rational, "statespace")()
+    sam = run(rational)()
+    gen = run(general)()
+    frac = run(fractional)()
+    say(f"## Frequency-dependent systems: 3 dof, N = {n}, foh, non-zero relaxed ICs")
+    say()
+    say("| solve | time (ms) | / viscous sam | error (u, of the peak) |")
+    say("|---|---|---|---|")
+    rows = [
+        ("viscous sam (no memory)", times[0], "-"),
+        (
+            "Maxwell x2: sam (rational, exact)",
+            times[1],
+            f"{error(sam.u, exact.u):.1e} vs statespace",
+        ),
+        ("Maxwell x2: statespace", times[2], "reference"),
+        (
+            "Maxwell x2 as FrequencyDependent: sam (general path)",
+            times[3],
+            f"{error(gen.u, exact.u):.1e} vs statespace (estimate "
+            f"{gen.info['error_estimate'] / np.abs(exact.u).max():.1e}, {gen.info['bands']} bands)",
+        ),
+        (
+            "Fractional (alpha 0.5): sam (general path)",
+            times[4],
+            f"estimate {frac.info['error_estimate'] / np.abs(frac.u).max():.1e}",
+        ),
+    ]
+    for name, value, accuracy in rows:
+        say(f"| {name} | {1e3 * value:.1f} | {value / times[0]:.1f} | {accuracy} |")
+    say()
+    return {"general": times[3] / times[0], "rational": times[1] / times[0]}
+
+
 def _structure_cases_quietly(quick: bool):
     """`structure_cases` in a child process: its lines and results come back to the parent."""
     import contextlib
@@ -590,23 +663,35 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     parser.add_argument("--out", type=Path, help="also write the output (Markdown) here")
+    parser.add_argument("--only", choices=["memory"], help="run one case only (with its target)")
     args = parser.parse_args()
     say("# specdyn benchmarks")
     say()
     say(machine_line())
     say()
+    if args.only == "memory":
+        memory = memory_case(args.quick)
+        say(
+            f"target: general path / viscous sam <= 10: {memory['general']:.1f} "
+            f"({'yes' if memory['general'] <= 10 else 'NO'})"
+        )
+        if args.out:
+            args.out.write_text("\n".join(LINES) + "\n")
+        return 0
     if args.quick:
         paper_results = paper_cases([2**11, 2**12], slow_up_to=2**12)
         batch = batch_case(16, 1024)
         chain = chain_case(200, 20, 1024)
         structure = structure_cases_fresh(quick=True)
         spectra = spectrum_case(quick=True)
+        memory = memory_case(quick=True)
     else:
         paper_results = paper_cases([2**k for k in range(11, 21)], slow_up_to=2**16)
         batch = batch_case(256, 4096)
         chain = chain_case(1000, 50, 4096)
         structure = structure_cases_fresh(quick=False)
         spectra = spectrum_case(quick=False)
+        memory = memory_case(quick=False)
     say("## Targets")
     say()
     n16 = 2**16 if 2**16 in paper_results else max(paper_results)
@@ -644,6 +729,7 @@ def main() -> int:
             "<=",
             1.0,
         ),
+        ("memory: general path / viscous sam, 3 dof <= 10", memory["general"], "<=", 10.0),
     ]
     say("| target | measured | met |")
     say("|---|---|---|")

@@ -17,16 +17,18 @@ system = sd.System(m, 0.0, k, memory=[damper])
 t = 0.01 * np.arange(600)
 load = sd.PiecewiseLinear([0.0, 0.5, 0.5], [[50.0, 50.0, 0.0]])  # a 0.5 s push
 res = sd.solve(system, t, load, u0=[0.0], v0=[0.5], interpolation="exact")
-print(f"peak displacement {np.abs(res.u).max() * 1e3:.3f} mm; "
-      f"error estimate {res.info['error_estimate']:.1e} m "
-      f"({res.info['bands']} alias band pairs)")
+print(
+    f"peak displacement {np.abs(res.u).max() * 1e3:.3f} mm; "
+    f"error estimate {res.info['error_estimate']:.1e} m "
+    f"({res.info['bands']} alias band pairs)"
+)
 H = system.frf(2 * np.pi * np.array([1.0, 3.18, 10.0]))
 print("|H| at 1, 3.18, 10 Hz:", np.abs(H).round(6).tolist())
 
 try:
     import matplotlib.pyplot as plt
 except ImportError:
-    raise SystemExit(0)
+    raise SystemExit(0) from None
 viscous = sd.solve(sd.System(m, 2 * 0.1 * 20.0 * m, k), t, load, u0=[0.0], v0=[0.5])
 fig, ax = plt.subplots(figsize=(7, 3.5))
 ax.plot(t, res.u[0] * 1e3, label="fractional damper (alpha = 0.5)")

@@ -17,16 +17,16 @@ here = Path(__file__).resolve().parent
 table = np.loadtxt(here / "data" / "damper-moduli.csv", delimiter=",", comments="#", skiprows=3)
 hz, storage, loss = table.T
 fit = sd.fit_prony(2 * np.pi * hz, storage, loss)
-print(f"Prony fit: static {fit.static:.4g} N/m + {fit.weights.size} Maxwell terms, "
-      f"largest relative error {fit.error:.2%} on the table")
+print(
+    f"Prony fit: static {fit.static:.4g} N/m + {fit.weights.size} Maxwell terms, "
+    f"largest relative error {fit.error:.2%} on the table"
+)
 
 # a damper in the first storey: the pattern of a spring between the ground and floor 1
 pattern = np.zeros((3, 3))
 pattern[0, 0] = 1.0
 frame = sd.System.shear_building([2.0e4, 2.0e4, 1.5e4], [3.0e7, 3.0e7, 3.0e7], damping=0.02)
-system = sd.System(
-    frame.M, frame.C, frame.K + fit.static * pattern, memory=fit.terms(pattern)
-)
+system = sd.System(frame.M, frame.C, frame.K + fit.static * pattern, memory=fit.terms(pattern))
 print(system.summary())
 
 t, ag = np.loadtxt(here / "elcentro-ns.csv", delimiter=",", skiprows=1, unpack=True)
@@ -35,13 +35,15 @@ with_dampers = sd.solve(system, t, force, interpolation="foh")
 exact = sd.solve(system, t, force, method="statespace")
 without = sd.solve(frame, t, force, interpolation="foh")
 print(f"sam vs statespace: {np.abs(with_dampers.u - exact.u).max() / np.abs(exact.u).max():.1e}")
-print(f"roof peak: {np.abs(without.u[2]).max() * 1e3:.1f} mm without the damper, "
-      f"{np.abs(with_dampers.u[2]).max() * 1e3:.1f} mm with it")
+print(
+    f"roof peak: {np.abs(without.u[2]).max() * 1e3:.1f} mm without the damper, "
+    f"{np.abs(with_dampers.u[2]).max() * 1e3:.1f} mm with it"
+)
 
 try:
     import matplotlib.pyplot as plt
 except ImportError:  # the plot is optional
-    raise SystemExit(0)
+    raise SystemExit(0) from None
 fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
 w = 2 * np.pi * np.geomspace(hz.min() / 2, hz.max() * 2, 200)
 model = fit.modulus(w)

@@ -61,9 +61,9 @@ def test_maxwell_samples_match_augmented_reference(method, interpolation):
 def test_maxwell_trig_matches_rational_state_space_on_the_interpolant():
     """trig: the SAM's exact response to the trigonometric interpolant, against rk45 on the
     same interpolant evaluated exactly (a callable load)."""
-    from reference import trig_interpolant
     import scipy.integrate
-    from reference import maxwell_state_space
+
+    from reference import maxwell_state_space, trig_interpolant
 
     t, f = record(n=64, dt=0.02)
     res = sd.solve(maxwell_system(), t, f, U0, V0, interpolation="trig")
@@ -72,7 +72,12 @@ def test_maxwell_trig_matches_rational_state_space_on_the_interpolant():
     x0 = np.concatenate([U0, V0, U0, U0])
     sol = scipy.integrate.solve_ivp(
         lambda tau, x: A @ x + B @ force(np.array([tau]))[:, 0],
-        (t[0], t[-1]), x0, method="DOP853", t_eval=t, rtol=1e-12, atol=1e-14,
+        (t[0], t[-1]),
+        x0,
+        method="DOP853",
+        t_eval=t,
+        rtol=1e-12,
+        atol=1e-14,
     )
     assert relative(res.u, sol.y[:3]) <= 1e-9
 
@@ -107,7 +112,9 @@ def test_general_path_equals_rational_path(interpolation):
 
 def test_general_exact_load_equals_rational():
     t = 0.01 * np.arange(200)
-    load = sd.PiecewiseLinear([0.0, 0.4137, 1.99], [[10.0, -30.0, 5.0], [0.0, 0.0, 0.0], [0.0, 20.0, 0.0]])
+    load = sd.PiecewiseLinear(
+        [0.0, 0.4137, 1.99], [[10.0, -30.0, 5.0], [0.0, 0.0, 0.0], [0.0, 20.0, 0.0]]
+    )
     rational = sd.solve(maxwell_system(), t, load, U0, V0, interpolation="exact")
     general = sd.solve(general_maxwell_system(), t, load, U0, V0, interpolation="exact")
     assert relative(general.u, rational.u) <= 1e-6
@@ -148,14 +155,16 @@ def test_fractional_sdof_against_talbot(alpha):
 def test_frf_and_dynamic_stiffness_against_hand_built_matrices():
     tau, alpha = 0.05, 0.4
     Kf = 300.0 * np.eye(3)
-    system = sd.System(
-        M, C, K, memory=[sd.Maxwell(K1, 0.02), sd.Fractional(Kf, tau, alpha)]
-    )
+    system = sd.System(M, C, K, memory=[sd.Maxwell(K1, 0.02), sd.Fractional(Kf, tau, alpha)])
     omega = np.array([0.0, 0.5, 3.0, 10.0, 40.0])
     s = 1j * omega
     D = np.array(
         [
-            -w**2 * M + 1j * w * C + K + (z * 0.02 / (1 + z * 0.02)) * K1 + (z * tau) ** alpha * Kf
+            -(w**2) * M
+            + 1j * w * C
+            + K
+            + (z * 0.02 / (1 + z * 0.02)) * K1
+            + (z * tau) ** alpha * Kf
             for w, z in zip(omega, s)
         ]
     )
@@ -163,8 +172,11 @@ def test_frf_and_dynamic_stiffness_against_hand_built_matrices():
     H = system.frf(omega)
     assert np.abs(H - np.linalg.inv(D)).max() <= 1e-10 * np.abs(H).max()
     viscous = sd.System(M, C, K)
-    Dv = np.array([-w**2 * M + 1j * w * C + K for w in omega])
-    assert np.abs(viscous.frf(omega) - np.linalg.inv(Dv)).max() <= 1e-10 * np.abs(np.linalg.inv(Dv)).max()
+    Dv = np.array([-(w**2) * M + 1j * w * C + K for w in omega])
+    assert (
+        np.abs(viscous.frf(omega) - np.linalg.inv(Dv)).max()
+        <= 1e-10 * np.abs(np.linalg.inv(Dv)).max()
+    )
     one = sd.System(2.0, 0.4, 50.0)
     assert one.frf(3.0) == pytest.approx(1 / (50 - 2 * 9 + 0.4 * 3j), rel=1e-12)
     assert one.frf([1.0, 2.0]).shape == (2,)
@@ -253,3 +265,44 @@ def test_methods_that_cannot_take_memory_say_which_can():
         sd.solve(general, t, f, method="statespace")
     with pytest.raises(ValueError, match="'trig' is not available.*'foh'"):
         sd.solve(general, t, f, interpolation="trig")
+
+
+# --- property-based: random systems with Maxwell terms --------------------------------
+
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@st.composite
+def memory_systems(draw):
+    n = draw(st.integers(1, 3))
+    seed = draw(st.integers(0, 2**31 - 1))
+    rng = np.random.default_rng(seed)
+    mass = np.diag(rng.uniform(0.5, 5.0, n))
+    spread = 10.0 ** draw(st.floats(0.0, 4.0))
+    basis = np.linalg.qr(rng.standard_normal((n, n)))[0]
+    stiffness = basis @ np.diag(rng.uniform(1.0, spread, n) * 100.0) @ basis.T
+    damping = rng.uniform(0.0, 0.05) * stiffness * draw(st.sampled_from([0.0, 1.0]))
+    terms = []
+    for _ in range(draw(st.integers(1, 3))):
+        v = rng.standard_normal((n, draw(st.integers(1, n))))
+        pattern = v @ v.T * rng.uniform(1.0, 300.0)  # rank 1 .. n, not proportional to K
+        tau = 10.0 ** draw(st.floats(-3.0, 0.5))
+        terms.append((pattern, tau))
+    return mass, damping, stiffness, terms, seed
+
+
+@given(memory_systems(), st.sampled_from(["foh", "zoh"]), st.integers(3, 40))
+def test_property_rational_sam_equals_augmented_reference(case, interpolation, n_t):
+    mass, damping, stiffness, terms, seed = case
+    n = mass.shape[0]
+    rng = np.random.default_rng(seed + 1)
+    dt = 0.02
+    t = dt * np.arange(n_t)
+    f = rng.standard_normal((n, n_t)) * 10.0
+    u0, v0 = rng.standard_normal(n) * 0.01, rng.standard_normal(n) * 0.1
+    system = sd.System(mass, damping, stiffness, memory=[sd.Maxwell(P, tau) for P, tau in terms])
+    res = sd.solve(system, t, f, u0, v0, interpolation=interpolation)
+    u, v = lsim_maxwell(mass, damping, stiffness, terms, t, f, u0, v0, interp=interpolation == "foh")
+    assert np.abs(res.u - u).max() <= 1e-8 * max(np.abs(u).max(), 1e-300)
+    assert np.abs(res.v - v).max() <= 1e-8 * max(np.abs(v).max(), 1e-300)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import specdyn as sd
-from specdyn import cli, io
+from specdyn import io
 from test_cli import examples, read_csv, run  # noqa: F401  (the fixture)
 
 MODEL = """
@@ -76,17 +76,28 @@ def test_solve_with_memory_equals_the_api(tmp_path, capsys):
     header, data = read_csv(tmp_path / "out.csv")
     model = io.read_model(path)
     res = sd.solve(model.system, model.t, model.force, interpolation="exact")
-    assert np.allclose(data[:, header.index("u3")], res.u[2], rtol=0, atol=1e-9 * np.abs(res.u).max())
+    assert np.allclose(
+        data[:, header.index("u3")], res.u[2], rtol=0, atol=1e-9 * np.abs(res.u).max()
+    )
 
 
 @pytest.mark.parametrize(
     "memory, message",
     [
         ('[[system.memory]]\nkind = "maxwell"\nstiffness = [[1.0]]\ntau = 0.1\n', "memory"),
-        ('[[system.memory]]\nkind = "maxwell"\nstiffness = [[1,0,0],[0,0,0],[0,0,0]]\ntau = -1\n', "tau"),
+        (
+            '[[system.memory]]\nkind = "maxwell"\nstiffness = [[1,0,0],[0,0,0],[0,0,0]]\ntau = -1\n',
+            "tau",
+        ),
         ('[[system.memory]]\nkind = "spring"\nstiffness = [[1.0]]\n', "kind"),
-        ('[[system.memory]]\nkind = "fractional"\nstiffness = [[1,0,0],[0,0,0],[0,0,0]]\ntau = 0.1\nalpha = 1.5\n', "alpha"),
-        ('[[system.memory]]\nkind = "hysteretic"\nstiffness = [[1,0,0],[0,0,0],[0,0,0]]\neta = 0.1\nband = [9.0, 2.0]\n', "band"),
+        (
+            '[[system.memory]]\nkind = "fractional"\nstiffness = [[1,0,0],[0,0,0],[0,0,0]]\ntau = 0.1\nalpha = 1.5\n',
+            "alpha",
+        ),
+        (
+            '[[system.memory]]\nkind = "hysteretic"\nstiffness = [[1,0,0],[0,0,0],[0,0,0]]\neta = 0.1\nband = [9.0, 2.0]\n',
+            "band",
+        ),
         ('[[system.memory]]\nkind = "maxwell"\nstiffness = [[1,0,0],[0,0,0],[0,0,0]]\n', "missing"),
     ],
 )
@@ -124,7 +135,9 @@ def test_frf_command_writes_csv_and_plot(tmp_path, capsys):
 def test_frf_of_a_viscous_model_and_bad_ranges(tmp_path, capsys):
     path = write(tmp_path, "")
     out = tmp_path / "frf.csv"
-    code, _, err = run(["frf", path, "--out", out, "--fmin", "0.1", "--fmax", "20", "--quiet"], capsys)
+    code, _, err = run(
+        ["frf", path, "--out", out, "--fmin", "0.1", "--fmax", "20", "--quiet"], capsys
+    )
     assert code == 0, err
     code, out_text, err = run(["frf", path, "--fmin", "5", "--fmax", "1"], capsys)
     assert code == 2 and err.count("\n") == 1 and "fmin" in err and out_text == ""
@@ -137,7 +150,10 @@ def test_shipped_viscoelastic_example_runs(examples, capsys):  # noqa: F811
     model = io.read_model(path)
     statespace = sd.solve(model.system, model.t, model.force, method="statespace")
     header, data = read_csv(examples / "viscoelastic-frame.csv")
-    assert np.abs(data[:, header.index("u3")] - statespace.u[2]).max() <= 1e-9 * np.abs(statespace.u).max()
+    assert (
+        np.abs(data[:, header.index("u3")] - statespace.u[2]).max()
+        <= 1e-9 * np.abs(statespace.u).max()
+    )
 
 
 @pytest.mark.parametrize("script", ["viscoelastic_dampers.py", "fractional_damper.py"])

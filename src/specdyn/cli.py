@@ -434,7 +434,7 @@ def run_frf(args: argparse.Namespace) -> int:
             raise UsageError(f"{args.plot}: the file name must end in .png, .pdf or .svg")
 
         def write_figure(target: Path) -> None:
-            from specdyn.plotting import plot_frf, _pyplot
+            from specdyn.plotting import _pyplot, plot_frf
 
             plt = _pyplot()
             fig = plot_frf(hz, H)

@@ -116,7 +116,9 @@ class Fractional(MemoryTerm):
         return (np.asarray(s, dtype=complex) * self.tau) ** self.alpha
 
     def __repr__(self) -> str:
-        return f"Fractional(n_dof={self.stiffness.shape[0]}, tau={self.tau:g}, alpha={self.alpha:g})"
+        return (
+            f"Fractional(n_dof={self.stiffness.shape[0]}, tau={self.tau:g}, alpha={self.alpha:g})"
+        )
 
 
 class Hysteretic(MemoryTerm):

@@ -171,7 +171,13 @@ class System:
     def __getstate__(self) -> dict:
         # the matrices only: modes and plans are rebuilt where they are needed
         keep = (
-            "M", "C", "K", "memory", "truncated", "sparse", "_mode_request",
+            "M",
+            "C",
+            "K",
+            "memory",
+            "truncated",
+            "sparse",
+            "_mode_request",
             "rayleigh_coefficients",
         )
         return {name: value for name, value in self.__dict__.items() if name in keep}

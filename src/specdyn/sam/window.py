@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.fft
-from numpy.typing import NDArray
 
 from specdyn.loads import PiecewiseLinear, held_piecewise_linear
 from specdyn.memory import Maxwell, evaluate_terms
@@ -143,7 +142,11 @@ def solve_window(
     estimate = sigma_error + tail
     info = {
         "error_estimate": float(estimate[0]),
-        "error_estimates": {"u": float(estimate[0]), "v": float(estimate[1]), "a": float(estimate[2])},
+        "error_estimates": {
+            "u": float(estimate[0]),
+            "v": float(estimate[1]),
+            "a": float(estimate[2]),
+        },
         "bands": bands,
         "path": "complex frequency",
     }
