@@ -241,34 +241,92 @@ class _Window:
             x = scipy.fft.irfft(spectrum, n=n_pad, axis=-1, workers=self.workers)
             return x[..., :n_out] * grow
 
-        total = None
-        sizes = []
+        # band 0 exactly (it holds the resonances)
+        s = sigma + 1j * omega
+        G = self.model.transfer(s)
+        B = self.model.load(s, spectra, off, self.u0, self.v0)
+        term = _apply(G, B)  # R(s) (batch, n, bins)
+        spectrum = np.stack([term, term * s, term * s**2])  # r, r', r''
         last = MAX_BANDS if bands is None else bands
-        for count in range(last + 1):
-            pair = 0.0
-            for m in (0,) if count == 0 else (count, -count):
-                s = sigma + 1j * (omega + m * omega_s)
-                term = self.model.remainder(s, spectra, off, self.u0, self.v0)
-                pair = pair + np.stack([term, term * s, term * s**2])  # r, r', r''
-            part = samples(pair)
-            total = part if total is None else total + part
-            sizes.append(np.abs(part).max(axis=(1, 2, 3), initial=0.0))
+        if last == 0:
+            return samples(spectrum), np.zeros(3), 0
+        # the alias bands: G is smooth there, so it is evaluated on a coarse grid of bins
+        # (checked) and summed as S_p = sum_m G(s_m) s_m^p, p = -2..2, pair by pair until a
+        # pair adds nothing; then sum_m s_m^q G(s_m) B(s_m) = S_(q-1) (P_A - D0 u0)
+        # + S_(q-2) P_B + S_q M v0 (knots between samples: band by band, below)
+        coarse = self.model.alias_grid(sigma, omega, omega_s)
+        sums = np.zeros((5,) + G.shape[:2] + (coarse.size,), dtype=complex)
+
+        def full_parts():
+            return self.model.load_parts(spectra, self.u0, self.v0, None)
+
+        sizes = [np.zeros(3)]
+        count = 0
+        for count in range(1, last + 1):
+            pair = np.zeros_like(sums)
+            for m in (count, -count):
+                s_m = sigma + 1j * (omega + m * omega_s)
+                G_m = self.model.transfer(s_m[coarse])
+                for p in range(-2, 3):
+                    pair[p + 2] += G_m * s_m[coarse] ** p
+                if off is not None:  # not periodic over the bands: this band's own part
+                    G_full = _interpolate(omega[coarse], G_m, omega)
+                    extra = _apply(G_full, self.model.off_grid_force(s_m, off)[:, None])[0]
+                    spectrum += np.stack([extra, extra * s_m, extra * s_m**2])[:, None]
+            sums += pair
+            # the pair's size in time: the first pair's, measured, times how much smaller
+            # this pair's sums are (for each of r, r', r'': the S_p that it uses)
+            change = np.abs(pair).reshape(5, -1).max(axis=1)
+            if count == 1:
+                first_change = np.maximum(change, np.finfo(float).tiny)
+                alias = _combine(_interpolate(omega[coarse], pair, omega), full_parts())
+                first = np.abs(samples(alias)).max(axis=(1, 2, 3), initial=0.0)
+            ratio = change / first_change
+            sizes.append(first * np.array([ratio[q : q + 3].max() for q in range(3)]))
             if bands is None and count >= 2 and np.all(sizes[-1][:2] <= BAND_TOLERANCE * scale[:2]):
                 break
-        return total, _tail(sizes), count
+        full = _interpolate(omega[coarse], sums, omega)
+        spectrum += _combine(full, full_parts())
+        return samples(spectrum), _tail(sizes), count
 
 
 def _tail(sizes):
-    """The sum of the alias bands left out, from the sizes of the last two pairs: they fall
-    off as m^-p, so the rest adds about ``size_B * B / (p - 1)`` (at least the last pair)."""
-    if len(sizes) < 3:
-        return sizes[-1] if len(sizes) > 1 else np.zeros(3)
+    """The sum of the alias bands left out, from the sizes of the last two pairs (sizes[0]
+    stands for band 0): they fall off as m^-p, so the rest adds about
+    ``size_B * B / (p - 1)`` (at least the last pair)."""
     count = len(sizes) - 1
+    if count < 2:
+        return sizes[-1]
     before, last = sizes[-2], sizes[-1]
     with np.errstate(divide="ignore", invalid="ignore"):
         p = np.log(before / last) / np.log(count / (count - 1))
     p = np.where(np.isfinite(p), p, np.inf)
     return np.where(p > 1.5, last * count / np.maximum(p - 1.0, 0.5), last * count)
+
+
+def _coarse_bins(bins):
+    """Every INTERPOLATION_STRIDE-th bin and the last one."""
+    return np.unique(np.append(np.arange(0, bins, INTERPOLATION_STRIDE), bins - 1))
+
+
+def _combine(sums, weights):
+    """sum_m s_m^q G B for q = 0, 1, 2 from S_p (5, n, n, bins) and the load's parts
+    (P_A - D0 u0, P_B, M v0) (each (n, batch, bins)): (3, batch, n, bins)."""
+    jump, slope, velocity = weights
+    return np.stack(
+        [
+            _apply(sums[q + 1], jump) + _apply(sums[q], slope) + _apply(sums[q + 2], velocity)
+            for q in range(3)
+        ]
+    )
+
+
+def _apply(G, B):
+    """G (n, n, bins) applied to B (n, batch, bins), bin by bin: (batch, n, bins)."""
+    out = G[:, 0, None, :] * B[0][None]
+    for j in range(1, G.shape[1]):
+        out += G[:, j, None, :] * B[j][None]
+    return out.transpose(1, 0, 2)
 
 
 class _Model:
@@ -285,9 +343,8 @@ class _Model:
         # the viscous parts of E, from the matrices themselves (no cancellation in s^2 M)
         self.damping_difference, self.stiffness_difference = C - C_s, K - K_s
 
-    def remainder(self, s, spectra, off, u0, v0):
-        """R(s) (batch, n, bins) at the complex frequencies s (bins,): load transform,
-        initial conditions, then ``-D^-1 E D_s^-1 B``."""
+    def load(self, s, spectra, off, u0, v0):
+        """B(s) = F(s) + M v0 - D(0) u0 / s: (n, batch, bins)."""
         p_a, p_b = spectra
         force = p_a / s + p_b / s**2  # (batch, n, bins)
         if off is not None:
@@ -295,7 +352,48 @@ class _Model:
             phase = np.exp(-np.outer(times, s))  # (knots, bins)
             force = force + ((jumps @ phase) / s + (turns @ phase) / s**2)[None]
         rhs = force + (self.M @ v0.T).T[:, :, None] - (self.static @ u0.T).T[:, :, None] / s
-        # matrices with the bins last: (n, n, bins), so that elimination runs over the bins
+        return rhs.transpose(1, 0, 2)
+
+    def load_parts(self, spectra, u0, v0, bins):
+        """The parts of B(s) = (P_A - D0 u0) / s + P_B / s^2 + M v0 (+ knots between
+        samples) that are the same on every alias band: (P_A - D0 u0, P_B, M v0), each
+        (n, batch, bins) (at `bins` only when given)."""
+        p_a, p_b = (x if bins is None else x[..., bins] for x in spectra)
+        jump = p_a - (self.static @ u0.T).T[:, :, None]
+        velocity = np.broadcast_to((self.M @ v0.T).T[:, :, None], p_a.shape)
+        return jump.transpose(1, 0, 2), p_b.transpose(1, 0, 2), velocity.transpose(1, 0, 2)
+
+    @staticmethod
+    def off_grid_force(s, off):
+        """The transform of an exact load's knots between samples at s: (n, bins)."""
+        times, jumps, turns = off
+        phase = np.exp(-np.outer(times, s))  # (knots, bins)
+        return (jumps @ phase) / s + (turns @ phase) / s**2
+
+    def alias_grid(self, sigma, omega, omega_s):
+        """Bins on which G of the alias bands is evaluated: every stride-th (and the last),
+        the stride halved from INTERPOLATION_STRIDE until linear interpolation matches G at
+        the midpoints of bands +1 and -1 (the nearest to any resonance) to
+        INTERPOLATION_RTOL of its size."""
+        bins = omega.size
+        stride = INTERPOLATION_STRIDE
+        while stride > 1:
+            coarse = np.unique(np.append(np.arange(0, bins, stride), bins - 1))
+            middle = (coarse[:-1] + coarse[1:]) // 2
+            good = True
+            for m in (1, -1):
+                s = sigma + 1j * (omega + m * omega_s)
+                exact, check = self.transfer(s[coarse]), self.transfer(s[middle])
+                guess = _interpolate(omega[coarse], exact, omega[middle])
+                size = np.abs(exact).max(initial=0.0)
+                good &= bool(np.abs(guess - check).max(initial=0.0) <= INTERPOLATION_RTOL * size)
+            if good:
+                return coarse
+            stride //= 2
+        return np.arange(bins)
+
+    def transfer(self, s):
+        """G(s) = D(s)^-1 - D_s(s)^-1, (n, n, bins) with the bins last."""
         surrogate = (
             self.M[:, :, None] * s**2 + self.C[:, :, None] * s + self.static[:, :, None] + 0j
         )
@@ -306,41 +404,49 @@ class _Model:
             E += term.stiffness[:, :, None] * g
         for term in self.added:
             E -= term.stiffness[:, :, None] * term.g(s)
-        y = solve_batched(surrogate, rhs.transpose(1, 0, 2))  # (n, batch, bins)
-        Ey = np.einsum("ijk,jbk->ibk", E, y)
-        r = solve_batched(surrogate + E, -Ey)  # D^-1 - D_s^-1 = -D^-1 E D_s^-1
-        return r.transpose(1, 0, 2)  # (batch, n, bins)
+        # D^-1 - D_s^-1 directly: its round-off is eps |D^-1|, small against the response
+        # (which is what the remainder is added to) even where E is small
+        return invert_batched(surrogate + E) - invert_batched(surrogate)
 
 
-#: Stacks of matrices up to this size are solved by vectorised elimination (numpy's
-#: batched LAPACK calls cost more than the arithmetic for small matrices).
-SMALL = 12
-#: Elimination swaps rows where another pivot is this many times larger (threshold
-#: partial pivoting).
-PIVOT_THRESHOLD = 4.0
+def _interpolate(x, values, points):
+    """Linear interpolation along the last axis of values (..., k) given at x (increasing)
+    to `points`: all entries at once."""
+    index = np.clip(np.searchsorted(x, points, side="right") - 1, 0, x.size - 2)
+    weight = (points - x[index]) / (x[index + 1] - x[index])
+    low = np.take(values, index, axis=-1)
+    high = np.take(values, index + 1, axis=-1)
+    high -= low
+    high *= weight
+    high += low
+    return high
 
 
-def solve_batched(A, b):
-    """x = A^-1 b for matrices A (n, n, k) and right-hand sides b (n, m, k), k of each:
-    Gauss-Jordan elimination with threshold partial pivoting, vectorised over k (for small
-    n; LAPACK otherwise)."""
+#: Alias bands: G exact on every INTERPOLATION_STRIDE-th bin (at most), linear between, if
+#: that matches G at the midpoints to INTERPOLATION_RTOL of its size.
+INTERPOLATION_STRIDE = 32
+INTERPOLATION_RTOL = 1e-6
+
+
+def invert_batched(A):
+    """Inverses of matrices A (n, n, k), k of them: closed forms (cofactors) for n <= 3,
+    else LAPACK."""
     n = A.shape[0]
-    if n > SMALL:
-        x = np.linalg.solve(np.moveaxis(A, -1, 0), np.moveaxis(b, -1, 0))
-        return np.moveaxis(x, 0, -1)
-    a = np.concatenate([A, b], axis=1)  # the augmented matrices, a copy
-    for j in range(n):
-        if j < n - 1:
-            size = np.abs(a[j:, j])
-            best = np.argmax(size, axis=0)
-            swap = np.flatnonzero(size[best, np.arange(best.size)] > PIVOT_THRESHOLD * size[0])
-            if swap.size:
-                p = j + best[swap]
-                row = a[j][:, swap].copy()
-                a[j][:, swap] = a[p, :, swap].T
-                a[p, :, swap] = row.T
-        a[j] *= 1.0 / a[j, j]
-        for i in range(n):
-            if i != j:
-                a[i] -= a[i, j] * a[j]
-    return a[:, n:]
+    if n == 1:
+        return 1.0 / A
+    if n == 2:
+        (a, b), (c, d) = A
+        det = a * d - b * c
+        return np.array([[d, -b], [-c, a]]) / det
+    if n == 3:
+        (a, b, c), (d, e, f), (g, h, i) = A
+        co = np.array(
+            [
+                [e * i - f * h, c * h - b * i, b * f - c * e],
+                [f * g - d * i, a * i - c * g, c * d - a * f],
+                [d * h - e * g, b * g - a * h, a * e - b * d],
+            ]
+        )
+        det = a * co[0, 0] + b * co[1, 0] + c * co[2, 0]
+        return co / det
+    return np.moveaxis(np.linalg.inv(np.moveaxis(A, -1, 0)), 0, -1)
