@@ -638,6 +638,108 @@ def memory_case(quick: bool) -> dict:
     return {"general": times[3] / times[0], "rational": times[1] / times[0]}
 
 
+def _rss_peak_mb() -> float:
+    """This process's peak resident memory (MiB)."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def dask_case(quick: bool) -> dict:
+    """Records per second on dask: 20,000 x 3 x 4096 random records generated lazily on a
+    2-worker LocalCluster (peaks of u only, never the batch in one process), against a
+    local solve of the same records chunk by chunk; and 4000 records already on the workers,
+    1 and 2 workers against the in-process numpy batch."""
+    import dask.array as da
+    from distributed import Client, LocalCluster
+
+    records, chunk, n_t = (2000, 250, 1024) if quick else (20000, 250, 4096)
+    on_workers = 400 if quick else 4000
+    system = sd.System.shear_building([2e4, 2e4, 1.5e4], [4e7, 3e7, 2e7], damping=0.05)
+    t = 0.01 * np.arange(n_t)
+
+    def lazy_records(count):
+        rng = da.random.default_rng(42)
+        return rng.standard_normal((count, 3, n_t), chunks=(chunk, 3, n_t)) * 1e4
+
+    say(f"## Dask: {records} records x 3 dof x {n_t} samples, generated lazily")
+    say()
+    with (
+        LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            memory_limit="4GiB",
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        forces = lazy_records(records)
+        start = time.perf_counter()
+        peaks = np.abs(sd.solve(system, t, forces, interpolation="foh").u).max(axis=-1).compute()
+        elapsed = time.perf_counter() - start
+        workers_rss = client.run(_rss_peak_mb)
+    # the same records, solved here chunk by chunk (one chunk in memory at a time)
+    start = time.perf_counter()
+    local = np.concatenate(
+        [
+            np.abs(sd.solve(system, t, forces.blocks[i].compute(), interpolation="foh").u).max(
+                axis=-1
+            )
+            for i in range(forces.numblocks[0])
+        ]
+    )
+    local_time = time.perf_counter() - start
+    agreement = float(np.abs(peaks - local).max() / np.abs(local).max())
+    say("| run | time (s) | records/s |")
+    say("|---|---|---|")
+    say(
+        f"| 2-worker LocalCluster (generate + solve + peaks) | {elapsed:.1f} | {records / elapsed:.0f} |"
+    )
+    say(
+        f"| this process, chunk by chunk (generate + solve + peaks) | {local_time:.1f} | {records / local_time:.0f} |"
+    )
+    say()
+    say(
+        f"peaks equal to the local solve within {agreement:.1e}; peak RSS: client "
+        f"{_rss_peak_mb():.0f} MiB, workers "
+        + ", ".join(f"{v:.0f}" for v in workers_rss.values())
+        + " MiB"
+    )
+    say()
+    # records already on the workers
+    f_local = lazy_records(on_workers).compute()
+    numpy_time = median_time(lambda: sd.solve(system, t, f_local, interpolation="foh"), repeats=3)
+    timings = {}
+    for workers in (1, 2):
+        with (
+            LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster,
+            Client(cluster) as client,
+        ):
+            persisted = client.persist(lazy_records(on_workers))
+            persisted.sum().compute()
+
+            def run():
+                sd.solve(system, t, persisted, interpolation="foh").u.sum().compute()
+
+            timings[workers] = median_time(run, repeats=3)
+    say(f"{on_workers} records already on the workers (solve, u reduced on the workers):")
+    say()
+    say("| run | time (s) | records/s |")
+    say("|---|---|---|")
+    say(f"| numpy batch in one process | {numpy_time:.2f} | {on_workers / numpy_time:.0f} |")
+    for workers, value in timings.items():
+        say(f"| dask, {workers} worker(s) | {value:.2f} | {on_workers / value:.0f} |")
+    say()
+    return {
+        "speedup": numpy_time / timings[2],
+        "agreement": agreement,
+        "worker_rss": max(workers_rss.values()),
+    }
+
+
 def _structure_cases_quietly(quick: bool):
     """`structure_cases` in a child process: its lines and results come back to the parent."""
     import contextlib
@@ -663,12 +765,24 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     parser.add_argument("--out", type=Path, help="also write the output (Markdown) here")
-    parser.add_argument("--only", choices=["memory"], help="run one case only (with its target)")
+    parser.add_argument("--only", choices=["memory", "dask"], help="run one case only (with its target)")
     args = parser.parse_args()
     say("# specdyn benchmarks")
     say()
     say(machine_line())
     say()
+    if args.only == "dask":
+        result = dask_case(args.quick)
+        say(
+            f"target: 2 workers / one process >= 1.2: {result['speedup']:.2f} "
+            f"({'yes' if result['speedup'] >= 1.2 else 'NO'}); peaks vs local "
+            f"{result['agreement']:.1e} (<= 1e-12: {'yes' if result['agreement'] <= 1e-12 else 'NO'}); "
+            f"worker RSS {result['worker_rss']:.0f} MiB (< 1536: "
+            f"{'yes' if result['worker_rss'] < 1536 else 'NO'})"
+        )
+        if args.out:
+            args.out.write_text("\n".join(LINES) + "\n")
+        return 0
     if args.only == "memory":
         memory = memory_case(args.quick)
         say(

@@ -66,7 +66,7 @@ def test_solving_leaves_the_thread_pools_as_they_were():
         sd.solve(system, np.arange(64) * 1e-3, np.ones((3, 64)))
         inside = threadpoolctl.threadpool_info()
     assert threadpoolctl.threadpool_info() == before
-    assert all(pool["num_threads"] == 1 for pool in inside)
+    assert all(pool["num_threads"] == 1 for pool in inside), inside
 
 
 def test_forget_releases_every_plan():

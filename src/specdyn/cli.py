@@ -120,6 +120,28 @@ def build_parser() -> argparse.ArgumentParser:
     spectrum.add_argument("--quiet", action="store_true", help="print nothing but errors")
     spectrum.set_defaults(run=run_spectrum)
 
+    batch = commands.add_parser(
+        "batch",
+        help="one model, many ground or force records: the peaks of each, on dask",
+        description="Solve MODEL.toml for every record (CSV or AT2, read as the model's "
+        "[load] ground or file is) and write one row per record to --out: the record's file "
+        "name, then the peak |value| of u1..un, v1..vn, a1..an and, for ground motions, "
+        "a_abs1..n, drift1..n and base_shear. Records of different lengths or steps are "
+        "grouped by grid. Without --scheduler or --workers a small job runs in threads here, "
+        "a larger one on a LocalCluster of this machine. A record that fails is reported "
+        "by name (one line on stderr); the others still finish; the exit code is then 2.",
+    )
+    batch.add_argument("model", type=Path, metavar="MODEL.toml", help="the model file")
+    batch.add_argument("records", type=Path, nargs="+", metavar="RECORD", help="record files")
+    batch.add_argument("--out", type=Path, metavar="FILE", help="CSV of peaks (default peaks.csv)")
+    where = batch.add_mutually_exclusive_group()
+    where.add_argument(
+        "--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://10.0.0.5:8786"
+    )
+    where.add_argument("--workers", type=int, metavar="N", help="a LocalCluster of N workers")
+    batch.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    batch.set_defaults(run=run_batch)
+
     frf = commands.add_parser(
         "frf",
         help="frequency response functions H(iw) = D(iw)^-1 of a model (any damping, memory)",
@@ -384,6 +406,51 @@ def run_spectrum(args: argparse.Namespace) -> int:
             f"spectrum: {result.periods.size} periods x {result.damping.size} damping -> {written}"
         )
     return 0
+
+
+def run_batch(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from specdyn import batch, io
+    from specdyn.solve import method_options
+
+    try:
+        import dask  # noqa: F401
+    except ImportError:
+        raise UsageError('specdyn batch needs dask: pip install "specdyn[dask]"') from None
+    model = io.read_model(args.model)
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers: need at least 1; got {args.workers}")
+    output = args.out or Path("peaks.csv")
+    if output.suffix.lower() != ".csv":
+        raise UsageError(f"{output}: the file name must end in .csv")
+    if output.resolve() in {Path(r).resolve() for r in args.records} | set(model.inputs):
+        raise UsageError(f"{output}: is an input; choose another output file")
+    options = {k: v for k, v in model.options.items() if k in method_options(model.method)}
+    rows, errors = batch.run(
+        model,
+        [str(r) for r in args.records],
+        method=model.method,
+        options=options,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        progress=not args.quiet,
+    )
+    header = ",".join(batch.columns(model))
+
+    def write_csv(target: Path) -> None:
+        with open(target, "w", newline="") as handle:
+            handle.write(header + "\n")
+            for name, peaks in rows:
+                handle.write(name + "," + ",".join(f"{x:.17g}" for x in np.asarray(peaks)) + "\n")
+
+    if rows:
+        io.write_all([(output, write_csv)])
+    for name, message in errors:
+        print(f"specdyn: error: {name}: {message}", file=sys.stderr)
+    if not args.quiet and rows:
+        print(f"batch: {len(rows)} of {len(args.records)} records -> {output}")
+    return 2 if errors else 0
 
 
 def frf_frequencies(system, fmin, fmax, points):

@@ -152,6 +152,25 @@ def read_model(path: str | os.PathLike) -> Model:
     )
 
 
+def load_for_record(model: Model, record: str | os.PathLike):
+    """(t, force, ground) of another record read the way `model` reads its own: the same
+    [load] settings (ground or force, column, scale, dt, direction) and units, with the
+    record's file in place of the model's. Errors name the record."""
+    document = _read_document(model.path)
+    table = dict(document.get("load", {}))
+    kind = next((k for k in ("ground", "file") if k in table), None)
+    if kind is None:
+        raise InputError(
+            f"{model.path}: a batch of records needs a [load] ground or file (the records "
+            "take its place)"
+        )
+    table[kind] = str(Path(record).resolve())
+    length = document.get("units", {}).get("length", "m")
+    folder = model.path.resolve().parent
+    t, force, ground = _read_load(table, folder, str(record), model.system, None, None, length)
+    return t, force, (ground if ground is not False else None)
+
+
 def _notes(load: dict, length: str) -> tuple[str, ...]:
     ground = load.get("ground")
     if isinstance(ground, str) and ground.lower().endswith(".at2"):

@@ -18,7 +18,8 @@ class Response:
     t : ndarray (n_t,)
         Output times.
     u, v, a : ndarray (n_dof, n_t)
-        Displacement, velocity and acceleration; read-only.
+        Displacement, velocity and acceleration; read-only. For a batch: (batch, n_dof,
+        n_t); for a dask batch, lazy dask arrays of that shape.
     method : str
         The method that computed it.
     info : dict
@@ -39,6 +40,8 @@ class Response:
 
     def __post_init__(self) -> None:
         for name in ("t", "u", "v", "a"):
+            if hasattr(getattr(self, name), "dask"):
+                continue  # a lazy dask array (a batch on dask): computed when asked for
             # no copy: the solvers hand over arrays of their own
             array = np.asarray(getattr(self, name), dtype=float)
             if array.base is not None or array.flags.writeable:

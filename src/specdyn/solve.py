@@ -9,6 +9,7 @@ from numpy.typing import ArrayLike
 
 from specdyn import _validation as check
 from specdyn import modal, newmark, runge_kutta, sam, statespace
+from specdyn.lazy import is_dask_array, solve_lazy
 from specdyn.loads import as_load
 from specdyn.options import Option, validated
 from specdyn.response import Response
@@ -54,7 +55,9 @@ def solve(
         Samples at `t` (shape (n_t,) for one dof), an exact piecewise-linear force, or
         ``f(times) -> (n_dof, len(times))``. A batch of load cases: (batch, n_dof, n_t);
         the response arrays are then (batch, n_dof, n_t), each case equal to solving it
-        alone (the SAM solves the batch in one vectorised pass).
+        alone (the SAM solves the batch in one vectorised pass). A ``dask.array`` batch
+        (chunked along the batch) gives lazy dask arrays u, v, a with the same chunks,
+        computed chunk by chunk on any dask scheduler (see `specdyn.lazy`).
     u0, v0 : array_like (n_dof,), optional
         Initial displacement and velocity (zeros by default); (batch, n_dof) for a batch.
     method : {"sam", "modal", "statespace", "rk4", "rk45", "newmark"}
@@ -112,6 +115,8 @@ def solve(
         )
     solver, declared = METHODS[method]
     options = validated(method, declared, options)
+    if is_dask_array(force):
+        return solve_lazy(system, t, force, u0, v0, method=method, dofs=dofs, options=options)
     times, dt = check.time_grid(t)
     load = as_load(force, system.n_dof, times)
     batch = getattr(load, "batch", None)

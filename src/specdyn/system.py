@@ -179,6 +179,7 @@ class System:
             "sparse",
             "_mode_request",
             "rayleigh_coefficients",
+            "batch_key",  # the name its copies share on dask workers (specdyn.lazy)
         )
         return {name: value for name, value in self.__dict__.items() if name in keep}
 

@@ -1,0 +1,164 @@
+"""`specdyn batch`: one model, many records, their peaks in one table, on dask.
+
+Records are read where they are solved (on the workers: they need to see the files, e.g. a
+shared file system), in chunks of `CHUNK` records; in a chunk, records on one time grid
+(same number of samples and step) are solved as one batch. A record that cannot be read or
+solved is reported by name and the others still finish.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+#: Records per task.
+CHUNK = 20
+#: Jobs of at most this many records run in this process (threads) without a cluster.
+SMALL_JOB = 200
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a chunk of records gave: one row of peaks per record, or its error."""
+
+    rows: list  # (index, record name, peaks)
+    errors: list  # (index, record name, message)
+
+
+def columns(model) -> list[str]:
+    """The header of peaks.csv: record, u1.., v1.., a1.. (and for ground motions a_abs1..,
+    drift1.., base_shear)."""
+    n = model.system.n_dof
+    names = ["record"] + [f"{q}{i + 1}" for q in "uva" for i in range(n)]
+    if model.ground is not None:
+        names += [f"a_abs{i + 1}" for i in range(n)] + [f"drift{i + 1}" for i in range(n)]
+        names.append("base_shear")
+    return names
+
+
+def peaks_of(model, t, force, ground, method, options):
+    """The peak |value| of every column (after the record's name) for a batch on one grid:
+    force (batch, n, n_t), ground a list of (ag, direction) or None. (batch, columns)."""
+    from specdyn.lazy import resident
+    from specdyn.solve import solve
+
+    system = resident(model.system)
+    cases = force.shape[0]
+    response = solve(
+        system,
+        t,
+        force,
+        np.tile(model.u0, (cases, 1)),
+        np.tile(model.v0, (cases, 1)),
+        method=method,
+        **options,
+    )
+    u, v, a = (np.reshape(x, force.shape) for x in (response.u, response.v, response.a))
+    peaks = [np.abs(x).max(axis=-1) for x in (u, v, a)]
+    if ground is not None:
+        ag = np.stack([g[0] for g in ground])  # (batch, n_t)
+        r = np.stack([g[1] for g in ground])  # (batch, n)
+        a_abs = a + r[:, :, None] * ag[:, None, :]
+        drift = np.diff(u, axis=1, prepend=0.0)
+        M, C, K = (
+            x.toarray() if hasattr(x, "toarray") else x for x in (system.M, system.C, system.K)
+        )
+        if system.memory:  # the memory forces too, by equilibrium
+            shear = -np.einsum("bi,ij,bjt->bt", r, M, a_abs)
+        else:
+            shear = np.einsum("bi,ij,bjt->bt", r, K, u) + np.einsum("bi,ij,bjt->bt", r, C, v)
+        peaks += [
+            np.abs(a_abs).max(axis=-1),
+            np.abs(drift).max(axis=-1),
+            np.abs(shear).max(axis=-1)[:, None],
+        ]
+    return np.hstack(peaks)
+
+
+def solve_records(model, records, method, options) -> Outcome:
+    """Read and solve a chunk of (index, path) records (on a worker): peaks per record,
+    errors by name."""
+    from specdyn import io
+
+    groups: dict = {}
+    errors = []
+    for index, record in records:
+        name = Path(record).name
+        try:
+            t, force, ground = io.load_for_record(model, record)
+        except (ValueError, OSError) as exc:
+            errors.append((index, name, str(exc).splitlines()[0]))
+            continue
+        dt = (t[-1] - t[0]) / max(t.size - 1, 1)
+        groups.setdefault((t.size, round(dt, 12)), []).append((index, name, t, force, ground))
+    rows = []
+    for items in groups.values():
+        t = items[0][2]
+        force = np.stack([item[3] for item in items])
+        ground = None if items[0][4] is None else [item[4] for item in items]
+        try:
+            peaks = peaks_of(model, t, force, ground, method, options)
+        except (ValueError, ArithmeticError) as exc:
+            errors += [(item[0], item[1], str(exc).splitlines()[0]) for item in items]
+            continue
+        rows += [(item[0], item[1], row) for item, row in zip(items, peaks)]
+    return Outcome(rows, errors)
+
+
+def run(model, records, *, method, options, scheduler=None, workers=None, progress=True):
+    """Solve every record; returns (rows in the records' order, errors in that order)."""
+    numbered = list(enumerate(str(Path(record).resolve()) for record in records))
+    chunks = [numbered[i : i + CHUNK] for i in range(0, len(numbered), CHUNK)]
+    show = progress and sys.stderr.isatty()
+    outcomes = []
+    if scheduler is None and workers is None and len(records) <= SMALL_JOB:
+        import dask
+
+        tasks = [dask.delayed(solve_records)(model, chunk, method, options) for chunk in chunks]
+        outcomes = list(dask.compute(*tasks, scheduler="threads"))
+    else:
+        from distributed import Client, LocalCluster, as_completed
+
+        if scheduler is not None:
+            client = Client(scheduler)
+            cluster = None
+        else:
+            import os
+
+            cluster = LocalCluster(
+                n_workers=workers or os.cpu_count() or 1,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+            )
+            client = Client(cluster)
+        try:
+            futures = client.map(
+                solve_records,
+                [model] * len(chunks),
+                chunks,
+                [method] * len(chunks),
+                [options] * len(chunks),
+                pure=False,
+            )
+            index = {future.key: i for i, future in enumerate(futures)}
+            done = [None] * len(chunks)
+            finished = 0
+            for future in as_completed(futures):
+                done[index[future.key]] = future.result()
+                finished += len(chunks[index[future.key]])
+                if show:
+                    print(f"\rbatch: {finished}/{len(records)} records", end="", file=sys.stderr)
+            outcomes = done
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        if show:
+            print(file=sys.stderr)
+    rows = sorted(row for outcome in outcomes for row in outcome.rows)
+    errors = sorted(error for outcome in outcomes for error in outcome.errors)
+    return [row[1:] for row in rows], [error[1:] for error in errors]

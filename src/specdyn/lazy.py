@@ -1,0 +1,152 @@
+"""Batches as lazy dask arrays: thousands to millions of load cases on any dask scheduler.
+
+`specdyn.solve` hands a ``dask.array`` force (batch, n_dof, n_t), chunked along the batch,
+to `solve_lazy`: every chunk is one task that solves its cases with the numpy solver in one
+vectorised pass and returns u, v and a together (stacked), so that the three quantities of a
+chunk come from one pass. Nothing is computed until the caller reduces or stores the arrays.
+
+The System travels with the graph (it pickles its matrices only, `System.__getstate__`);
+a worker keeps the first copy it receives of each System (`resident`), so that every task
+on that worker finds the SAM's plans already built. The thread pools are left as they are:
+dask's worker processes start with one BLAS thread each (their nanny sets
+OPENBLAS_NUM_THREADS=1 and the like), and the SAM's FFTs use one thread. (Limiting BLAS at
+run time from the tasks of a threaded scheduler is not done: OpenBLAS does not reliably take
+back a limit set from another thread, and a library must leave no limit behind.)
+"""
+
+from __future__ import annotations
+
+import threading
+import uuid
+from collections import OrderedDict
+
+import numpy as np
+
+from specdyn.system import System
+
+#: A worker keeps at most this many Systems (each with its plans in the plan cache).
+RESIDENT_SYSTEMS = 16
+
+_resident: OrderedDict[str, System] = OrderedDict()
+_resident_lock = threading.Lock()
+
+
+def is_dask_array(value: object) -> bool:
+    """Whether `value` is a dask array (without importing dask)."""
+    return type(value).__module__.split(".")[0] == "dask" and hasattr(value, "chunks")
+
+
+def batch_key(system: System) -> str:
+    """A name for `system` that its pickled copies share (made once, kept with it)."""
+    key = system.__dict__.get("batch_key")
+    if key is None:
+        key = system.__dict__.setdefault("batch_key", uuid.uuid4().hex)
+    return key
+
+
+def resident(system: System) -> System:
+    """The first copy of `system` that this process received (same `batch_key`), so that
+    all tasks share one System and its plans."""
+    key = batch_key(system)
+    with _resident_lock:
+        kept = _resident.get(key)
+        if kept is not None:
+            _resident.move_to_end(key)
+            return kept
+        _resident[key] = system
+        while len(_resident) > RESIDENT_SYSTEMS:
+            _resident.popitem(last=False)
+        return system
+
+
+def _solve_chunk(system, t, force, u0, v0, method, dofs, options):
+    """u, v, a of one chunk of cases, stacked: (3, cases, n_out, n_t)."""
+    from specdyn.solve import solve
+
+    response = solve(
+        resident(system), t, np.asarray(force), u0, v0, method=method, dofs=dofs, **options
+    )
+    return np.stack([response.u, response.v, response.a])
+
+
+def _vectors(value, name, batch, n_dof, chunks):
+    """u0 or v0 of a dask batch as a dask array (batch, n_dof) with the force's chunks."""
+    import dask.array as da
+
+    if value is None:
+        return da.zeros((batch, n_dof), chunks=(chunks, n_dof))
+    if is_dask_array(value):
+        array = value
+    else:
+        from specdyn import _validation as check
+
+        array = check.as_finite_array(value, name)
+    if array.shape != (batch, n_dof):
+        raise ValueError(
+            f"`{name}` has shape {array.shape}; expected ({batch}, {n_dof}) for a batch of "
+            f"{batch} cases"
+        )
+    if not is_dask_array(array):
+        return da.from_array(array, chunks=(chunks, n_dof))
+    return array.rechunk((chunks, n_dof))
+
+
+def solve_lazy(system: System, t, force, u0, v0, *, method, dofs, options):
+    """The response of a dask batch `force` (batch, n_dof, n_t): u, v, a lazy dask arrays
+    (batch, n_out, n_t) with the force's chunks along the batch (see the module)."""
+    import dask.array as da
+
+    from specdyn import _validation as check
+    from specdyn.response import Response
+
+    times, dt = check.time_grid(t)
+    n = system.n_dof
+    if force.ndim != 3 or force.shape[1:] != (n, times.size):
+        raise ValueError(
+            f"`force` (a dask array) has shape {force.shape}; expected (batch, {n}, "
+            f"{times.size}) from `system` ({n} dof) and `t` ({times.size},)"
+        )
+    if not np.issubdtype(force.dtype, np.floating) and not np.issubdtype(force.dtype, np.integer):
+        raise ValueError(f"`force` must hold real numbers; got dtype {force.dtype}")
+    rows = check.output_dofs(dofs, n)
+    n_out = n if rows is None else len(rows)
+    force = force.rechunk({1: -1, 2: -1})
+    chunks = force.chunks[0]
+    batch = force.shape[0]
+    initial_u = _vectors(u0, "u0", batch, n, chunks)
+    initial_v = _vectors(v0, "v0", batch, n, chunks)
+    batch_key(system)  # named before the graph is built, so that every task shares it
+    stacked = da.blockwise(
+        _solve_chunk,
+        "qbkt",
+        system,
+        None,
+        times,
+        None,
+        force.astype(float),
+        "bit",
+        initial_u,
+        "bi",
+        initial_v,
+        "bi",
+        method,
+        None,
+        rows,
+        None,
+        options,
+        None,
+        new_axes={"q": 3, "k": n_out},
+        concatenate=True,
+        dtype=float,
+        meta=np.empty((0, 0, 0, 0)),
+    )
+    info = {
+        "method": method,
+        "interpolation": options.get("interpolation"),
+        "n_t": times.size,
+        "dt": dt,
+        "dofs": np.arange(n) if rows is None else rows,
+        "lazy": True,
+        "chunks": chunks,
+    }
+    return Response(times, stacked[0], stacked[1], stacked[2], method, info)
