@@ -277,3 +277,26 @@ def test_batch_against_a_scheduler_and_workers_in_other_processes(records, capsy
             )
     one = solve_one(folder, paths[0])
     assert peaks[paths[0].name][header.index("u3") - 1] == pytest.approx(one[("u", 3)], rel=1e-9)
+
+
+def test_batch_histories_in_zarr(records, capsys):
+    zarr = pytest.importorskip("zarr")
+    folder, paths = records
+    out, store = folder / "peaks.csv", folder / "histories.zarr"
+    args = ["batch", str(folder / "frame-elcentro.toml"), *map(str, paths[:5])]
+    code = cli.main(args + ["--out", str(out), "--histories", str(store), "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    model = io.read_model(folder / "frame-elcentro.toml")
+    root = zarr.open_group(str(store), mode="r")
+    for record in paths[:5]:
+        t, force, ground = io.load_for_record(model, record)
+        res = sd.solve(model.system, t, force, interpolation="foh")
+        group = root[record.name]
+        assert np.array_equal(group["t"][...], t)
+        for q in "uva":
+            stored = group[q][...]
+            assert np.abs(stored - getattr(res, q)).max() <= 1e-12 * np.abs(getattr(res, q)).max()
+        assert group["a_abs"].shape == (3, t.size)
+    # an existing group is not overwritten
+    code = cli.main(args + ["--out", str(out), "--histories", str(store)])
+    assert code == 2 and "exists" in capsys.readouterr().err

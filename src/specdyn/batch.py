@@ -39,7 +39,7 @@ def columns(model) -> list[str]:
     return names
 
 
-def peaks_of(model, t, force, ground, method, options):
+def peaks_of(model, t, force, ground, method, options, keep=False):
     """The peak |value| of every column (after the record's name) for a batch on one grid:
     force (batch, n, n_t), ground a list of (ag, direction) or None. (batch, columns)."""
     from specdyn.lazy import resident
@@ -70,17 +70,23 @@ def peaks_of(model, t, force, ground, method, options):
             shear = -np.einsum("bi,ij,bjt->bt", r, M, a_abs)
         else:
             shear = np.einsum("bi,ij,bjt->bt", r, K, u) + np.einsum("bi,ij,bjt->bt", r, C, v)
+        histories = {"u": u, "v": v, "a": a, "a_abs": a_abs}
         peaks += [
             np.abs(a_abs).max(axis=-1),
             np.abs(drift).max(axis=-1),
             np.abs(shear).max(axis=-1)[:, None],
         ]
+    else:
+        histories = {"u": u, "v": v, "a": a}
+    if keep:
+        return np.hstack(peaks), histories
     return np.hstack(peaks)
 
 
-def solve_records(model, records, method, options) -> Outcome:
+def solve_records(model, records, method, options, histories=None) -> Outcome:
     """Read and solve a chunk of (index, path) records (on a worker): peaks per record,
-    errors by name."""
+    errors by name; with `histories` (a zarr group's path), each record's t, u, v, a (and
+    a_abs) also go to the group named after the record."""
     from specdyn import io
 
     groups: dict = {}
@@ -100,15 +106,54 @@ def solve_records(model, records, method, options) -> Outcome:
         force = np.stack([item[3] for item in items])
         ground = None if items[0][4] is None else [item[4] for item in items]
         try:
-            peaks = peaks_of(model, t, force, ground, method, options)
+            peaks, arrays = peaks_of(model, t, force, ground, method, options, keep=True)
         except (ValueError, ArithmeticError) as exc:
             errors += [(item[0], item[1], str(exc).splitlines()[0]) for item in items]
             continue
         rows += [(item[0], item[1], row) for item, row in zip(items, peaks)]
+        if histories is not None:
+            _write_histories(histories, [item[1] for item in items], t, arrays)
     return Outcome(rows, errors)
 
 
-def run(model, records, *, method, options, scheduler=None, workers=None, progress=True):
+def _write_histories(path, names, t, arrays):
+    """One zarr group per record: arrays t (n_t,) and u, v, a (, a_abs) (n_dof, n_t)."""
+    import zarr
+
+    root = zarr.open_group(path, mode="a")
+    for b, name in enumerate(names):
+        group = root.require_group(name)
+        for key, values in [("t", t)] + [(k, v[b]) for k, v in arrays.items()]:
+            stored = group.create_array(
+                key, shape=values.shape, dtype="f8", chunks=values.shape, overwrite=True
+            )
+            stored[...] = values
+
+
+def start_histories(path, records) -> None:
+    """Create the zarr group of `--histories` (refused if it exists, or if two records
+    share a file name)."""
+    import zarr
+
+    names = [Path(record).name for record in records]
+    if len(set(names)) != len(names):
+        raise ValueError("--histories: two records share a file name (the group names)")
+    if Path(path).exists():
+        raise ValueError(f"{path}: exists; choose another --histories folder")
+    zarr.open_group(str(path), mode="w-")
+
+
+def run(
+    model,
+    records,
+    *,
+    method,
+    options,
+    scheduler=None,
+    workers=None,
+    progress=True,
+    histories=None,
+):
     """Solve every record; returns (rows in the records' order, errors in that order)."""
     numbered = list(enumerate(str(Path(record).resolve()) for record in records))
     chunks = [numbered[i : i + CHUNK] for i in range(0, len(numbered), CHUNK)]
@@ -117,7 +162,10 @@ def run(model, records, *, method, options, scheduler=None, workers=None, progre
     if scheduler is None and workers is None and len(records) <= SMALL_JOB:
         import dask
 
-        tasks = [dask.delayed(solve_records)(model, chunk, method, options) for chunk in chunks]
+        tasks = [
+            dask.delayed(solve_records)(model, chunk, method, options, histories)
+            for chunk in chunks
+        ]
         outcomes = list(dask.compute(*tasks, scheduler="threads"))
     else:
         from distributed import Client, LocalCluster, as_completed
@@ -142,6 +190,7 @@ def run(model, records, *, method, options, scheduler=None, workers=None, progre
                 chunks,
                 [method] * len(chunks),
                 [options] * len(chunks),
+                [histories] * len(chunks),
                 pure=False,
             )
             index = {future.key: i for i, future in enumerate(futures)}

@@ -139,6 +139,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://10.0.0.5:8786"
     )
     where.add_argument("--workers", type=int, metavar="N", help="a LocalCluster of N workers")
+    batch.add_argument(
+        "--histories",
+        type=Path,
+        metavar="OUT.zarr",
+        help="also store every record's t, u, v, a (a_abs) in a zarr group (needs zarr)",
+    )
     batch.add_argument("--quiet", action="store_true", help="print nothing but errors")
     batch.set_defaults(run=run_batch)
 
@@ -427,6 +433,14 @@ def run_batch(args: argparse.Namespace) -> int:
     if output.resolve() in {Path(r).resolve() for r in args.records} | set(model.inputs):
         raise UsageError(f"{output}: is an input; choose another output file")
     options = {k: v for k, v in model.options.items() if k in method_options(model.method)}
+    histories = None
+    if args.histories is not None:
+        try:
+            import zarr  # noqa: F401
+        except ImportError:
+            raise UsageError('--histories needs zarr: pip install "specdyn[dask]"') from None
+        batch.start_histories(args.histories, args.records)
+        histories = str(args.histories.resolve())
     rows, errors = batch.run(
         model,
         [str(r) for r in args.records],
@@ -435,6 +449,7 @@ def run_batch(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         workers=args.workers,
         progress=not args.quiet,
+        histories=histories,
     )
     header = ",".join(batch.columns(model))
 
