@@ -47,6 +47,12 @@ def dop853(M, C, K, t, force, u0, v0, rtol=1e-12, atol=1e-14):
     A, B = state_space(M, C, K)
     n = A.shape[0] // 2
     x0 = np.concatenate([np.atleast_1d(u0), np.atleast_1d(v0)]).astype(float)
+    states = dop853_states(A, B, t, force, x0, rtol, atol)
+    return states[:n], states[n : 2 * n]
+
+
+def dop853_states(A, B, t, force, x0, rtol=1e-12, atol=1e-14):
+    """The states of x' = A x + B force(tau) at `t` from DOP853 (tight tolerances)."""
     sol = scipy.integrate.solve_ivp(
         lambda tau, x: A @ x + B @ force(np.array([tau]))[:, 0],
         (t[0], t[-1]),
@@ -57,7 +63,7 @@ def dop853(M, C, K, t, force, u0, v0, rtol=1e-12, atol=1e-14):
         atol=atol,
     )
     assert sol.success
-    return sol.y[:n], sol.y[n:]
+    return sol.y
 
 
 def sdof_free(m, c, k, u0, v0, t, velocity=False):

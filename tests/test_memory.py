@@ -59,27 +59,15 @@ def test_maxwell_samples_match_augmented_reference(method, interpolation):
 
 
 def test_maxwell_trig_matches_rational_state_space_on_the_interpolant():
-    """trig: the SAM's exact response to the trigonometric interpolant, against rk45 on the
-    same interpolant evaluated exactly (a callable load)."""
-    import scipy.integrate
-
-    from reference import maxwell_state_space, trig_interpolant
+    """trig: the SAM's exact response to the trigonometric interpolant, against DOP853 on
+    the augmented state space driven by the interpolant itself."""
+    from reference import dop853_states, maxwell_state_space, trig_interpolant
 
     t, f = record(n=64, dt=0.02)
     res = sd.solve(maxwell_system(), t, f, U0, V0, interpolation="trig")
     A, B = maxwell_state_space(M, C, K, TERMS)
-    force = trig_interpolant(t, f)
-    x0 = np.concatenate([U0, V0, U0, U0])
-    sol = scipy.integrate.solve_ivp(
-        lambda tau, x: A @ x + B @ force(np.array([tau]))[:, 0],
-        (t[0], t[-1]),
-        x0,
-        method="DOP853",
-        t_eval=t,
-        rtol=1e-12,
-        atol=1e-14,
-    )
-    assert relative(res.u, sol.y[:3]) <= 1e-9
+    states = dop853_states(A, B, t, trig_interpolant(t, f), np.concatenate([U0, V0, U0, U0]))
+    assert relative(res.u, states[:3]) <= 1e-9
 
 
 @pytest.mark.parametrize("method", ["sam", "statespace"])
@@ -303,6 +291,8 @@ def test_property_rational_sam_equals_augmented_reference(case, interpolation, n
     u0, v0 = rng.standard_normal(n) * 0.01, rng.standard_normal(n) * 0.1
     system = sd.System(mass, damping, stiffness, memory=[sd.Maxwell(P, tau) for P, tau in terms])
     res = sd.solve(system, t, f, u0, v0, interpolation=interpolation)
-    u, v = lsim_maxwell(mass, damping, stiffness, terms, t, f, u0, v0, interp=interpolation == "foh")
+    u, v = lsim_maxwell(
+        mass, damping, stiffness, terms, t, f, u0, v0, interp=interpolation == "foh"
+    )
     assert np.abs(res.u - u).max() <= 1e-8 * max(np.abs(u).max(), 1e-300)
     assert np.abs(res.v - v).max() <= 1e-8 * max(np.abs(v).max(), 1e-300)
