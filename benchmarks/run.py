@@ -653,6 +653,8 @@ def dask_case(quick: bool) -> dict:
     import dask.array as da
     from distributed import Client, LocalCluster
 
+    from specdyn.lazy import worker_environment
+
     records, chunk, n_t = (2000, 250, 1024) if quick else (20000, 250, 4096)
     on_workers = 400 if quick else 4000
     system = sd.System.shear_building([2e4, 2e4, 1.5e4], [4e7, 3e7, 2e7], damping=0.05)
@@ -665,6 +667,7 @@ def dask_case(quick: bool) -> dict:
     say(f"## Dask: {records} records x 3 dof x {n_t} samples, generated lazily")
     say()
     with (
+        worker_environment(),
         LocalCluster(
             n_workers=2,
             threads_per_worker=1,
@@ -713,6 +716,7 @@ def dask_case(quick: bool) -> dict:
     timings = {}
     for workers in (1, 2):
         with (
+            worker_environment(),
             LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
             ) as cluster,
@@ -765,7 +769,9 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     parser.add_argument("--out", type=Path, help="also write the output (Markdown) here")
-    parser.add_argument("--only", choices=["memory", "dask"], help="run one case only (with its target)")
+    parser.add_argument(
+        "--only", choices=["memory", "dask"], help="run one case only (with its target)"
+    )
     args = parser.parse_args()
     say("# specdyn benchmarks")
     say()

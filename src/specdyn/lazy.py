@@ -31,6 +31,24 @@ _resident: OrderedDict[str, System] = OrderedDict()
 _resident_lock = threading.Lock()
 
 
+#: The environment that dask worker processes started by specdyn get (`worker_environment`):
+#: glibc keeps freed memory for reuse instead of returning every large block to the system
+#: (dask's default, MALLOC_TRIM_THRESHOLD_=65536, makes each of the SAM's large temporaries
+#: fresh pages: the solves ran 1.7x slower in a worker than in a plain process).
+WORKER_ENVIRONMENT = {"MALLOC_TRIM_THRESHOLD_": 2**30, "MALLOC_MMAP_THRESHOLD_": 2**30}
+
+
+def worker_environment():
+    """A `dask.config.set` context for creating a LocalCluster whose workers get
+    `WORKER_ENVIRONMENT` (scoped: the configuration is restored on exit). The same keys
+    suit a cluster of one's own: ``distributed.nanny.pre-spawn-environ``."""
+    import dask
+
+    return dask.config.set(
+        {f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_ENVIRONMENT.items()}
+    )
+
+
 def is_dask_array(value: object) -> bool:
     """Whether `value` is a dask array (without importing dask)."""
     return type(value).__module__.split(".")[0] == "dask" and hasattr(value, "chunks")
