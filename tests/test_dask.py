@@ -80,6 +80,23 @@ def test_one_pass_per_chunk_for_u_v_and_a(monkeypatch):
     assert peaks[0].shape == (40, 3)
 
 
+def test_one_blas_thread_per_task_on_the_threaded_scheduler(monkeypatch):
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    module = sys.modules["specdyn.solve"]
+    real, seen = module.solve, []
+
+    def recording(*args, **kwargs):
+        seen.append([p["num_threads"] for p in threadpoolctl.threadpool_info()])
+        return real(*args, **kwargs)
+
+    system = sd.System(M, C, K)
+    t, f, _ = batch(cases=40)
+    lazy = sd.solve(system, t, da.from_array(f, chunks=(5, 3, 512)))
+    monkeypatch.setattr(module, "solve", recording)
+    lazy.u.sum().compute(scheduler="threads", num_workers=2)
+    assert len(seen) == 8 and all(all(n == 1 for n in pools) for pools in seen)
+
+
 def test_blas_limits_are_left_as_they_were():
     threadpoolctl = pytest.importorskip("threadpoolctl")
     before = [(p["internal_api"], p["num_threads"]) for p in threadpoolctl.threadpool_info()]

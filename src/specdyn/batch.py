@@ -42,20 +42,21 @@ def columns(model) -> list[str]:
 def peaks_of(model, t, force, ground, method, options, keep=False):
     """The peak |value| of every column (after the record's name) for a batch on one grid:
     force (batch, n, n_t), ground a list of (ag, direction) or None. (batch, columns)."""
-    from specdyn.lazy import resident
+    from specdyn.lazy import one_blas_thread, resident
     from specdyn.solve import solve
 
     system = resident(model.system)
     cases = force.shape[0]
-    response = solve(
-        system,
-        t,
-        force,
-        np.tile(model.u0, (cases, 1)),
-        np.tile(model.v0, (cases, 1)),
-        method=method,
-        **options,
-    )
+    with one_blas_thread:
+        response = solve(
+            system,
+            t,
+            force,
+            np.tile(model.u0, (cases, 1)),
+            np.tile(model.v0, (cases, 1)),
+            method=method,
+            **options,
+        )
     u, v, a = (np.reshape(x, force.shape) for x in (response.u, response.v, response.a))
     peaks = [np.abs(x).max(axis=-1) for x in (u, v, a)]
     if ground is not None:

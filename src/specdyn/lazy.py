@@ -7,15 +7,15 @@ chunk come from one pass. Nothing is computed until the caller reduces or stores
 
 The System travels with the graph (it pickles its matrices only, `System.__getstate__`);
 a worker keeps the first copy it receives of each System (`resident`), so that every task
-on that worker finds the SAM's plans already built. The thread pools are left as they are:
-dask's worker processes start with one BLAS thread each (their nanny sets
-OPENBLAS_NUM_THREADS=1 and the like), and the SAM's FFTs use one thread. (Limiting BLAS at
-run time from the tasks of a threaded scheduler is not done: OpenBLAS does not reliably take
-back a limit set from another thread, and a library must leave no limit behind.)
+on that worker finds the SAM's plans already built. While a task runs, BLAS runs one thread
+(`one_blas_thread`: counted over the running tasks and lifted when the last one ends, so
+nothing is left behind); dask's worker processes start with one BLAS thread anyway, and the
+SAM's FFTs use one thread.
 """
 
 from __future__ import annotations
 
+import functools
 import threading
 import uuid
 from collections import OrderedDict
@@ -77,13 +77,67 @@ def resident(system: System) -> System:
         return system
 
 
+class _OneBlasThread:
+    """One BLAS thread while any task of this process runs, the previous counts back when
+    the last one ends: a count under a lock, so that concurrent tasks of a threaded scheduler
+    do not undo each other's limit. OpenBLAS (without OpenMP) takes a limit only from its
+    "controlling thread" (threadpoolctl), so each change first hands control to the thread
+    that makes it, and control is released after; nothing is left behind."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._users = 0
+        self._saved: list = []
+
+    def __enter__(self):
+        with self._lock:
+            if self._users == 0:
+                self._saved = [(lib, lib.get_num_threads()) for lib in _blas_libraries()]
+                _set_threads([(lib, 1) for lib, _ in self._saved])
+            self._users += 1
+        return self
+
+    def __exit__(self, *exc) -> None:
+        with self._lock:
+            self._users -= 1
+            if self._users == 0:
+                _set_threads(self._saved)
+                self._saved = []
+
+
+@functools.cache
+def _blas_libraries():
+    """The BLAS libraries loaded (numpy's and scipy's load with them): found once."""
+    try:
+        from threadpoolctl import ThreadpoolController
+    except ImportError:  # pragma: no cover - threadpoolctl comes with specdyn[dask]
+        return ()
+    return tuple(ThreadpoolController().select(user_api="blas").lib_controllers)
+
+
+def _set_threads(pairs) -> None:
+    for lib, count in pairs:
+        release = getattr(type(lib), "clear_controlling_thread", None)
+        if release is not None:
+            release(force=True)
+        lib.set_num_threads(count)
+        if release is not None:
+            release(force=True)
+
+
+#: The process's BLAS limit for dask tasks (see `_OneBlasThread`).
+one_blas_thread = _OneBlasThread()
+
+
 def _solve_chunk(system, t, force, u0, v0, method, dofs, options):
-    """u, v, a of one chunk of cases, stacked: (3, cases, n_out, n_t)."""
+    """u, v, a of one chunk of cases, stacked: (3, cases, n_out, n_t), with one BLAS thread
+    per task thread."""
     from specdyn.solve import solve
 
-    response = solve(
-        resident(system), t, np.asarray(force), u0, v0, method=method, dofs=dofs, **options
-    )
+    with one_blas_thread:
+        response = solve(
+            resident(system), t, np.asarray(force), u0, v0, method=method, dofs=dofs, **options
+        )
     return np.stack([response.u, response.v, response.a])
 
 
