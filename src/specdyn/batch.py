@@ -167,7 +167,13 @@ def run(
             dask.delayed(solve_records)(model, chunk, method, options, histories)
             for chunk in chunks
         ]
-        outcomes = list(dask.compute(*tasks, scheduler="threads"))
+        if show:
+            from dask.diagnostics import ProgressBar
+
+            with ProgressBar(out=sys.stderr):
+                outcomes = list(dask.compute(*tasks, scheduler="threads"))
+        else:
+            outcomes = list(dask.compute(*tasks, scheduler="threads"))
     else:
         from distributed import Client, LocalCluster, as_completed
 
