@@ -7,6 +7,8 @@ silent wrong answer.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -160,7 +162,7 @@ def check_choice(value: object, name: str, valid: tuple[str, ...]) -> str:
         raise ValueError(
             f"unknown `{name}` {value!r}; valid values are {', '.join(map(repr, valid))}"
         )
-    return value  # type: ignore[return-value]
+    return value
 
 
 def is_real_number(value: object) -> bool:
@@ -169,7 +171,7 @@ def is_real_number(value: object) -> bool:
 
 
 def number(
-    value: object, name: str, *, low: float, high: float = np.inf, low_open: bool = False
+    value: Any, name: str, *, low: float, high: float = np.inf, low_open: bool = False
 ) -> float:
     """A finite real number with ``low <= value <= high`` (``low < value`` with `low_open`)."""
     above = is_real_number(value) and (value > low if low_open else value >= low)
@@ -177,16 +179,16 @@ def number(
         bound = f"> {low:g}" if low_open else f">= {low:g}"
         limit = f" and <= {high:g}" if np.isfinite(high) else ""
         raise ValueError(f"`{name}` must be a finite number {bound}{limit}; got {value!r}")
-    return float(value)  # type: ignore[arg-type]
+    return float(value)
 
 
-def whole_number(value: object, name: str, *, low: int, high: int | None = None) -> int:
+def whole_number(value: Any, name: str, *, low: int, high: int | None = None) -> int:
     """An integer (not a bool) with ``low <= value <= high``."""
     ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= low
-    if not ok or (high is not None and value > high):  # type: ignore[operator]
+    if not ok or (high is not None and value > high):
         limit = f" to {high}" if high is not None else " or more"
         raise ValueError(f"`{name}` must be a whole number from {low}{limit}; got {value!r}")
-    return int(value)  # type: ignore[arg-type]
+    return int(value)
 
 
 def flag(value: object, name: str) -> bool:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -204,7 +205,7 @@ def run(
                 pure=False,
             )
             index = {future.key: i for i, future in enumerate(futures)}
-            done = [None] * len(chunks)
+            done: list[Any] = [None] * len(chunks)
             finished = 0
             for future in as_completed(futures):
                 done[index[future.key]] = future.result()

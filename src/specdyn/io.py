@@ -20,6 +20,7 @@ import numpy as np
 
 from specdyn import _validation as check
 from specdyn.loads import PiecewiseLinear
+from specdyn.memory import MemoryTerm
 from specdyn.solve import METHODS, method_options
 from specdyn.system import System
 
@@ -93,7 +94,7 @@ def read_model(path: str | os.PathLike) -> Model:
     name = str(path)
     document = _read_document(path)
     folder = path.resolve().parent
-    system = _read_system(document.get("system"), folder, name)
+    system = _read_system(document["system"], folder, name)
     n = system.n_dof
     initial = document.get("initial", {})
     u0 = _vector(initial.get("displacement"), n, f"{name}: [initial] displacement")
@@ -265,7 +266,7 @@ def _read_memory(entries, folder: Path, name: str) -> list:
 
     if not isinstance(entries, list) or not all(isinstance(x, dict) for x in entries):
         raise InputError(f"{name}: [system] memory must be [[system.memory]] tables")
-    terms = []
+    terms: list[MemoryTerm] = []
     for j, entry in enumerate(entries):
         where = f"{name}: [[system.memory]] {j + 1}"
         kind = entry.get("kind")
@@ -295,12 +296,9 @@ def _read_memory(entries, folder: Path, name: str) -> list:
                 band = entry["band"]
                 if not (isinstance(band, list) and len(band) == 2):
                     raise InputError(f"{where} band: needs [w_lo, w_hi] in rad/s; got {band!r}")
+                low, high = (_number(x, f"{where} band") for x in band)
                 terms.append(
-                    Hysteretic(
-                        stiffness,
-                        _number(entry["eta"], f"{where} eta"),
-                        tuple(_number(x, f"{where} band") for x in band),
-                    )
+                    Hysteretic(stiffness, _number(entry["eta"], f"{where} eta"), (low, high))
                 )
         except InputError:
             raise
@@ -354,9 +352,12 @@ def _read_viscous_system(table: dict, folder: Path, name: str) -> System:
                         f"{where}: rayleigh_ratios needs {{ modes = [i, j], ratios = [zi, zj] }}; "
                         f"got {target!r}"
                     )
-                ratios = [_number(x, f"{where} rayleigh_ratios ratios") for x in target["ratios"]]
+                first, second = (
+                    _number(x, f"{where} rayleigh_ratios ratios") for x in target["ratios"]
+                )
+                i, j = target["modes"]
                 return System.rayleigh_from_mode_ratios(
-                    mass, stiffness, tuple(target["modes"]), tuple(ratios), **truncation
+                    mass, stiffness, (i, j), (first, second), **truncation
                 )
             if "rayleigh" in damping:
                 coefficients = damping["rayleigh"]
@@ -631,6 +632,7 @@ def read_record(
         t = _equally_spaced(data[:, 0], [number for number, _ in lines[1:]], name)
         names, values = header[1:], data[:, 1:]
     else:
+        assert dt is not None  # checked above: no time column needs dt
         t = float(dt) * np.arange(data.shape[0])
         names, values = header, data
     return t, {column: values[:, j].copy() for j, column in enumerate(names)}
@@ -742,24 +744,25 @@ def write_all(writers) -> None:
     try:
         for path, write in writers:
             path.parent.mkdir(parents=True, exist_ok=True)
-            handle, temporary = tempfile.mkstemp(
+            handle, name = tempfile.mkstemp(
                 dir=path.parent, prefix=f".{path.stem}-", suffix=path.suffix
             )
             os.close(handle)
-            staged.append((Path(temporary), path))
-            write(Path(temporary))
+            temporary = Path(name)
+            staged.append((temporary, path))
+            write(temporary)
             # mkstemp makes the file private (0600): give it the mode of any new file
             os.chmod(temporary, 0o666 & ~current_umask())
-        for temporary, path in staged:
-            os.replace(temporary, path)
+        for staged_file, path in staged:
+            os.replace(staged_file, path)
             renamed.append(path)
     except BaseException:
         for path in renamed:
             path.unlink(missing_ok=True)
         raise
     finally:
-        for temporary, _ in staged:
-            temporary.unlink(missing_ok=True)
+        for staged_file, _ in staged:
+            staged_file.unlink(missing_ok=True)
 
 
 def write_response(path: Path, response, dofs, extra=None) -> None:

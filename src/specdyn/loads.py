@@ -12,6 +12,7 @@ one that a load and an interpolation (zero- or first-order hold, or exact) stand
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -80,14 +81,36 @@ class PiecewiseLinear:
         return np.unique(self.times[repeated[differs]])
 
     def at(self, times: ArrayLike) -> NDArray[np.float64]:
-        """The force at `times` (n_dof, len(times)); the later value at a jump."""
+        """The force at `times`; the later value at a jump.
+
+        Parameters
+        ----------
+        times : array_like (k,)
+            Times at which to evaluate the force.
+
+        Returns
+        -------
+        ndarray (n_dof, k)
+        """
         return self._evaluate(np.asarray(times, dtype=float), side="right")
 
     def left(self, times: ArrayLike) -> NDArray[np.float64]:
-        """The left-hand limit of the force at `times`."""
+        """The left-hand limit of the force at `times`.
+
+        Parameters
+        ----------
+        times : array_like (k,)
+            Times at which to evaluate the force.
+
+        Returns
+        -------
+        ndarray (n_dof, k)
+        """
         return self._evaluate(np.asarray(times, dtype=float), side="left")
 
-    def _evaluate(self, times: NDArray[np.float64], side: str) -> NDArray[np.float64]:
+    def _evaluate(
+        self, times: NDArray[np.float64], side: Literal["left", "right"]
+    ) -> NDArray[np.float64]:
         knots, values = self.times, self.values
         if knots.size == 1:
             return np.repeat(values, times.size, axis=1)
@@ -160,7 +183,7 @@ class CallableLoad:
     left = at
 
 
-def as_load(force: object, n_dof: int, t: NDArray[np.float64]):
+def as_load(force: Any, n_dof: int, t: NDArray[np.float64]):
     """Wrap the user's `force` argument in one of the load classes, checking its shape."""
     if isinstance(force, PiecewiseLinear):
         if force.n_dof != n_dof:

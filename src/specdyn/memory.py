@@ -72,6 +72,13 @@ class Maxwell(MemoryTerm):
 
     At low frequency it is a dashpot ``s tau K_j``; at high frequency the spring K_j.
 
+    Parameters
+    ----------
+    stiffness : array_like (n, n)
+        K_j, symmetric (a damper between two dofs, a material's stiffness matrix).
+    tau : float
+        Relaxation time (s), > 0.
+
     Examples
     --------
     >>> import specdyn as sd
@@ -88,10 +95,27 @@ class Maxwell(MemoryTerm):
         self.tau = check.number(tau, f"{self.kind}: tau", low=0.0, low_open=True)
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
-        st = np.asarray(s, dtype=complex) * self.tau
-        return st / (1.0 + st)
+        """g at the complex values `s`.
+
+        Parameters
+        ----------
+        s : array_like of complex
+            Laplace variables.
+
+        Returns
+        -------
+        ndarray of complex, the shape of `s`
+        """
+        st = np.asarray(s, dtype=np.complex128) * self.tau
+        return np.asarray(st / (1.0 + st), dtype=np.complex128)
 
     def branches(self) -> list[tuple[float, float]]:
+        """(weight, tau) of the Maxwell branches ``g = sum weight s tau / (1 + s tau)``.
+
+        Returns
+        -------
+        list of tuple of float
+        """
         return [(1.0, self.tau)]
 
     def __repr__(self) -> str:
@@ -101,7 +125,24 @@ class Maxwell(MemoryTerm):
 class Fractional(MemoryTerm):
     """A fractional-derivative term: ``g(s) = (s tau)^alpha`` with 0 < alpha < 1 (principal
     branch): the fractional Kelvin-Voigt / Bagley-Torvik damper, whose loss factor
-    ``tan(alpha pi / 2)`` is the same at every frequency."""
+    ``tan(alpha pi / 2)`` is the same at every frequency.
+
+    Parameters
+    ----------
+    stiffness : array_like (n, n)
+        K_j, symmetric.
+    tau : float
+        Time scale (s), > 0.
+    alpha : float
+        Order of the derivative, 0 < alpha < 1.
+
+    Examples
+    --------
+    >>> import specdyn as sd
+    >>> term = sd.Fractional([[1.0]], tau=1.0, alpha=0.5)
+    >>> complex(term.g(4.0)).real
+    2.0
+    """
 
     kind = "Fractional"
 
@@ -113,7 +154,19 @@ class Fractional(MemoryTerm):
             raise ValueError(f"`{self.kind}: alpha` must be in (0, 1); got {alpha!r}")
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
-        return (np.asarray(s, dtype=complex) * self.tau) ** self.alpha
+        """g at the complex values `s`.
+
+        Parameters
+        ----------
+        s : array_like of complex
+            Laplace variables.
+
+        Returns
+        -------
+        ndarray of complex, the shape of `s`
+        """
+        st = np.asarray(s, dtype=np.complex128) * self.tau
+        return np.asarray(st**self.alpha, dtype=np.complex128)
 
     def __repr__(self) -> str:
         return (
@@ -133,6 +186,23 @@ class Hysteretic(MemoryTerm):
     part is the Kramers-Kronig one that comes with it (0 at w = 0, rising about
     ``2 eta / pi`` per e-fold of frequency across the band). ``fit_error`` is the largest
     relative deviation of the loss factor from `eta` on the band.
+
+    Parameters
+    ----------
+    stiffness : array_like (n, n)
+        K_j, symmetric.
+    eta : float
+        The loss factor, > 0.
+    band : tuple of float
+        (w_lo, w_hi) in rad/s, 0 < w_lo < w_hi.
+
+    Examples
+    --------
+    >>> import numpy as np, specdyn as sd
+    >>> term = sd.Hysteretic(np.eye(2), eta=0.1, band=(1.0, 100.0))
+    >>> loss = term.g(1j * np.geomspace(1.0, 100.0, 50)).imag
+    >>> bool(np.all(abs(loss / 0.1 - 1) < 0.1))
+    True
     """
 
     kind = "Hysteretic"
@@ -157,10 +227,27 @@ class Hysteretic(MemoryTerm):
             raise ValueError(f"`{self.kind}`: the loss-factor fit is off by {self.fit_error:.3g}")
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
+        """g at the complex values `s`.
+
+        Parameters
+        ----------
+        s : array_like of complex
+            Laplace variables.
+
+        Returns
+        -------
+        ndarray of complex, the shape of `s`
+        """
         st = np.asarray(s, dtype=complex)[..., None] * self.taus
         return (self.weights * st / (1.0 + st)).sum(axis=-1)
 
     def branches(self) -> list[tuple[float, float]]:
+        """(weight, tau) of the Maxwell branches ``g = sum weight s tau / (1 + s tau)``.
+
+        Returns
+        -------
+        list of tuple of float
+        """
         return [(float(w), float(tau)) for w, tau in zip(self.weights, self.taus) if w > 0]
 
     def __repr__(self) -> str:
@@ -172,8 +259,17 @@ class Hysteretic(MemoryTerm):
 
 
 class FrequencyDependent(MemoryTerm):
-    """Any causal term: `g` a vectorised callable of complex s (analytic for Re s > 0,
-    real on the real axis), `g0` = g(0).
+    """Any causal term ``g(s) K_j``.
+
+    Parameters
+    ----------
+    stiffness : array_like (n, n)
+        K_j, symmetric.
+    g : callable
+        ``g(s) -> values``, vectorised over an array of complex s (one value per s),
+        analytic for Re s > 0 and real on the real axis.
+    g0 : float
+        g(0), the term's share of the static stiffness.
 
     Examples
     --------
@@ -199,6 +295,17 @@ class FrequencyDependent(MemoryTerm):
         return self._g0
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
+        """g at the complex values `s`.
+
+        Parameters
+        ----------
+        s : array_like of complex
+            Laplace variables.
+
+        Returns
+        -------
+        ndarray of complex, the shape of `s`
+        """
         s = np.asarray(s, dtype=complex)
         try:
             values = np.asarray(self._g(s), dtype=complex)
@@ -256,13 +363,33 @@ class PronyFit:
     error: float
 
     def modulus(self, omega: ArrayLike) -> NDArray[np.complex128]:
-        """The fitted complex modulus at `omega` (rad/s)."""
+        """The fitted complex modulus.
+
+        Parameters
+        ----------
+        omega : array_like
+            Angular frequencies (rad/s).
+
+        Returns
+        -------
+        ndarray of complex, the shape of `omega`
+        """
         st = 1j * np.asarray(omega, dtype=float)[..., None] * self.taus
         return self.static + (self.weights * st / (1.0 + st)).sum(axis=-1)
 
     def terms(self, stiffness: ArrayLike) -> list[Maxwell]:
-        """The Maxwell terms for a unit-modulus stiffness pattern: ``weights_i stiffness``
-        (add ``static * stiffness`` to K for the relaxed part)."""
+        """The Maxwell terms ``weights_i stiffness`` (add ``static * stiffness`` to K for the
+        relaxed part).
+
+        Parameters
+        ----------
+        stiffness : array_like (n, n)
+            The stiffness pattern of a unit modulus.
+
+        Returns
+        -------
+        list of Maxwell
+        """
         pattern = np.asarray(stiffness, dtype=float)
         return [Maxwell(w * pattern, tau) for w, tau in zip(self.weights, self.taus)]
 

@@ -25,6 +25,7 @@ def ground_motion_outputs(
     Parameters
     ----------
     system : System
+        The system that was solved.
     response : Response
         The response relative to the ground, all dofs (``u``, ``v``, ``a`` (n_dof, n_t)).
     ag : array_like (n_t,)
@@ -68,6 +69,17 @@ def peak_table(
     """Rows ``(quantity, dof, peak, time)``: the largest |value| of each row of each quantity
     and the first time it is reached; dof is 1-based, 0 for a quantity of one row (base
     shear).
+
+    Parameters
+    ----------
+    t : array_like (n_t,)
+        The times.
+    quantities : dict of str to array_like (rows, n_t) or (n_t,)
+        Named histories.
+
+    Returns
+    -------
+    list of tuple
 
     Examples
     --------

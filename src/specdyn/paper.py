@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import csv
+import functools
 import statistics
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -21,7 +23,7 @@ FORCE = 4.0  # N
 SAM_SAMPLES = (512, 1024, 2048)
 ACCURACY_SAMPLES = (256, 512, 1024, 2048, 4096, 8192)
 #: (label, options of the SAM) for the accuracy table; padding is N // 4 samples.
-READINGS = (
+READINGS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("trig", {}),
     ("trig+pad", {"pad": 0.25}),
     ("zoh", {"interpolation": "zoh"}),
@@ -92,15 +94,13 @@ def table1(progress: Callable[[str], None] = lambda message: None, repeats: int 
     """
     system, load = paper_system(), paper_load()
     u0, v0 = paper_initial_conditions()
-    cases = [("sam", n, grid(n), {}) for n in SAM_SAMPLES]
+    cases: list[tuple[str, float, Any, dict]] = [("sam", n, grid(n), {}) for n in SAM_SAMPLES]
     cases += [("rk4", dt, grid(round(PERIOD / dt)), {}) for dt in RK4_STEPS]
     rows, curves = [], {}
     for method, parameter, t, options in cases:
         progress(f"{method} {'N' if method == 'sam' else 'dt'} = {parameter}: {repeats} solves")
         cpu, response = median_cpu_time(
-            lambda t=t, method=method, options=options: solve(
-                system, t, load, u0, v0, method=method, **options
-            ),
+            functools.partial(solve, system, t, load, u0, v0, method=method, **options),
             repeats,
         )
         exact = solve(system, t, load, u0, v0, method="modal").u
@@ -171,10 +171,10 @@ def accuracy_table(progress: Callable[[str], None] = lambda message: None):
         t = grid(n)
         exact = solve(system, t, load, u0, v0, method="modal").u
         for label, options in READINGS:
-            options = dict(options)
-            if "pad" in options:
-                options["pad"] = int(options["pad"] * n)
-            u = solve(system, t, load, u0, v0, method="sam", **options).u
+            chosen = dict(options)
+            if "pad" in chosen:
+                chosen["pad"] = int(chosen["pad"] * n)
+            u = solve(system, t, load, u0, v0, method="sam", **chosen).u
             errors = time_averaged_error(u, exact)
             rows.append(
                 {"interpolation": label, "N": n}

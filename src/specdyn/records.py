@@ -47,6 +47,17 @@ def read_at2(path: str | Path, length: str = "m") -> tuple[np.ndarray, np.ndarra
     RecordError
         If the header has no NPTS and DT, the unit is not g, or the number of values is not
         NPTS; the message names the file.
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> lines = ["PEER NGA STRONG MOTION DATABASE RECORD", "Event, station",
+    ...          "ACCELERATION TIME SERIES IN UNITS OF G", "NPTS=    4, DT=   .0100 SEC",
+    ...          "  .1000E-01  .2000E-01 -.1000E-01  .0000E+00"]
+    >>> _ = (folder / "rec.AT2").write_text(chr(10).join(lines))
+    >>> t, ag, title = read_at2(folder / "rec.AT2")
+    >>> t.tolist(), ag.round(6).tolist()
+    ([0.0, 0.01, 0.02, 0.03], [0.098066, 0.196133, -0.098066, 0.0])
     """
     path = Path(path)
     name = str(path)

@@ -29,6 +29,14 @@ class Response:
         its own keys (the SAM: ``N``, ``period``, ``pad``, ``natural_frequencies``,
         ``damping_ratios``, ``classical``, ``modes``; rk4: ``step``, ``substeps``; rk45:
         ``rtol``, ``atol``, ``ivp_method``; newmark: ``beta``, ``gamma``).
+
+    Examples
+    --------
+    >>> import numpy as np, specdyn as sd
+    >>> t = np.linspace(0.0, 1.0, 64, endpoint=False)
+    >>> res = sd.solve(sd.System(1.0, 0.0, 4.0), t, np.zeros(64), u0=[1.0])
+    >>> res.u.shape, res.method, res.u.flags.writeable
+    ((1, 64), 'sam', False)
     """
 
     t: NDArray[np.float64]
@@ -65,12 +73,24 @@ class Response:
         return self.u.shape[0] if self.u.ndim == 3 else None
 
     def with_info(self, info: dict) -> "Response":
-        """The same response with `info`'s keys first in its info, their values winning."""
+        """The same response with `info`'s keys first in its info, their values winning.
+
+        Parameters
+        ----------
+        info : dict
+            Keys to put first.
+        """
         rest = {key: value for key, value in self.info.items() if key not in info}
         return Response(self.t, self.u, self.v, self.a, self.method, {**info, **rest})
 
     def select(self, dofs) -> "Response":
-        """The response at the given 0-based dofs only (None: unchanged)."""
+        """The response at the given dofs only.
+
+        Parameters
+        ----------
+        dofs : sequence of int or None
+            0-based dofs (None: the response unchanged).
+        """
         if dofs is None:
             return self
         rows = np.asarray(dofs)
@@ -86,7 +106,13 @@ class Response:
 
     @classmethod
     def stack(cls, cases: list["Response"]) -> "Response":
-        """A batch response from single-case responses of the same grid."""
+        """A batch response from single-case responses of the same grid.
+
+        Parameters
+        ----------
+        cases : list of Response
+            Responses on the same times.
+        """
         first = cases[0]
         return cls(
             first.t,
@@ -108,6 +134,9 @@ class Response:
             0-based dofs to show (all by default).
         units : dict, optional
             ``{"length": "m", "time": "s"}`` for the axis labels.
+        ax : matplotlib axes, optional
+            Not used (one figure with a panel per quantity is made); kept for symmetry
+            with `ResponseSpectrum.plot`.
 
         Returns
         -------
@@ -121,7 +150,13 @@ class Response:
         return plot_response(self, quantities=quantities, dofs=dofs, units=units)
 
     def case(self, index: int) -> "Response":
-        """One load case of a batch response."""
+        """One load case of a batch response.
+
+        Parameters
+        ----------
+        index : int
+            The case, 0-based.
+        """
         if self.batch is None:
             raise ValueError("this response is not a batch")
         return Response(self.t, self.u[index], self.v[index], self.a[index], self.method, self.info)

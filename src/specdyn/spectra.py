@@ -70,6 +70,13 @@ class ResponseSpectrum:
     def plot(self, quantity: str = "psa", ax=None):
         """Plot one spectrum quantity against period (matplotlib, imported here); log axes.
 
+        Parameters
+        ----------
+        quantity : {"psa", "sa", "sd", "sv", "psv"}
+            What to plot.
+        ax : matplotlib axes, optional
+            Axes to draw on (a new figure by default).
+
         Returns
         -------
         matplotlib.figure.Figure

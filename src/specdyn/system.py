@@ -7,6 +7,7 @@ import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -96,6 +97,9 @@ class System:
     10.0
     """
 
+    #: (alpha, beta) of Rayleigh damping, when the System was built from them.
+    rayleigh_coefficients: tuple[float, float] | None = None
+
     def __init__(
         self,
         M: ArrayLike,
@@ -124,8 +128,7 @@ class System:
             return
         M = _lumped(M)
         mass, damping, stiffness = (
-            check.square_matrix(x.toarray() if scipy.sparse.issparse(x) else x, name)
-            for x, name in ((M, "M"), (C, "C"), (K, "K"))
+            check.square_matrix(_as_dense(x), name) for x, name in ((M, "M"), (C, "C"), (K, "K"))
         )
         if not mass.shape == damping.shape == stiffness.shape:
             raise ValueError(
@@ -142,8 +145,14 @@ class System:
         self.memory = checked_terms(memory, mass.shape[0])
 
     def dense(self, what: str) -> tuple[NDArray[np.float64], ...]:
-        """M, C, K as dense arrays (private, read-only), for `what` needs them; a sparse
-        model larger than `DENSE_LIMIT` dofs is refused with its size."""
+        """M, C, K as dense arrays (private, read-only); a sparse model larger than
+        `DENSE_LIMIT` dofs is refused with its size.
+
+        Parameters
+        ----------
+        what : str
+            What needs them (for the error message).
+        """
         if not self.sparse:
             return self.M, self.C, self.K
         n = self.n_dof
@@ -202,11 +211,19 @@ class System:
         K = self.dense("the static stiffness")[2]
         return K + sum((term.g0 * term.stiffness for term in self.memory), np.zeros_like(K))
 
-    def dynamic_stiffness(self, s: ArrayLike) -> NDArray[np.complex128]:
+    def dynamic_stiffness(self, s: ArrayLike) -> Any:
         """``D(s) = s^2 M + s C + K + sum_j g_j(s) K_j`` at the complex values `s`.
 
-        Returns (len(s), n, n) for a 1-D `s`, (n, n) for a scalar; for one dof the matrix
-        axes are dropped ((len(s),) or a scalar).
+        Parameters
+        ----------
+        s : complex or array_like (k,)
+            Laplace variables.
+
+        Returns
+        -------
+        ndarray
+            (k, n, n) for a 1-D `s`, (n, n) for a scalar; for one dof the matrix axes are
+            dropped ((k,) or a scalar).
         """
         values = np.asarray(s, dtype=complex)
         if values.ndim > 1:
@@ -215,16 +232,25 @@ class System:
             raise ValueError("`s` contains NaN or inf")
         points = np.atleast_1d(values)
         M, C, K = self.dense("the dynamic stiffness")
-        D = points[:, None, None] ** 2 * M + points[:, None, None] * C + K
+        D: Any = points[:, None, None] ** 2 * M + points[:, None, None] * C + K
         for term, g in zip(self.memory, evaluate_terms(self.memory, points)):
             D += g[:, None, None] * term.stiffness
         if self.n_dof == 1:
             D = D[:, 0, 0]
         return D if values.ndim else D[0]
 
-    def frf(self, omega: ArrayLike) -> NDArray[np.complex128]:
-        """The receptance ``H(i w) = D(i w)^-1`` at the angular frequencies `omega` (rad/s):
-        (len(omega), n, n), or (len(omega),) for one dof; a scalar `omega` drops that axis.
+    def frf(self, omega: ArrayLike) -> Any:
+        """The receptance ``H(i w) = D(i w)^-1`` at the angular frequencies `omega`.
+
+        Parameters
+        ----------
+        omega : float or array_like (k,)
+            Angular frequencies (rad/s).
+
+        Returns
+        -------
+        ndarray
+            (k, n, n), or (k,) for one dof; a scalar `omega` drops that axis.
 
         Examples
         --------
@@ -247,13 +273,26 @@ class System:
 
     def initial_state(self, u0: NDArray[np.float64], v0: NDArray[np.float64]):
         """The first-order state ``[u0, v0, y0]`` relaxed at u0 (each internal variable of a
-        Maxwell branch at ``V_b^T u0``): (2 n + r,) for (n,) vectors."""
+        Maxwell branch at ``V_b^T u0``): (2 n + r,).
+
+        Parameters
+        ----------
+        u0, v0 : ndarray (n,)
+            Initial displacement and velocity.
+        """
         internal = [vectors.T @ u0 for vectors in self.branches.vectors]
         return np.concatenate([u0, v0, *internal])
 
     def from_states(self, states: NDArray[np.float64], f: NDArray[np.float64]):
-        """u, v and a = v' (each (n, n_t)) from first-order states (2 n + r, n_t) and the
-        force (n, n_t) at the same times."""
+        """u, v and a = v' (each (n, n_t)) from first-order states.
+
+        Parameters
+        ----------
+        states : ndarray (2 n + r, n_t)
+            First-order states (`state_matrices`).
+        f : ndarray (n, n_t)
+            The force at the same times.
+        """
         n = self.n_dof
         u, v = states[:n], states[n : 2 * n]
         if not self.memory:
@@ -262,7 +301,13 @@ class System:
         return u, v, A[n : 2 * n] @ states + B[n : 2 * n] @ f
 
     def refuse_memory(self, method: str) -> None:
-        """A clear error for a method that does not take memory terms."""
+        """A clear error for a method that does not take memory terms.
+
+        Parameters
+        ----------
+        method : str
+            The method's name (for the message).
+        """
         if self.memory:
             works = "'sam' or 'statespace'" if self.rational else "'sam'"
             raise ValueError(
@@ -274,12 +319,23 @@ class System:
     def rayleigh(
         cls, M: ArrayLike, K: ArrayLike, alpha: float, beta: float, **truncation
     ) -> System:
-        """A system with Rayleigh damping ``C = alpha M + beta K`` (M, K dense or sparse;
-        `truncation`: ``modes=`` or ``cutoff=`` as for `System`)."""
-        mass, stiffness = (
-            x if scipy.sparse.issparse(x) else check.square_matrix(x, name)
-            for x, name in ((_lumped(M), "M"), (K, "K"))
-        )
+        """A system with Rayleigh damping ``C = alpha M + beta K``.
+
+        Parameters
+        ----------
+        M, K : array_like or sparse matrix (n, n)
+            Mass (or lumped masses) and stiffness.
+        alpha, beta : float
+            The Rayleigh coefficients.
+        **truncation
+            ``modes=`` or ``cutoff=`` as for `System`.
+        """
+        mass: Any = _lumped(M)
+        stiffness: Any = K
+        if not scipy.sparse.issparse(mass):
+            mass = check.square_matrix(mass, "M")
+        if not scipy.sparse.issparse(stiffness):
+            stiffness = check.square_matrix(stiffness, "K")
         if mass.shape != stiffness.shape:
             raise ValueError(
                 f"`M` and `K` must have the same shape; got {mass.shape} and {stiffness.shape}"
@@ -300,8 +356,16 @@ class System:
         """Rayleigh damping that gives ratio zeta_i at frequency omega_i (rad/s), i = 1, 2.
 
         ``zeta(omega) = alpha / (2 omega) + beta omega / 2`` through the two (omega, zeta)
-        pairs; `truncation`: ``modes=`` or ``cutoff=`` as for `System`. The coefficients are
-        kept as ``system.rayleigh_coefficients``.
+        pairs. The coefficients are kept as ``system.rayleigh_coefficients``.
+
+        Parameters
+        ----------
+        M, K : array_like or sparse matrix (n, n)
+            Mass (or lumped masses) and stiffness.
+        first, second : tuple of float
+            ``(omega_i, zeta_i)``.
+        **truncation
+            ``modes=`` or ``cutoff=`` as for `System`.
         """
         alpha, beta = rayleigh_coefficients(first, second)
         system = cls.rayleigh(M, K, alpha, beta, **truncation)
@@ -317,28 +381,48 @@ class System:
         ratios: tuple[float, float],
         **truncation,
     ) -> "System":
-        """Rayleigh damping with ratio ``ratios[i]`` in mode ``modes[i]`` (1-based) of the
-        undamped system, i = 1, 2 (the engineer's usual choice: modes 1 and 3, 5 %)."""
+        """Rayleigh damping with ratio ``ratios[i]`` in mode ``modes[i]`` of the undamped
+        system, i = 1, 2 (the engineer's usual choice: modes 1 and 3, 5 %).
+
+        Parameters
+        ----------
+        M, K : array_like or sparse matrix (n, n)
+            Mass (or lumped masses) and stiffness.
+        modes : tuple of int
+            Two mode numbers, 1-based.
+        ratios : tuple of float
+            Their damping ratios.
+        **truncation
+            ``modes=`` or ``cutoff=`` as for `System`.
+        """
         (i, j), (zi, zj) = modes, ratios
-        M = _lumped(M)
-        undamped = cls(
-            M, 0 * M if scipy.sparse.issparse(M) else np.zeros(np.shape(M)), K, **truncation
-        )
+        mass = _lumped(M)
+        no_damping = 0 * mass if scipy.sparse.issparse(mass) else np.zeros(np.shape(mass))
+        undamped = cls(mass, no_damping, K, **truncation)
         omega = undamped.modes.omega
         for index in (i, j):
             if not (isinstance(index, (int, np.integer)) and 1 <= index <= omega.size):
                 raise ValueError(
                     f"`modes` must be two mode numbers from 1 to {omega.size}; got {modes!r}"
                 )
-        return cls.rayleigh_from_ratios(M, K, (omega[i - 1], zi), (omega[j - 1], zj), **truncation)
+        return cls.rayleigh_from_ratios(
+            mass, K, (omega[i - 1], zi), (omega[j - 1], zj), **truncation
+        )
 
     @classmethod
     def shear_building(
         cls, masses: ArrayLike, stiffnesses: ArrayLike, damping: ArrayLike | None = None
     ) -> "System":
-        """A shear building: floor masses m_1..m_n (bottom up) and storey stiffnesses
-        k_1..k_n (k_1 between the ground and floor 1); `damping` a modal ratio for all
-        modes, one per mode, or None (undamped).
+        """A shear building.
+
+        Parameters
+        ----------
+        masses : array_like (n,)
+            Floor masses m_1..m_n, bottom up.
+        stiffnesses : array_like (n,)
+            Storey stiffnesses k_1..k_n (k_1 between the ground and floor 1).
+        damping : float or array_like (n,), optional
+            A modal damping ratio for all modes, or one per mode; None: undamped.
 
         Examples
         --------
@@ -365,10 +449,17 @@ class System:
 
     @classmethod
     def modal_damping(cls, M: ArrayLike, K: ArrayLike, zetas: ArrayLike) -> System:
-        """A system whose mode k has damping ratio ``zetas[k]`` (one value: all modes).
+        """A system whose mode k has damping ratio ``zetas[k]``.
 
         ``C = M Phi diag(2 zeta_k omega_k) Phi.T M`` with the mass-normalised modes Phi
         of (K, M); rigid-body modes get no damping.
+
+        Parameters
+        ----------
+        M, K : array_like (n, n)
+            Mass (or lumped masses) and stiffness.
+        zetas : float or array_like (n,)
+            One ratio for all modes, or one per mode.
         """
         M = _lumped(M)
         undamped = cls(M, np.zeros_like(check.square_matrix(M, "M")), K)
@@ -551,6 +642,11 @@ class System:
         ``Gamma_k = phi_k^T M r`` (mass-normalised modes) and ``m_eff,k = Gamma_k^2``; the
         effective masses add up to ``r^T M r`` (the total mass for r = ones) over all modes.
 
+        Parameters
+        ----------
+        direction : array_like (n_dof,), optional
+            The influence vector r (ones by default).
+
         Returns
         -------
         factors, effective_masses : ndarrays (n_modes,)
@@ -577,7 +673,7 @@ class System:
                 f"{k + 1:4d}  {w:<14.6g}  {w / (2 * np.pi):<12.6g}  {ratio:<12}  "
                 f"{factors[k]:<13.6g}  {effective[k]:.6g} ({100 * effective[k] / total:.3g} %)"
             )
-        if getattr(self, "rayleigh_coefficients", None) is not None:
+        if self.rayleigh_coefficients is not None:
             alpha, beta = self.rayleigh_coefficients
             lines.append(
                 f"Rayleigh damping C = alpha M + beta K: alpha = {alpha:.6g}, beta = {beta:.6g}"
@@ -639,7 +735,10 @@ class System:
     ) -> NDArray[np.float64]:
         """``a = M^-1 (f - C v - K u)``, the equation of motion at the given samples.
 
-        `f`, `u`, `v` are (n_dof, n_t) (a batch goes through as (n_dof, batch * n_t)).
+        Parameters
+        ----------
+        f, u, v : ndarray (n_dof, n_t)
+            Force, displacement and velocity (a batch goes through as (n_dof, batch * n_t)).
         """
         minv, minv_c, minv_k = self._mass_inverse_products
         a = matmul_new(minv, f, float)
@@ -650,8 +749,15 @@ class System:
     def acceleration_from_state(
         self, f: NDArray[np.float64], state: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        """``a = M^-1 f - [M^-1 K, M^-1 C] [u; v]`` for a stacked state (2 n_dof, n_t):
-        two products instead of three."""
+        """``a = M^-1 f - [M^-1 K, M^-1 C] [u; v]``: two products instead of three.
+
+        Parameters
+        ----------
+        f : ndarray (n_dof, n_t)
+            The force.
+        state : ndarray (2 n_dof, n_t)
+            The stacked state [u; v].
+        """
         minv, stiffness_and_damping = self._state_products
         a = matmul_new(minv, f, float)
         gemm_into(a, stiffness_and_damping, state, alpha=-1.0)
@@ -767,7 +873,12 @@ def _diagonalise_in_repeated_groups(omega2, shapes, modal_c):
     return shapes @ rotation, rotation.T @ modal_c @ rotation
 
 
-def _lumped(M):
+def _as_dense(x: Any) -> Any:
+    """A sparse matrix as a dense array; anything else as it is."""
+    return x.toarray() if scipy.sparse.issparse(x) else x
+
+
+def _lumped(M: Any) -> Any:
     """A 1-D mass (lumped masses, one per dof) as the diagonal matrix it stands for."""
     if scipy.sparse.issparse(M) or M is None or np.iscomplexobj(M):
         return M  # checked, and refused where wrong, by the matrix checks

@@ -28,6 +28,7 @@ def add_first_order(
     drive = spectrum.modal_force(modes.gain)  # (2e, batch, bins)
     mean_drive = spectrum.mean_force(modes.gain)  # (batch, 2e)
     if spectrum.held:
+        assert plan.hold is not None  # the holds' plan
         drive *= plan.hold[:, None, :]
         corrections = spectrum.exact_corrections(
             plan.A, plan.B, plan.gamma0, plan.gamma1, modes.gain

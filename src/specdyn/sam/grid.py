@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -61,7 +62,7 @@ class Grid:
         return self.omega.size
 
     @property
-    def tau(self) -> NDArray[np.float64]:
+    def tau(self) -> NDArray[np.floating[Any]]:
         """Time since t0 at the samples, r dt."""
         return self.dt * np.arange(self.n)
 

@@ -59,12 +59,11 @@ def modal_forms(system: System):
     if system.memory:
         return _memory_forms(system)
     if modes.classical:
-        second = SecondOrderModes(modes.shapes, modes.omega, c_diag)
         c_diag.setflags(write=False)
-        return second, None
+        return SecondOrderModes(modes.shapes, modes.omega, c_diag), None
     rigid = modes.rigid
     shapes = modes.shapes
-    second = None
+    second: SecondOrderModes | None = None
     keep = np.ones(rigid.size, dtype=bool)
     if system.rigid_modes_free_of_damping:
         phi_r = shapes[:, rigid]

@@ -343,9 +343,9 @@ class PlanCache:
     def __init__(self, max_bytes: int = PLAN_CACHE_BYTES) -> None:
         self.max_bytes = max_bytes
         self._lock = threading.Lock()
-        self._plans: OrderedDict[Hashable, tuple[Any, int]] = OrderedDict()
+        self._plans: OrderedDict[tuple, tuple[Any, int]] = OrderedDict()
 
-    def get(self, key: Hashable, build: Callable[[], Any]) -> Any:
+    def get(self, key: tuple, build: Callable[[], Any]) -> Any:
         with self._lock:
             entry = self._plans.get(key)
             if entry is not None:

@@ -50,9 +50,11 @@ def add_second_order(
         resonant = None
         if on_circle is not None:  # the drive of each resonant pair's harmonic over a step
             k, bins = np.nonzero(on_circle)
+            assert plan.harmonic_gains is not None  # built with the resonant pairs (trig)
             resonant = plan.harmonic_gains[:, None, :] * p[k, :, bins][:, :, None]
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10),
         # by the kept 1/D, in place
+        assert plan.compliance is not None  # the trigonometric reading's plan
         periodic_q *= plan.compliance[:, None, :]
         periodic_q[slow, :, 0] = 0.0
         # Eq. (35): spectra of the steady-state velocity

@@ -6,6 +6,8 @@ from the plans (`specdyn.sam.plans`) and is only read.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import scipy.fft
 
@@ -59,9 +61,9 @@ class Spectrum:
         self.a_needed = not np.array_equal(out, np.arange(f.shape[1]))
         # output-dof spectra, accumulated: u and v stacked (2, n_out, batch, bins), so that
         # one product maps modes to both and one inverse transform returns both
-        self.uv = None
-        self.a = None
-        self.extras = []  # time-domain terms: (shapes_out, q, q_dot, q_ddot)
+        self.uv: Any = None
+        self.a: Any = None
+        self.extras: list[tuple] = []  # time-domain terms: (shapes_out, q, q_dot, q_ddot)
 
     @property
     def held(self) -> bool:

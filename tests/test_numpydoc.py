@@ -1,0 +1,63 @@
+"""Every public function, class and method has numpydoc-valid docstring sections
+(numpydoc's own validation, on the checks that matter for a reader)."""
+
+import dataclasses
+import importlib
+import inspect
+
+import pytest
+from numpydoc.validate import validate
+
+import specdyn
+
+#: numpydoc's checks: no docstring (GL08), unknown (GL06) or misordered (GL07) sections,
+#: no summary (SS01), parameters undocumented (PR01), unknown (PR02), misordered (PR03),
+#: without a type (PR04) or a description (PR07). A dataclass documents its fields as
+#: Attributes instead of Parameters (checked below).
+CHECKS = {"GL06", "GL07", "GL08", "SS01", "PR01", "PR02", "PR03", "PR04", "PR07"}
+MODULES = ("specdyn.outputs", "specdyn.records")
+
+
+def public_names():
+    names = []
+    for name in specdyn.__all__:
+        obj = getattr(specdyn, name)
+        if inspect.isclass(obj) or inspect.isfunction(obj):
+            names.append(f"specdyn.{name}")
+        if inspect.isclass(obj):
+            for member, value in vars(obj).items():
+                if member.startswith("_"):
+                    continue
+                if inspect.isfunction(value) or isinstance(value, (classmethod, staticmethod)):
+                    names.append(f"specdyn.{name}.{member}")
+    for module_name in MODULES:
+        module = importlib.import_module(module_name)
+        for member, value in vars(module).items():
+            if inspect.isfunction(value) and value.__module__ == module_name:
+                if not member.startswith("_"):
+                    names.append(f"{module_name}.{member}")
+    return names
+
+
+def _object(name):
+    module, _, rest = name.partition(".")
+    obj = importlib.import_module(module)
+    for part in rest.split("."):
+        try:
+            obj = getattr(obj, part)
+        except AttributeError:
+            obj = importlib.import_module(f"{obj.__name__}.{part}")
+    return obj
+
+
+@pytest.mark.parametrize("name", public_names())
+def test_numpydoc_sections(name):
+    obj = _object(name)
+    dataclass = inspect.isclass(obj) and dataclasses.is_dataclass(obj)
+    checks = CHECKS - {"PR01"} if dataclass else CHECKS
+    errors = [f"{code}: {message}" for code, message in validate(name)["errors"] if code in checks]
+    if dataclass:
+        attributes = obj.__doc__.split("Attributes\n")[1] if "Attributes\n" in obj.__doc__ else ""
+        missing = [f.name for f in dataclasses.fields(obj) if f.name not in attributes]
+        errors += [f"field {field!r} not in Attributes" for field in missing]
+    assert not errors, "\n".join(errors)
