@@ -11,7 +11,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 import specdyn as sd
 
 # Property-based tests: a fixed, fast profile for CI; `HYPOTHESIS_PROFILE=nightly` for a long
-# sweep (see the README's development section).
+# sweep (see the documentation's development page).
 settings.register_profile(
     "ci",
     max_examples=40,

@@ -5,6 +5,7 @@ import pytest
 
 import specdyn as sd
 from specdyn import io
+from test_cli import EXAMPLES as EXAMPLES_DIR
 from test_cli import examples, read_csv, run  # noqa: F401  (the fixture)
 
 MODEL = """
@@ -156,11 +157,28 @@ def test_shipped_viscoelastic_example_runs(examples, capsys):  # noqa: F811
     )
 
 
-@pytest.mark.parametrize("script", ["viscoelastic_dampers.py", "fractional_damper.py"])
-def test_python_examples_run(examples, script, tmp_path, monkeypatch):  # noqa: F811
+GALLERY = sorted((EXAMPLES_DIR / "gallery").glob("plot_*.py"))
+
+
+@pytest.mark.parametrize("script", GALLERY, ids=lambda path: path.stem)
+def test_gallery_examples_run(script, monkeypatch):
+    """Every gallery example runs to its end (its figures are drawn with Agg)."""
     import runpy
 
     pytest.importorskip("matplotlib")
-    monkeypatch.chdir(tmp_path)
-    runpy.run_path(str(examples / script), run_name="__main__")
-    assert (tmp_path / script.replace("_", "-").replace(".py", ".png")).stat().st_size > 1000
+    import matplotlib
+
+    matplotlib.use("Agg")
+    monkeypatch.chdir(script.parent)
+    runpy.run_path(str(script), run_name="__main__")
+    import matplotlib.pyplot as plt
+
+    assert plt.get_fignums(), "the example drew no figure"
+    plt.close("all")
+
+
+def test_the_gallery_has_the_examples_the_docs_promise():
+    names = {path.stem for path in GALLERY}
+    assert len(names) >= 4
+    assert {"plot_paper_example", "plot_nonproportional", "plot_elcentro_spectrum"} <= names
+    assert {"plot_viscoelastic_dampers", "plot_dask_batch"} <= names

@@ -406,7 +406,7 @@ def fit_prony(
     Relaxation times are log-spaced (`terms_per_decade`) over the data's frequency range
     (one decade beyond each end); the static modulus and the Maxwell weights are the
     non-negative least-squares solution (`scipy.optimize.nnls`) of both moduli, each row
-    weighted by 1 / |E(i w)| (a relative fit).
+    weighted by 1 / abs(E(i w)) (a relative fit).
 
     Parameters
     ----------

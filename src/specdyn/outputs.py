@@ -66,7 +66,7 @@ def ground_motion_outputs(
 def peak_table(
     t: ArrayLike, quantities: dict[str, ArrayLike]
 ) -> list[tuple[str, int, float, float]]:
-    """Rows ``(quantity, dof, peak, time)``: the largest |value| of each row of each quantity
+    """Rows ``(quantity, dof, peak, time)``: the largest absolute value of each row of each quantity
     and the first time it is reached; dof is 1-based, 0 for a quantity of one row (base
     shear).
 

@@ -47,6 +47,7 @@ def read_at2(path: str | Path, length: str = "m") -> tuple[np.ndarray, np.ndarra
     RecordError
         If the header has no NPTS and DT, the unit is not g, or the number of values is not
         NPTS; the message names the file.
+
     Examples
     --------
     >>> import pathlib, tempfile

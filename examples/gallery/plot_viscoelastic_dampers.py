@@ -1,10 +1,14 @@
-"""Viscoelastic dampers fitted from a table of moduli, in a 3-storey frame under El Centro.
+"""
+A frequency-dependent damper
+============================
 
+Viscoelastic dampers fitted from a table of moduli, in a 3-storey frame under El Centro.
 The damper's storage and loss stiffness were measured (here: a synthetic table) at a dozen
 frequencies. `fit_prony` turns them into a Prony series, a static stiffness plus Maxwell
 terms; each Maxwell term is a spring in series with a dashpot, so the frame keeps a finite
-state space and the SAM solves it exactly (checked against matrix exponentials). Run:
-python examples/viscoelastic_dampers.py
+state space and the SAM solves it exactly (checked against matrix exponentials). The FRF
+of the roof shows the damper's effect. Run:
+``python examples/gallery/plot_viscoelastic_dampers.py``.
 """
 
 from pathlib import Path
@@ -13,7 +17,10 @@ import numpy as np
 
 import specdyn as sd
 
-here = Path(__file__).resolve().parent
+try:
+    here = Path(__file__).resolve().parent.parent  # examples/
+except NameError:  # run by sphinx-gallery, in examples/gallery
+    here = Path.cwd().parent
 table = np.loadtxt(here / "data" / "damper-moduli.csv", delimiter=",", comments="#", skiprows=3)
 hz, storage, loss = table.T
 fit = sd.fit_prony(2 * np.pi * hz, storage, loss)
@@ -40,11 +47,9 @@ print(
     f"{np.abs(with_dampers.u[2]).max() * 1e3:.1f} mm with it"
 )
 
-try:
-    import matplotlib.pyplot as plt
-except ImportError:  # the plot is optional
-    raise SystemExit(0) from None
-fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+import matplotlib.pyplot as plt  # noqa: E402
+
+fig, (left, middle, right) = plt.subplots(1, 3, figsize=(13, 4))
 w = 2 * np.pi * np.geomspace(hz.min() / 2, hz.max() * 2, 200)
 model = fit.modulus(w)
 left.loglog(hz, storage, "o", label="storage (table)")
@@ -54,11 +59,16 @@ left.loglog(w / (2 * np.pi), model.imag, "--", label="Prony fit (loss)")
 left.set_xlabel("frequency [Hz]")
 left.set_ylabel("stiffness [N/m]")
 left.legend(fontsize="small")
+hz_frf = np.geomspace(0.3, 20.0, 400)
+for label, model_system in (("no damper", frame), ("viscoelastic damper", system)):
+    middle.loglog(hz_frf, np.abs(model_system.frf(2 * np.pi * hz_frf)[:, 2, 2]), label=label)
+middle.set_xlabel("frequency [Hz]")
+middle.set_ylabel("|H33| [m/N]")
+middle.legend(fontsize="small")
 right.plot(t, without.u[2] * 1e3, lw=0.8, label="no damper")
 right.plot(t, with_dampers.u[2] * 1e3, lw=0.8, label="viscoelastic damper")
 right.set_xlabel("t [s]")
 right.set_ylabel("roof displacement [mm]")
 right.legend(fontsize="small")
 fig.tight_layout()
-fig.savefig("viscoelastic-dampers.png", dpi=110)
-print("wrote viscoelastic-dampers.png")
+plt.show()

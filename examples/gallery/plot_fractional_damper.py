@@ -1,10 +1,13 @@
-"""A fractional-derivative damper: an oscillator whose damping force is K1 (tau d/dt)^alpha u.
+"""
+A fractional-derivative damper
+==============================
 
-The term ``(s tau)^alpha`` has no finite state space, so time-steppers need the whole
-history at every step; the SAM takes it as it is, with a complex frequency: a surrogate
-(the same system with the damper's static share) is solved exactly and the smooth rest by
-an exponentially windowed FFT, with an error estimate from a second evaluation. Run:
-python examples/fractional_damper.py
+An oscillator whose damping force is ``K1 (tau d/dt)^alpha u``. The term
+``(s tau)^alpha`` has no finite state space, so time-steppers need the whole history at
+every step; the SAM takes it as it is, with a complex frequency: a surrogate (the same
+system with the damper's static share) is solved exactly and the smooth rest by an
+exponentially windowed FFT, with an error estimate from a second evaluation. Run:
+``python examples/gallery/plot_fractional_damper.py``.
 """
 
 import numpy as np
@@ -25,10 +28,8 @@ print(
 H = system.frf(2 * np.pi * np.array([1.0, 3.18, 10.0]))
 print("|H| at 1, 3.18, 10 Hz:", np.abs(H).round(6).tolist())
 
-try:
-    import matplotlib.pyplot as plt
-except ImportError:
-    raise SystemExit(0) from None
+import matplotlib.pyplot as plt  # noqa: E402
+
 viscous = sd.solve(sd.System(m, 2 * 0.1 * 20.0 * m, k), t, load, u0=[0.0], v0=[0.5])
 fig, ax = plt.subplots(figsize=(7, 3.5))
 ax.plot(t, res.u[0] * 1e3, label="fractional damper (alpha = 0.5)")
@@ -37,5 +38,4 @@ ax.set_xlabel("t [s]")
 ax.set_ylabel("u [mm]")
 ax.legend()
 fig.tight_layout()
-fig.savefig("fractional-damper.png", dpi=110)
-print("wrote fractional-damper.png")
+plt.show()

@@ -1,12 +1,14 @@
-"""A worked non-proportional example: a 3-storey shear frame with one viscous damper.
+"""
+A non-proportional damper
+=========================
 
-The damper sits in the first storey only, so C is not proportional to M or K and the modes
-of (K, M) do not decouple it. The SAM solves it in the complex modes of the first-order form;
-`statespace` (matrix exponentials) checks it. Run: python examples/nonproportional.py
+A 3-storey shear frame with one viscous damper in the first storey: C is not proportional
+to M or K, so the modes of (K, M) do not decouple it. The SAM solves it in the complex
+modes of the first-order form; `statespace` (matrix exponentials) checks it.
+Run: ``python examples/gallery/plot_nonproportional.py``.
 """
 
-from pathlib import Path
-
+import matplotlib.pyplot as plt
 import numpy as np
 
 import specdyn as sd
@@ -31,6 +33,4 @@ print(f"sam (foh) vs statespace (foh): max difference {difference:.2e} of the pe
 
 fig = sam.plot(quantities="uv", units={"length": "m", "time": "s"})
 fig.axes[0].set_title("3-storey frame, one damper in storey 1 (non-proportional), SAM")
-out = Path(__file__).resolve().parent.parent / "docs" / "nonproportional.png"
-fig.savefig(out, dpi=100)
-print(f"wrote {out}")
+plt.show()
