@@ -86,7 +86,8 @@ def test_one_blas_thread_per_task_on_the_threaded_scheduler(monkeypatch):
     real, seen = module.solve, []
 
     def recording(*args, **kwargs):
-        seen.append([p["num_threads"] for p in threadpoolctl.threadpool_info()])
+        pools = threadpoolctl.threadpool_info()
+        seen.append([p["num_threads"] for p in pools if p["user_api"] == "blas"])
         return real(*args, **kwargs)
 
     system = sd.System(M, C, K)
@@ -131,7 +132,11 @@ def test_local_cluster_with_worker_processes():
         peaks = np.abs(lazy.u).max(axis=-1).compute()
         u = lazy.u.compute()
         threads = client.run(
-            lambda: [p["num_threads"] for p in __import__("threadpoolctl").threadpool_info()]
+            lambda: [
+                p["num_threads"]
+                for p in __import__("threadpoolctl").threadpool_info()
+                if p["user_api"] == "blas"
+            ]
         )
     assert np.abs(u - eager.u).max() <= 1e-12 * np.abs(eager.u).max()
     assert np.allclose(peaks, np.abs(eager.u).max(axis=-1), rtol=1e-12, atol=0)
