@@ -304,44 +304,52 @@ def _peaks_on_grid(x, g, h, omega, c, interpolation):
     slope = np.diff(g) / h if interpolation == "foh" else np.zeros(g.size - 1)
     a_abs = -(c[:, None] * v + (omega**2)[:, None] * u)
     peaks = np.empty((3, u.shape[0]))
+    n_pieces = u.shape[1] - 1
+    found = []
     for which, y in enumerate((u, v, a_abs)):
         size = np.abs(y)
         best = size.max(axis=1)
+        peaks[which] = best
         # Only pieces whose ends come near the largest sample can hold the peak: with
         # w h <= 1 an interior extremum exceeds the larger end by at most
         # 1 / cos(w h / 2) - 1 < 14 % for a sinusoid; SCREEN leaves room beyond that.
-        ends = np.maximum(size[:, :-1], size[:, 1:])
-        osc, piece = np.nonzero(ends >= SCREEN * best[:, None])
-        # there, an interior extremum is where the derivative changes sign inside the piece
-        slopes = [_derivative(x, g, slope, h, omega, c, osc, piece, which, end) for end in (0, 1)]
-        inside = slopes[0] * slopes[1] < 0
-        osc, piece = osc[inside], piece[inside]
-        if osc.size:
-            values = _interior_extrema(
-                x, g, slope, h, omega, c, osc, piece, which, slopes[0][inside], slopes[1][inside]
-            )
-            np.maximum.at(best, osc, np.abs(values))
-        peaks[which] = best
+        # Those are the pieces on either side of the nodes near the largest sample.
+        osc, node = np.nonzero(size >= SCREEN * best[:, None])
+        osc, piece = np.concatenate([osc, osc]), np.concatenate([node - 1, node])
+        keep = (piece >= 0) & (piece < n_pieces)
+        key = np.unique(osc[keep] * n_pieces + piece[keep])
+        found.append((key // n_pieces, key % n_pieces, np.full(key.size, which)))
+    osc, piece, which = (np.concatenate(parts) for parts in zip(*found))
+    # an interior extremum is where the derivative changes sign inside the piece: all three
+    # quantities' candidates at once
+    slopes = [_derivative(x, g, slope, h, omega, c, osc, piece, which, end) for end in (0, 1)]
+    inside = slopes[0] * slopes[1] < 0
+    osc, piece, which = osc[inside], piece[inside], which[inside]
+    if osc.size:
+        values = _interior_extrema(
+            x, g, slope, h, omega, c, osc, piece, which, slopes[0][inside], slopes[1][inside]
+        )
+        np.maximum.at(peaks, (which, osc), np.abs(values))
     return peaks
 
 
 def _derivative(x, g, slope, h, omega, c, osc, piece, which, end):
-    """y' at the start (end 0) or, as the left limit, the end (end 1) of the pieces: u' = v,
-    v' = a, a_abs' = -(c a + w^2 v), with a = f - c v - w^2 u and f the force inside the
-    piece (a held force jumps at the nodes, so these derivatives jump there too)."""
+    """y' at the start (end 0) or, as the left limit, the end (end 1) of the pieces, for
+    y = u, v or a_abs as `which` (0, 1, 2) says, pair by pair: u' = v, v' = a,
+    a_abs' = -(c a + w^2 v), with a = f - c v - w^2 u and f the force inside the piece (a
+    held force jumps at the nodes, so these derivatives jump there too)."""
     node = piece + end
     u, v = x[osc, 0, node], x[osc, 1, node]
     force = g[piece] + end * slope[piece] * h
-    if which == 0:
-        return v
-    a = force - c[osc] * v - omega[osc] ** 2 * u
-    return a if which == 1 else -(c[osc] * a + omega[osc] ** 2 * v)
+    w2 = omega[osc] ** 2
+    a = force - c[osc] * v - w2 * u
+    return np.choose(which, [v, a, -(c[osc] * a + w2 * v)])
 
 
 def _interior_extrema(x, g, slope, h, omega, c, osc, piece, which, dy_start, dy_end):
-    """y at the root of y' inside each (oscillator, piece): Newton on the exact state,
-    safeguarded by bisection of the bracket on which y' changes sign, from the chord's root;
-    each pair stops when its root is known to ROOT_TOLERANCE of the piece."""
+    """y at the root of y' inside each (oscillator, piece, quantity): Newton on the exact
+    state, safeguarded by bisection of the bracket on which y' changes sign, from the
+    chord's root; each stops when its root is known to ROOT_TOLERANCE of the piece."""
     w, cc = omega[osc], c[osc]
     x0 = x[osc, :, piece]  # (pairs, 2)
     g0, dg = g[piece], slope[piece]
@@ -351,7 +359,7 @@ def _interior_extrema(x, g, slope, h, omega, c, osc, piece, which, dy_start, dy_
     active = np.arange(osc.size)
     for _ in range(MAX_NEWTON_STEPS):
         k = active
-        _, dy, ddy = _derivatives(x0[k], g0[k], dg[k], h, w[k], cc[k], s[k], which)
+        _, dy, ddy = _derivatives(x0[k], g0[k], dg[k], h, w[k], cc[k], s[k], which[k])
         same = np.sign(dy) == sign_low[k]
         low[k] = np.where(same, s[k], low[k])
         high[k] = np.where(same, high[k], s[k])
@@ -369,17 +377,19 @@ def _interior_extrema(x, g, slope, h, omega, c, osc, piece, which, dy_start, dy_
 
 
 def _derivatives(x0, g0, dg, h, omega, c, s, which):
-    """y, y', y'' at s into the piece, for y = u (which 0), v (1) or a_abs (2)."""
+    """y, y', y'' at s into the piece, for y = u (which 0), v (1) or a_abs (2), pair by
+    pair."""
     phi, r0, r1 = _step_matrices(omega, c, s, h)
     state = np.einsum("pij,pj->pi", phi, x0) + r0 * g0[:, None] + r1 * (dg * h)[:, None]
     u, v = state[:, 0], state[:, 1]
-    f = g0 + dg * s
-    a = f - c * v - omega**2 * u
-    jerk = dg - c * a - omega**2 * v
-    if which == 0:
-        return u, v, a
-    if which == 1:
-        return v, a, jerk
-    a_abs = -(c * v + omega**2 * u)
-    d_abs = -(c * a + omega**2 * v)
-    return a_abs, d_abs, -(c * jerk + omega**2 * a)
+    w2 = omega**2
+    a = g0 + dg * s - c * v - w2 * u
+    jerk = dg - c * a - w2 * v
+    a_abs = -(c * v + w2 * u)
+    d_abs = -(c * a + w2 * v)
+    dd_abs = -(c * jerk + w2 * a)
+    return (
+        np.choose(which, [u, v, a_abs]),
+        np.choose(which, [v, a, d_abs]),
+        np.choose(which, [a, jerk, dd_abs]),
+    )
