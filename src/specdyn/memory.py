@@ -54,12 +54,26 @@ class MemoryTerm:
         return 0.0
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
-        """The scalar function g at the complex values `s` (same shape)."""
+        """g at the complex values `s`.
+
+        Parameters
+        ----------
+        s : array_like of complex
+            Laplace variables.
+
+        Returns
+        -------
+        ndarray of complex, the shape of `s`
+        """
         raise NotImplementedError
 
     def branches(self) -> list[tuple[float, float]]:
-        """(weight, tau) of the Maxwell branches ``g = sum weight s tau / (1 + s tau)``
-        (rational terms only)."""
+        """(weight, tau) of the Maxwell branches ``g = sum weight s tau / (1 + s tau)``.
+
+        Returns
+        -------
+        list of tuple of float
+        """
         raise TypeError(f"a {self.kind} term has no finite state space")
 
     def __repr__(self) -> str:
@@ -95,27 +109,10 @@ class Maxwell(MemoryTerm):
         self.tau = check.number(tau, f"{self.kind}: tau", low=0.0, low_open=True)
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
-        """g at the complex values `s`.
-
-        Parameters
-        ----------
-        s : array_like of complex
-            Laplace variables.
-
-        Returns
-        -------
-        ndarray of complex, the shape of `s`
-        """
         st = np.asarray(s, dtype=np.complex128) * self.tau
         return np.asarray(st / (1.0 + st), dtype=np.complex128)
 
     def branches(self) -> list[tuple[float, float]]:
-        """(weight, tau) of the Maxwell branches ``g = sum weight s tau / (1 + s tau)``.
-
-        Returns
-        -------
-        list of tuple of float
-        """
         return [(1.0, self.tau)]
 
     def __repr__(self) -> str:
@@ -154,17 +151,6 @@ class Fractional(MemoryTerm):
             raise ValueError(f"`{self.kind}: alpha` must be in (0, 1); got {alpha!r}")
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
-        """g at the complex values `s`.
-
-        Parameters
-        ----------
-        s : array_like of complex
-            Laplace variables.
-
-        Returns
-        -------
-        ndarray of complex, the shape of `s`
-        """
         st = np.asarray(s, dtype=np.complex128) * self.tau
         return np.asarray(st**self.alpha, dtype=np.complex128)
 
@@ -227,27 +213,10 @@ class Hysteretic(MemoryTerm):
             raise ValueError(f"`{self.kind}`: the loss-factor fit is off by {self.fit_error:.3g}")
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
-        """g at the complex values `s`.
-
-        Parameters
-        ----------
-        s : array_like of complex
-            Laplace variables.
-
-        Returns
-        -------
-        ndarray of complex, the shape of `s`
-        """
         st = np.asarray(s, dtype=complex)[..., None] * self.taus
         return (self.weights * st / (1.0 + st)).sum(axis=-1)
 
     def branches(self) -> list[tuple[float, float]]:
-        """(weight, tau) of the Maxwell branches ``g = sum weight s tau / (1 + s tau)``.
-
-        Returns
-        -------
-        list of tuple of float
-        """
         return [(float(w), float(tau)) for w, tau in zip(self.weights, self.taus) if w > 0]
 
     def __repr__(self) -> str:
@@ -295,17 +264,6 @@ class FrequencyDependent(MemoryTerm):
         return self._g0
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
-        """g at the complex values `s`.
-
-        Parameters
-        ----------
-        s : array_like of complex
-            Laplace variables.
-
-        Returns
-        -------
-        ndarray of complex, the shape of `s`
-        """
         s = np.asarray(s, dtype=complex)
         try:
             values = np.asarray(self._g(s), dtype=complex)
@@ -320,6 +278,13 @@ class FrequencyDependent(MemoryTerm):
             bad = s[~np.isfinite(values)].ravel()[0]
             raise ValueError(f"`{self.kind}: g` returned NaN or inf at s = {bad:.6g}")
         return values
+
+
+# the subclasses' g and branches say what the base class's say
+for _term in (Maxwell, Fractional, Hysteretic, FrequencyDependent):
+    _term.g.__doc__ = MemoryTerm.g.__doc__
+for _term in (Maxwell, Hysteretic):
+    _term.branches.__doc__ = MemoryTerm.branches.__doc__
 
 
 def _constant_loss_fit(eta: float, low: float, high: float):

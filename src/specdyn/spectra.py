@@ -306,10 +306,10 @@ def _peaks_on_grid(x, g, h, omega, c, interpolation):
     peaks = np.empty((3, u.shape[0]))
     n_pieces = u.shape[1] - 1
     found = []
-    for which, y in enumerate((u, v, a_abs)):
+    for quantity, y in enumerate((u, v, a_abs)):
         size = np.abs(y)
         best = size.max(axis=1)
-        peaks[which] = best
+        peaks[quantity] = best
         # Only pieces whose ends come near the largest sample can hold the peak: with
         # w h <= 1 an interior extremum exceeds the larger end by at most
         # 1 / cos(w h / 2) - 1 < 14 % for a sinusoid; SCREEN leaves room beyond that.
@@ -318,7 +318,7 @@ def _peaks_on_grid(x, g, h, omega, c, interpolation):
         osc, piece = np.concatenate([osc, osc]), np.concatenate([node - 1, node])
         keep = (piece >= 0) & (piece < n_pieces)
         key = np.unique(osc[keep] * n_pieces + piece[keep])
-        found.append((key // n_pieces, key % n_pieces, np.full(key.size, which)))
+        found.append((key // n_pieces, key % n_pieces, np.full(key.size, quantity)))
     osc, piece, which = (np.concatenate(parts) for parts in zip(*found))
     # an interior extremum is where the derivative changes sign inside the piece: all three
     # quantities' candidates at once
