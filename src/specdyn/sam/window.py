@@ -376,7 +376,8 @@ class _Model:
         the midpoints of bands +1 and -1 (the nearest to any resonance) to
         INTERPOLATION_RTOL of its size."""
         bins = omega.size
-        stride = INTERPOLATION_STRIDE
+        # at least 16 coarse points on a band (a short record has few bins)
+        stride = min(INTERPOLATION_STRIDE, bins // 16)
         while stride > 1:
             coarse = np.unique(np.append(np.arange(0, bins, stride), bins - 1))
             middle = (coarse[:-1] + coarse[1:]) // 2
