@@ -296,3 +296,32 @@ def test_property_rational_sam_equals_augmented_reference(case, interpolation, n
     )
     assert np.abs(res.u - u).max() <= 1e-8 * max(np.abs(u).max(), 1e-300)
     assert np.abs(res.v - v).max() <= 1e-8 * max(np.abs(v).max(), 1e-300)
+
+
+@given(memory_systems(), st.sampled_from(["foh", "zoh"]), st.integers(8, 120))
+def test_property_general_path_equals_rational_path(case, interpolation, n_t):
+    """The general (complex-frequency) path on Maxwell terms given as FrequencyDependent,
+    against the exact rational path: u within 1e-6 of its peak, and the error estimate not
+    more than 10 times below the true error."""
+    mass, damping, stiffness, terms, seed = case
+    n = mass.shape[0]
+    rng = np.random.default_rng(seed + 2)
+    t = 0.02 * np.arange(n_t)
+    f = rng.standard_normal((n, n_t)) * 10.0
+    u0, v0 = rng.standard_normal(n) * 0.01, rng.standard_normal(n) * 0.1
+    rational = sd.System(mass, damping, stiffness, memory=[sd.Maxwell(P, tau) for P, tau in terms])
+    general = sd.System(
+        mass,
+        damping,
+        stiffness,
+        memory=[
+            sd.FrequencyDependent(P, lambda s, tau=tau: s * tau / (1 + s * tau), 0.0)
+            for P, tau in terms
+        ],
+    )
+    exact = sd.solve(rational, t, f, u0, v0, interpolation=interpolation)
+    res = sd.solve(general, t, f, u0, v0, interpolation=interpolation)
+    error = np.abs(res.u - exact.u).max()
+    peak = np.abs(exact.u).max()
+    assert error <= 1e-6 * peak
+    assert error <= 10 * res.info["error_estimate"] + 1e-13 * peak

@@ -38,17 +38,24 @@ from specdyn.memory import Maxwell, evaluate_terms
 from specdyn.sam.plans import PLANS
 from specdyn.system import System
 
-#: The padded period is at least this many times the record.
+#: The padded period is at least this many times the record, and at least MIN_PERIOD samples
+#: (a short record's remainder goes on long after it: a longer period keeps its wrap small).
 PAD_FACTOR = 2
+MIN_PERIOD = 128
 #: sigma is chosen so that exp(-sigma T) equals the round-off growth exp(sigma t_end) times
 #: this relative accuracy of the remainder's spectrum.
 SPECTRUM_ACCURACY = 1e-15
 #: Alias bands are added until one changes the spectrum by less than this (relative).
-BAND_TOLERANCE = 1e-7
-MAX_BANDS = 6
+BAND_TOLERANCE = 1e-8
+MAX_BANDS = 12
 #: The second evaluation (the error estimate): sigma and the period changed by these factors.
 CHECK_SIGMA = 1.05
 CHECK_PAD = 1.5
+#: The check sums this many more pairs of alias bands; the estimate is CHECK_SAFETY times the
+#: extrapolated difference (measured on 300 random systems: 0.46 to 15 times the true error,
+#: 94 % of them within 1 to 10 times).
+CHECK_EXTRA_BANDS = 2
+CHECK_SAFETY = 2.0
 
 
 def surrogate(system: System, dt: float) -> System:
@@ -126,20 +133,28 @@ def solve_window(
     scale = np.array([np.abs(x).max(initial=0.0) for x in (response.u, response.v, response.a)])
     scale = np.maximum(scale, np.finfo(float).tiny)
     window = _Window(system, base, coefficients, u0, v0, n_out, dt, workers)
-    n_pad = scipy.fft.next_fast_len(int(np.ceil(PAD_FACTOR * n_out)), real=True)
+    n_pad = scipy.fft.next_fast_len(max(int(np.ceil(PAD_FACTOR * n_out)), MIN_PERIOD), real=True)
     sigma = np.log(1.0 / SPECTRUM_ACCURACY) / ((n_pad + n_out) * dt)
-    remainder, tail, bands = window.remainder(sigma, n_pad, scale)
+    remainder, decay, bands = window.remainder(sigma, n_pad, scale)
     # the check: the same bands with a longer period and another sigma (the alias bands'
     # part changes little with sigma; the period's aliasing and round-off change)
     longer = scipy.fft.next_fast_len(int(np.ceil(CHECK_PAD * n_pad)), real=True)
-    check, *_ = window.remainder(CHECK_SIGMA * sigma, longer, scale, bands=bands)
+    check, *_ = window.remainder(
+        CHECK_SIGMA * sigma, longer, scale, bands=bands + CHECK_EXTRA_BANDS
+    )
     out = slice(None) if dofs is None else np.asarray(dofs)
     u, v, a = (
         x.reshape((-1,) + x.shape[-2:]) + r[:, out]
         for x, r in zip((response.u, response.v, response.a), remainder)
     )
     sigma_error = np.abs(remainder[:, :, out] - check[:, :, out]).max(axis=(1, 2, 3), initial=0.0)
-    estimate = sigma_error + tail
+    # The check has a longer period and CHECK_EXTRA_BANDS more pairs of bands: the difference
+    # is the first one's window error plus the bands between; the bands beyond fall off as
+    # m^-p (p from the last pairs), so the whole tail is the difference over
+    # 1 - (B / (B + extra))^(p - 1) (Richardson's extrapolation)
+    exponent = np.clip(decay - 1.0, 0.5, 8.0)
+    part = (bands / (bands + CHECK_EXTRA_BANDS)) ** exponent if bands else np.zeros(3)
+    estimate = CHECK_SAFETY * sigma_error / (1.0 - part)
     info = {
         "error_estimate": float(estimate[0]),
         "error_estimates": {
@@ -287,21 +302,17 @@ class _Window:
                 break
         full = _interpolate(omega[coarse], sums, omega)
         spectrum += _combine(full, full_parts())
-        return samples(spectrum), _tail(sizes), count
+        return samples(spectrum), _decay(sizes), count
 
 
-def _tail(sizes):
-    """The sum of the alias bands left out, from the sizes of the last two pairs (sizes[0]
-    stands for band 0): they fall off as m^-p, so the rest adds about
-    ``size_B * B / (p - 1)`` (at least the last pair)."""
+def _decay(sizes):
+    """p of the pairs' sizes falling off as m^-p, from the last two pairs (inf if unknown)."""
     count = len(sizes) - 1
     if count < 2:
-        return sizes[-1]
-    before, last = sizes[-2], sizes[-1]
+        return np.full(3, np.inf)
     with np.errstate(divide="ignore", invalid="ignore"):
-        p = np.log(before / last) / np.log(count / (count - 1))
-    p = np.where(np.isfinite(p), p, np.inf)
-    return np.where(p > 1.5, last * count / np.maximum(p - 1.0, 0.5), last * count)
+        p = np.log(sizes[-2] / sizes[-1]) / np.log(count / (count - 1))
+    return np.where(np.isfinite(p), p, np.inf)
 
 
 def _coarse_bins(bins):
