@@ -480,6 +480,24 @@ class Branches:
     def size(self) -> int:
         return sum(v.shape[1] for v in self.vectors)
 
+    def assembled(self, stiffness: NDArray[np.float64]):
+        """The branches' terms of the first-order form on top of `stiffness` (n, n):
+        ``stiffness + sum_b S_b``, the coupling ``[V_b diag(k_b)]_b`` (n, r) of the internal
+        variables into the force, ``[V_b^T]_b`` (r, n) and the rates ``1 / tau_b`` (r,)."""
+        n = stiffness.shape[0]
+        total = stiffness.copy()
+        for vectors, k in zip(self.vectors, self.stiffness):
+            total += (vectors * k) @ vectors.T
+        couple = np.hstack(
+            [np.zeros((n, 0))] + [v * k for v, k in zip(self.vectors, self.stiffness)]
+        )
+        internal = np.vstack([np.zeros((0, n))] + [v.T for v in self.vectors])
+        rates = np.concatenate(
+            [np.zeros(0)]
+            + [np.full(k.size, 1.0 / tau) for k, tau in zip(self.stiffness, self.taus)]
+        )
+        return total, couple, internal, rates
+
 
 def rational_branches(terms, basis: NDArray[np.float64] | None = None) -> Branches:
     """The Maxwell branches of the rational `terms`, in physical coordinates, or in the

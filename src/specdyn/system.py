@@ -368,9 +368,7 @@ class System:
             ``modes=`` or ``cutoff=`` as for `System`.
         """
         alpha, beta = rayleigh_coefficients(first, second)
-        system = cls.rayleigh(M, K, alpha, beta, **truncation)
-        system.rayleigh_coefficients = (alpha, beta)
-        return system
+        return cls.rayleigh(M, K, alpha, beta, **truncation)  # keeps (alpha, beta)
 
     @classmethod
     def rayleigh_from_mode_ratios(
@@ -702,28 +700,16 @@ class System:
             )
         n = self.n_dof
         M, C, K = self.dense("the first-order form")
-        branches = self.branches
-        r = branches.size
-        stiff = K.copy()
-        couple = np.zeros((n, r))
-        relax = np.zeros((r, n))
-        decay = np.zeros(r)
-        start = 0
-        for vectors, k, tau in zip(branches.vectors, branches.stiffness, branches.taus):
-            stop = start + k.size
-            stiff += (vectors * k) @ vectors.T
-            couple[:, start:stop] = vectors * k
-            relax[start:stop] = vectors.T / tau
-            decay[start:stop] = 1.0 / tau
-            start = stop
+        stiff, couple, internal, rates = self.branches.assembled(K)
+        r = rates.size
         factor = scipy.linalg.cho_factor(M)
         A = np.zeros((2 * n + r, 2 * n + r))
         A[:n, n : 2 * n] = np.eye(n)
         A[n : 2 * n, :n] = -scipy.linalg.cho_solve(factor, stiff)
         A[n : 2 * n, n : 2 * n] = -scipy.linalg.cho_solve(factor, C)
         A[n : 2 * n, 2 * n :] = scipy.linalg.cho_solve(factor, couple)
-        A[2 * n :, :n] = relax
-        A[2 * n :, 2 * n :] = -np.diag(decay)
+        A[2 * n :, :n] = rates[:, None] * internal
+        A[2 * n :, 2 * n :] = -np.diag(rates)
         B = np.zeros((2 * n + r, n))
         B[n : 2 * n] = scipy.linalg.cho_solve(factor, np.eye(n))
         A.setflags(write=False)

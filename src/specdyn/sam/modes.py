@@ -109,25 +109,14 @@ def _memory_forms(system: System):
         second = SecondOrderModes(modes.shapes[:, rigid], np.zeros(count), np.zeros(count))
     keep = ~rigid
     phi = modes.shapes[:, keep]
-    e = phi.shape[1]
     omega = modes.omega[keep]
     modal_c = modes.modal_damping[np.ix_(keep, keep)]
     branches = rational_branches(system.memory, basis=phi)
-    stiffness = np.diag(omega**2)
-    couple, internal, rates = [], [], []
-    for vectors, k, tau in zip(branches.vectors, branches.stiffness, branches.taus):
-        stiffness = stiffness + (vectors * k) @ vectors.T
-        couple.append(vectors * k)
-        internal.append(vectors.T)
-        rates.append(np.full(k.size, 1.0 / tau))
-    couple_all = np.hstack([np.zeros((e, 0)), *couple])
-    internal_all = np.vstack([np.zeros((0, e)), *internal])
-    restoring = np.hstack([-stiffness, -modal_c, couple_all])
+    stiffness, couple, internal, rates = branches.assembled(np.diag(omega**2))
+    restoring = np.hstack([-stiffness, -modal_c, couple])
     # the internal variables scaled by sqrt|k| (a frequency in modal units, as s for q)
     scale = np.sqrt(np.abs(np.concatenate([np.zeros(0), *branches.stiffness])))
-    first = _complex_modes(
-        phi, omega, restoring, internal_all, np.concatenate([np.zeros(0), *rates]), scale
-    )
+    first = _complex_modes(phi, omega, restoring, internal, rates, scale)
     for part in (second, first):
         if part is not None:
             for value in vars(part).values():

@@ -22,10 +22,10 @@ A system with terms that have no finite state space is solved in two parts:
 F(s) is the exact transform of the force as it is read (zero- or first-order hold,
 or an exact piecewise-linear load; after the record the last value holds), at complex s.
 
-``info["error_estimate"]`` (in u's units; ``info["error_estimates"]`` for u, v and a) adds
-the difference between the nearest band evaluated at two values of sigma and padding (the
-window's aliasing and round-off) and the estimated sum of the alias bands left out (from how
-fast the last ones fell off).
+``info["error_estimate"]`` (in u's units; ``info["error_estimates"]`` for u, v and a) comes
+from a second evaluation with another sigma, a longer period and more alias bands: their
+difference, extrapolated over the bands left out (from how fast the last ones fell off), times
+a safety factor.
 """
 
 from __future__ import annotations
@@ -52,8 +52,8 @@ MAX_BANDS = 12
 CHECK_SIGMA = 1.05
 CHECK_PAD = 1.5
 #: The check sums this many more pairs of alias bands; the estimate is CHECK_SAFETY times the
-#: extrapolated difference (measured on 300 random systems: 0.46 to 15 times the true error,
-#: 94 % of them within 1 to 10 times).
+#: extrapolated difference (measured on 300 random systems: 0.63 to 21 times the true error,
+#: median 1.9, 86 % of them within 1 to 10 times).
 CHECK_EXTRA_BANDS = 2
 CHECK_SAFETY = 2.0
 
@@ -136,8 +136,7 @@ def solve_window(
     n_pad = scipy.fft.next_fast_len(max(int(np.ceil(PAD_FACTOR * n_out)), MIN_PERIOD), real=True)
     sigma = np.log(1.0 / SPECTRUM_ACCURACY) / ((n_pad + n_out) * dt)
     remainder, decay, bands = window.remainder(sigma, n_pad, scale)
-    # the check: the same bands with a longer period and another sigma (the alias bands'
-    # part changes little with sigma; the period's aliasing and round-off change)
+    # the check: a longer period, another sigma and more alias bands
     longer = scipy.fft.next_fast_len(int(np.ceil(CHECK_PAD * n_pad)), real=True)
     check, *_ = window.remainder(
         CHECK_SIGMA * sigma, longer, scale, bands=bands + CHECK_EXTRA_BANDS
@@ -236,9 +235,9 @@ class _Window:
         self.n_out, self.dt, self.workers = n_out, dt, workers
 
     def remainder(self, sigma, n_pad, scale, bands=None):
-        """(r, r', r'') stacked (3, batch, n, n_out); the estimated error of the alias bands
-        left out (3,); the pairs of bands summed: `bands`, or until the next pair changes
-        u and v by less than BAND_TOLERANCE of `scale` (the sizes of u, v, a)."""
+        """(r, r', r'') stacked (3, batch, n, n_out); the exponents p of the pairs' fall-off
+        m^-p (3,); the pairs of bands summed: `bands`, or until the next pair changes u and v
+        by less than BAND_TOLERANCE of `scale` (the sizes of u, v, a)."""
         on_grid_a, on_grid_b, off = self.coefficients
         n_out, dt = self.n_out, self.dt
         period = n_pad * dt
@@ -271,10 +270,7 @@ class _Window:
         # + S_(q-2) P_B + S_q M v0 (knots between samples: band by band, below)
         coarse = self.model.alias_grid(sigma, omega, omega_s)
         sums = np.zeros((5,) + G.shape[:2] + (coarse.size,), dtype=complex)
-
-        def full_parts():
-            return self.model.load_parts(spectra, self.u0, self.v0, None)
-
+        parts = self.model.load_parts(spectra, self.u0, self.v0, None)
         sizes = [np.zeros(3)]
         count = 0
         for count in range(1, last + 1):
@@ -294,14 +290,14 @@ class _Window:
             change = np.abs(pair).reshape(5, -1).max(axis=1)
             if count == 1:
                 first_change = np.maximum(change, np.finfo(float).tiny)
-                alias = _combine(_interpolate(omega[coarse], pair, omega), full_parts())
+                alias = _combine(_interpolate(omega[coarse], pair, omega), parts)
                 first = np.abs(samples(alias)).max(axis=(1, 2, 3), initial=0.0)
             ratio = change / first_change
             sizes.append(first * np.array([ratio[q : q + 3].max() for q in range(3)]))
             if bands is None and count >= 2 and np.all(sizes[-1][:2] <= BAND_TOLERANCE * scale[:2]):
                 break
         full = _interpolate(omega[coarse], sums, omega)
-        spectrum += _combine(full, full_parts())
+        spectrum += _combine(full, parts)
         return samples(spectrum), _decay(sizes), count
 
 
@@ -313,11 +309,6 @@ def _decay(sizes):
     with np.errstate(divide="ignore", invalid="ignore"):
         p = np.log(sizes[-2] / sizes[-1]) / np.log(count / (count - 1))
     return np.where(np.isfinite(p), p, np.inf)
-
-
-def _coarse_bins(bins):
-    """Every INTERPOLATION_STRIDE-th bin and the last one."""
-    return np.unique(np.append(np.arange(0, bins, INTERPOLATION_STRIDE), bins - 1))
 
 
 def _combine(sums, weights):
@@ -355,15 +346,12 @@ class _Model:
         self.damping_difference, self.stiffness_difference = C - C_s, K - K_s
 
     def load(self, s, spectra, off, u0, v0):
-        """B(s) = F(s) + M v0 - D(0) u0 / s: (n, batch, bins)."""
-        p_a, p_b = spectra
-        force = p_a / s + p_b / s**2  # (batch, n, bins)
+        """B(s) = F(s) + M v0 - D(0) u0 / s on band 0: (n, batch, bins)."""
+        jump, slope, velocity = self.load_parts(spectra, u0, v0, None)
+        rhs = jump / s + slope / s**2 + velocity
         if off is not None:
-            times, jumps, turns = off
-            phase = np.exp(-np.outer(times, s))  # (knots, bins)
-            force = force + ((jumps @ phase) / s + (turns @ phase) / s**2)[None]
-        rhs = force + (self.M @ v0.T).T[:, :, None] - (self.static @ u0.T).T[:, :, None] / s
-        return rhs.transpose(1, 0, 2)
+            rhs = rhs + self.off_grid_force(s, off)[:, None]
+        return rhs
 
     def load_parts(self, spectra, u0, v0, bins):
         """The parts of B(s) = (P_A - D0 u0) / s + P_B / s^2 + M v0 (+ knots between
