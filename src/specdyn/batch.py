@@ -40,10 +40,12 @@ def columns(model) -> list[str]:
     return names
 
 
-def peaks_of(model, t, force, ground, method, options, keep=False):
-    """The peak |value| of every column (after the record's name) for a batch on one grid:
-    force (batch, n, n_t), ground a list of (ag, direction) or None. (batch, columns)."""
+def peaks_of(model, t, force, ground, method, options):
+    """The peak |value| of every column (after the record's name) for a batch on one grid,
+    and the histories: force (batch, n, n_t), ground a list of (ag, direction) or None.
+    Returns (batch, columns) and a dict of (batch, n, n_t) arrays."""
     from specdyn.lazy import one_blas_thread, resident
+    from specdyn.outputs import ground_motion_outputs
     from specdyn.solve import solve
 
     system = resident(model.system)
@@ -59,30 +61,23 @@ def peaks_of(model, t, force, ground, method, options, keep=False):
             **options,
         )
     u, v, a = (np.reshape(x, force.shape) for x in (response.u, response.v, response.a))
+    histories = {"u": u, "v": v, "a": a}
     peaks = [np.abs(x).max(axis=-1) for x in (u, v, a)]
     if ground is not None:
-        ag = np.stack([g[0] for g in ground])  # (batch, n_t)
-        r = np.stack([g[1] for g in ground])  # (batch, n)
-        a_abs = a + r[:, :, None] * ag[:, None, :]
-        drift = np.diff(u, axis=1, prepend=0.0)
-        M, C, K = (
-            x.toarray() if hasattr(x, "toarray") else x for x in (system.M, system.C, system.K)
-        )
-        if system.memory:  # the memory forces too, by equilibrium
-            shear = -np.einsum("bi,ij,bjt->bt", r, M, a_abs)
-        else:
-            shear = np.einsum("bi,ij,bjt->bt", r, K, u) + np.einsum("bi,ij,bjt->bt", r, C, v)
-        histories = {"u": u, "v": v, "a": a, "a_abs": a_abs}
+        # a_abs, drifts and base shear as `specdyn solve` computes them, record by record
+        outputs = [
+            ground_motion_outputs(system, response.case(b), ag, direction)
+            for b, (ag, direction) in enumerate(ground)
+        ]
+        histories["a_abs"] = np.stack([out["a_abs"] for out in outputs])
+        drift = np.stack([out["drift"] for out in outputs])
+        shear = np.stack([out["base_shear"] for out in outputs])
         peaks += [
-            np.abs(a_abs).max(axis=-1),
+            np.abs(histories["a_abs"]).max(axis=-1),
             np.abs(drift).max(axis=-1),
             np.abs(shear).max(axis=-1)[:, None],
         ]
-    else:
-        histories = {"u": u, "v": v, "a": a}
-    if keep:
-        return np.hstack(peaks), histories
-    return np.hstack(peaks)
+    return np.hstack(peaks), histories
 
 
 def solve_records(model, records, method, options, histories=None) -> Outcome:
@@ -108,7 +103,7 @@ def solve_records(model, records, method, options, histories=None) -> Outcome:
         force = np.stack([item[3] for item in items])
         ground = None if items[0][4] is None else [item[4] for item in items]
         try:
-            peaks, arrays = peaks_of(model, t, force, ground, method, options, keep=True)
+            peaks, arrays = peaks_of(model, t, force, ground, method, options)
         except (ValueError, ArithmeticError) as exc:
             errors += [(item[0], item[1], str(exc).splitlines()[0]) for item in items]
             continue
