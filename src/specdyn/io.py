@@ -64,6 +64,7 @@ class Model:
     summary: Path | None = None  # [output] summary: peaks.csv
     notes: tuple[str, ...] = ()  # what `specdyn info` should say about the inputs
     drifts: bool = False
+    load_table: dict = field(default_factory=dict)  # the [load] table, for other records
 
 
 def _read_document(path: Path) -> dict:
@@ -150,6 +151,7 @@ def read_model(path: str | os.PathLike) -> Model:
         summary=_output_path(output.get("summary"), folder, name, (".csv",)),
         drifts=_flag(output.get("drifts", False), f"{name}: [output] drifts"),
         notes=_notes(document.get("load", {}), length),
+        load_table=dict(document.get("load", {})),
     )
 
 
@@ -157,8 +159,7 @@ def load_for_record(model: Model, record: str | os.PathLike):
     """(t, force, ground) of another record read the way `model` reads its own: the same
     [load] settings (ground or force, column, scale, dt, direction) and units, with the
     record's file in place of the model's. Errors name the record."""
-    document = _read_document(model.path)
-    table = dict(document.get("load", {}))
+    table = dict(model.load_table)
     kind = next((k for k in ("ground", "file") if k in table), None)
     if kind is None:
         raise InputError(
@@ -166,7 +167,7 @@ def load_for_record(model: Model, record: str | os.PathLike):
             "take its place)"
         )
     table[kind] = str(Path(record).resolve())
-    length = document.get("units", {}).get("length", "m")
+    length = model.units.get("length", "m")
     folder = model.path.resolve().parent
     t, force, ground = _read_load(table, folder, str(record), model.system, None, None, length)
     return t, force, (ground if ground is not False else None)
