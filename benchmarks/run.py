@@ -486,11 +486,7 @@ def spectrum_case(quick: bool) -> dict:
         return float(np.max(np.abs(np.asarray(sd_values)[:, check] - exact) / exact))
 
     rows = []
-    ours = median_time(lambda: sd.response_spectrum(t, ag, periods, zetas), repeats=5)
     spectrum = sd.response_spectrum(t, ag, periods, zetas)
-    rows.append(
-        ("specdyn response_spectrum (exact peaks between samples)", ours, error(spectrum.sd))
-    )
     omega = np.tile(2 * np.pi / periods, zetas.size)
     damping = 2 * np.repeat(zetas, count) * omega
 
@@ -513,7 +509,13 @@ def spectrum_case(quick: bool) -> dict:
             np.maximum(peak, np.abs(u), out=peak)
         return peak.reshape(zetas.size, count)
 
-    loop = median_time(recursion, repeats=5)
+    # the target's ratio: the two timed in turn
+    ours, loop = paired_times(
+        lambda: sd.response_spectrum(t, ag, periods, zetas), recursion, repeats=9
+    )
+    rows.insert(
+        0, ("specdyn response_spectrum (exact peaks between samples)", ours, error(spectrum.sd))
+    )
     rows.append(("vectorised exact-hold recursion, peaks at the samples", loop, error(recursion())))
     per_period = median_time(
         lambda: [
@@ -770,7 +772,9 @@ def main() -> int:
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     parser.add_argument("--out", type=Path, help="also write the output (Markdown) here")
     parser.add_argument(
-        "--only", choices=["memory", "dask"], help="run one case only (with its target)"
+        "--only",
+        choices=["memory", "dask", "spectrum"],
+        help="run one case only (with its target)",
     )
     args = parser.parse_args()
     say("# specdyn benchmarks")
@@ -794,6 +798,17 @@ def main() -> int:
         say(
             f"target: general path / viscous sam <= 10: {memory['general']:.1f} "
             f"({'yes' if memory['general'] <= 10 else 'NO'})"
+        )
+        if args.out:
+            args.out.write_text("\n".join(LINES) + "\n")
+        return 0
+    if args.only == "spectrum":
+        spectra = spectrum_case(args.quick)
+        ratio = spectra["ours"] / spectra["recursion"]
+        say(
+            f"target: spectrum time / samples-only recursion <= 1: {ratio:.2f} "
+            f"({'yes' if ratio <= 1 else 'NO'}); SD error {spectra['error']:.1e} "
+            f"(<= 1e-3: {'yes' if spectra['error'] <= 1e-3 else 'NO'})"
         )
         if args.out:
             args.out.write_text("\n".join(LINES) + "\n")

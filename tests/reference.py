@@ -218,6 +218,14 @@ def refined_peaks(t, ag, period, zeta, refine, hold):
     """Peaks of |u|, |v|, |a_abs| from an independent exact recursion on a grid `refine`
     times finer (the same reading of the record: straight lines or held samples), with a
     parabola through the largest sample and its neighbours (error ~ (w h)^4)."""
+    return [_parabola_peak(np.abs(y)) for y in fine_responses(t, ag, period, zeta, refine, hold)]
+
+
+def fine_responses(t, ag, period, zeta, refine, hold):
+    """u, v, a_abs of the oscillator from rest at the nodes of a grid `refine` times finer
+    than the record's, by an independent exact recursion (the matrix exponential of the
+    oscillator with a unit force and a unit ramp, Van Loan's block form) on the record read
+    as straight lines (foh) or held samples (zoh)."""
     dt = (t[1] - t[0]) / refine
     if hold == "foh":
         fine = np.interp(np.arange((t.size - 1) * refine + 1) * dt, t - t[0], ag)
@@ -241,8 +249,7 @@ def refined_peaks(t, ag, period, zeta, refine, hold):
         x = phi @ x + g0 * force[r] + g1 * ramp
         states[r + 1] = x
     u, v = states[:, 0], states[:, 1]
-    a_abs = -(c * v + w * w * u)
-    return [_parabola_peak(np.abs(y)) for y in (u, v, a_abs)]
+    return u, v, -(c * v + w * w * u)
 
 
 def _parabola_peak(y):

@@ -6,9 +6,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import specdyn as sd
-from reference import refined_peaks
+from reference import fine_responses, refined_peaks
 from specdyn import cli, records
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -221,3 +223,41 @@ def test_info_says_how_an_at2_record_is_converted(tmp_path, capsys):
     (tmp_path / "at2.toml").write_text(text.replace('"elcentro-ns.csv"', '"elcentro.AT2"'))
     assert cli.main(["info", str(tmp_path / "at2.toml")]) == 0
     assert "PEER AT2, values in g converted to m/s^2" in capsys.readouterr().out
+
+
+@st.composite
+def spectrum_cases(draw):
+    """A short record (white noise or a few sines), oscillators from omega dt = 0.01 to 4
+    (steps cut into up to four pieces), damping from none to over-critical."""
+    n = draw(st.integers(3, 50))
+    dt = draw(st.sampled_from([0.001, 0.005, 0.02, 0.05]))
+    seed = draw(st.integers(0, 2**31))
+    rng = np.random.default_rng(seed)
+    if draw(st.booleans()):
+        ag = rng.standard_normal(n) * 10 ** rng.uniform(-3, 1)
+    else:
+        t = np.arange(n) * dt
+        frequencies = rng.uniform(0.1, 3.0, 3) / (dt * max(n, 10)) * 2 * np.pi * 5
+        ag = sum(np.sin(f * t + rng.uniform(0, 6)) for f in frequencies)
+    phases = draw(st.lists(st.floats(0.01, 4.0), min_size=1, max_size=3))
+    periods = 2 * np.pi * dt / np.array(phases)
+    zeta = draw(st.sampled_from([0.0, 0.01, 0.05, 0.3, 1.0, 2.5]))
+    hold = draw(st.sampled_from(["foh", "zoh"]))
+    return np.arange(n) * dt, ag, periods, zeta, hold
+
+
+@given(spectrum_cases())
+def test_spectrum_peaks_lie_between_the_fine_samples_and_their_curvature_bound(case):
+    # the continuous peak M of each quantity is at least the largest of the exact states on
+    # a 64 times finer grid (an independent recursion), and at most that plus the grid's
+    # curvature allowance (h^2 / 8) max|y''| ~ max|second difference| / 4, doubled
+    t, ag, periods, zeta, hold = case
+    spectrum = sd.response_spectrum(t, ag, periods, zeta, interpolation=hold)
+    for j, period in enumerate(periods):
+        responses = fine_responses(t, ag, period, zeta, 64, hold)
+        for quantity, y in zip(("sd", "sv", "sa"), responses):
+            value = getattr(spectrum, quantity)[j]
+            low = np.abs(y).max()
+            allowance = 0.5 * np.abs(np.diff(y, 2)).max(initial=0.0)
+            scale = 1e-9 * low + 1e-300
+            assert low - scale <= value <= low + allowance + scale, (quantity, period, low, value)

@@ -92,9 +92,13 @@ def free_response_matrix(omega, c, tau):
     ``exp(A tau) = e^{-c tau/2} [cosh(delta tau) I + (A + c/2 I) sinh(delta tau)/delta]`` with
     ``delta = sqrt(c^2/4 - omega^2)``: no division by delta (critical damping, rigid modes
     are exact), and exponentials of the characteristic values themselves where delta tau is
-    large (no overflow for heavy over-damping).
+    large (no overflow for heavy over-damping). Under-damped entries take the same formula
+    in real arithmetic (cos and sin of the damped frequency), the rest in complex.
     """
     omega, c, tau = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (omega, c, tau)))
+    damped = omega**2 - 0.25 * c**2  # omega_d^2 = -delta^2
+    if np.all(damped > 0):
+        return _under_damped_response(omega, c, tau, np.sqrt(damped))
     mean = -0.5 * c
     delta = np.sqrt((mean**2 - omega**2).astype(complex))
     x = delta * tau
@@ -110,6 +114,17 @@ def free_response_matrix(omega, c, tau):
         sinhc = np.where(large, (fast - slow) / (2 * np.where(large, delta, 1)), sinhc)
     cosh, sinhc = cosh.real, sinhc.real
     return (cosh - mean * sinhc, sinhc, -(omega**2) * sinhc, cosh + mean * sinhc)
+
+
+def _under_damped_response(omega, c, tau, omega_d):
+    """`free_response_matrix` where every mode is under-damped (delta = i omega_d):
+    cosh(delta tau) = cos(omega_d tau), sinh(delta tau)/delta = sin(omega_d tau)/omega_d."""
+    mean = -0.5 * c
+    growth = np.exp(mean * tau)
+    angle = omega_d * tau
+    cos = growth * np.cos(angle)
+    sinc = growth * np.sin(angle) / omega_d
+    return (cos - mean * sinc, sinc, -(omega**2) * sinc, cos + mean * sinc)
 
 
 def reduced_exponent(lam, w, dt):
@@ -143,3 +158,22 @@ def transition_matrices(omega, c, dt):
     """Phi = exp(A dt) of each mode as an (m, 2, 2) array."""
     p11, p12, p21, p22 = free_response_matrix(omega, c, dt)
     return np.stack([np.stack([p11, p12], -1), np.stack([p21, p22], -1)], -2)
+
+
+def step_response(omega, c, s, h):
+    """The state of ``q'' + c q' + omega^2 q = f`` a time s after a node, from the state
+    x0 there, under the force ``f = g0 + slope t`` (t from the node):
+    ``x(s) = Phi(s) x0 + r0 g0 + r1 slope h``, for each (oscillator, s), as the entries
+    (p11, p12, p21, p22), (r0u, r0v), (r1u, r1v).
+
+    With A = [[0, 1], [-w^2, -c]] and b = [0, 1]: the unit force gives
+    ``r0 = A^-1 (Phi - I) b = ((1 - Phi22 - c Phi12) / w^2, Phi12)`` and the ramp
+    ``A^-1 (r0 - s b) / h``. Their round-off is eps / w^2 in absolute terms (that of a
+    response to a unit force), though r0u, r1u themselves are small where w s is: use
+    `specdyn.sam.plans.one_step` where their relative accuracy matters.
+    """
+    p11, p12, p21, p22 = free_response_matrix(omega, c, s)
+    w2 = omega**2
+    r0u = (1 - p22 - c * p12) / w2
+    r1u = (s - p12 - c * r0u) / (w2 * h)
+    return (p11, p12, p21, p22), (r0u, p12), (r1u, r0u / h)

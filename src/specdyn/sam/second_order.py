@@ -63,7 +63,7 @@ def add_second_order(
     x0 = q0 - spectrum.value_at_t0(periodic_q)
     x0_dot = q0_dot - spectrum.value_at_t0(periodic_v)
     # Eq. (45)-(46) over the common denominator: H = (A - B w) / den, per case and mode
-    num_a, num_b, num_a_dot, num_b_dot = _transient_numerators(
+    num_a, num_b, num_a_dot, num_b_dot = transient_numerators(
         omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, slow
     )
     rows = shapes[spectrum.out]
@@ -163,7 +163,7 @@ def _held_periodic(spectrum, modes, periodic, plan):
     return mean_drive, resonant
 
 
-def _transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, skip):
+def transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, skip):
     """A, B (displacement) and A', B' (velocity) of H = (A - B w)/den, per (case, mode).
 
     Separated characteristic values: the paper's constants a1, a2 (eq. 58-60) and

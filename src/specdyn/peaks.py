@@ -1,0 +1,288 @@
+"""The peaks of oscillators' continuous responses, not only of their samples.
+
+Between two samples the response of an oscillator is known exactly from its state at the
+first one (`specdyn.sam.formulas.step_response`: the matrix exponential over part of a
+step, and the force read as the record is read). A step is cut into pieces short enough
+(omega h <= MAX_PHASE_STEP) that each of u, v and a_abs has at most two extrema in a piece,
+located by the signs of its first two derivatives at the ends of the piece and found by
+Newton's method on the exact derivatives, safeguarded by bisection.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from specdyn.sam.formulas import step_response
+from specdyn.sam.oscillators import OscillatorStates
+
+#: Steps are cut into pieces with omega h <= this (then the derivative of each of u, v and
+#: a_abs turns at most once in a piece: see `_interior_extrema`).
+MAX_PHASE_STEP = 1.0
+#: The samples are searched a block of oscillators at a time, of about this many bytes per
+#: array (so that the block stays in the processor's cache).
+CHUNK_BYTES = 2**20
+#: The root of the derivative is found to this fraction of the piece: at an extremum the
+#: value's error is quadratic in the root's, (omega h ROOT_TOLERANCE)^2 / 2 < 1e-12.
+ROOT_TOLERANCE = 1e-6
+#: At most this many safeguarded Newton steps on the exact derivative.
+MAX_NEWTON_STEPS = 40
+
+
+def pieces_per_step(omega, dt):
+    """Pieces each step is cut into, per oscillator: omega h <= MAX_PHASE_STEP."""
+    return np.maximum(1, np.ceil(omega * dt / MAX_PHASE_STEP)).astype(int)
+
+
+def continuous_peaks(states: OscillatorStates) -> NDArray[np.float64]:
+    """Peak |u|, |v| and |a_abs| = |c v + omega^2 u| (3, k) of each oscillator over its
+    continuous response, from its exact states at the samples.
+
+    The oscillators of `states` come ordered by `pieces_per_step`; the samples are searched
+    a block of oscillators at a time.
+    """
+    omega, c, dt = states.omega, states.c, states.dt
+    pieces = pieces_per_step(omega, dt)
+    n = states.u.shape[1]
+    force = states.force
+    peaks = np.empty((3, omega.size))
+    counts, starts = np.unique(pieces, return_index=True)
+    blocks = []
+    for count, first, stop in zip(counts, starts, list(starts[1:]) + [omega.size]):
+        rows = max(1, CHUNK_BYTES // (8 * count * n))
+        blocks += [(count, slice(a, min(a + rows, stop))) for a in range(first, stop, rows)]
+
+    searched = []
+    for count, block in blocks:
+        k = omega[block], c[block]
+        u, v = states.u[block], states.v[block]
+        grid = _refined(u, v, force, dt, *k, count, states.ramp)
+        peaks[:, block], found = _sample_peaks(*grid, dt / count, *k, states.ramp)
+        searched.append(found.shifted(block.start))
+    # the interior extrema of every block's pieces at once
+    for part, values in _interior_extrema(_Pieces.join(searched)):
+        np.maximum.at(peaks, (part.which, part.osc), np.abs(values))
+    return peaks
+
+
+def _refined(u, v, force, dt, omega, c, count, ramp):
+    """The exact states u, v (m, K (n - 1) + 1) on a grid of K = `count` pieces per step,
+    and the force there, read as the record is read (K (n - 1) + 1,)."""
+    m, n = u.shape
+    if count == 1:
+        return u, v, force
+    size = count * (n - 1) + 1
+    fine_u, fine_v = np.empty((m, size)), np.empty((m, size))
+    fine_u[:, ::count], fine_v[:, ::count] = u, v
+    # the force's part of the state: one product with the shared rows (f_r, f_r+1 - f_r)
+    shared = np.stack([force[:-1], np.diff(force) if ramp else np.zeros(n - 1)])
+    u0, v0 = u[:, :-1], v[:, :-1]
+    for j in range(1, count):
+        (p11, p12, p21, p22), r0, r1 = step_response(omega, c, np.full(m, j * dt / count), dt)
+        for fine, (row_u, row_v), g0, g1 in (
+            (fine_u, (p11, p12), r0[0], r1[0]),
+            (fine_v, (p21, p22), r0[1], r1[1]),
+        ):
+            state = np.stack([g0, g1], axis=1) @ shared
+            state += row_u[:, None] * u0
+            state += row_v[:, None] * v0
+            fine[:, j::count] = state
+    if ramp:
+        g = np.interp(np.arange(size) / count, np.arange(n), force)
+    else:
+        g = np.concatenate([np.repeat(force[:-1], count), force[-1:]])
+    return fine_u, fine_v, g
+
+
+def _sample_peaks(u, v, g, h, omega, c, ramp):
+    """The largest |u|, |v|, |a_abs| at the nodes (3, m) of states u, v (m, p) on a grid of
+    step h, the force g (p,) linear (ramp) or held between nodes; and the pieces that may
+    hold a larger interior extremum (`_Pieces`).
+
+    Within a piece, y differs from the straight line through its ends by at most
+    (h^2 / 8) max|y''|, and y'' obeys the oscillator's free equation (the force is linear
+    there), so that with omega h <= 1 it is at most `_turning_factor` times its larger end;
+    the ends are bounded from the largest samples (a = g - (c v + omega^2 u), and so on).
+    So a piece can hold a value larger than the largest sample only if an end is within
+    that allowance of it: only those pieces are searched.
+    """
+    slope = np.diff(g) / h if ramp else np.zeros(g.size - 1)
+    minus_a_abs = c[:, None] * v
+    minus_a_abs += (omega**2)[:, None] * u
+    m, p = u.shape
+    quantities = (u, v, minus_a_abs)
+    peaks = np.stack([np.maximum(y.max(axis=1), -y.min(axis=1)) for y in quantities])
+    # bounds of |y''| at the ends of every piece, per oscillator: y'' = a, a' and a_abs''
+    w2 = omega**2
+    force, rate = np.abs(g).max(), np.abs(slope).max(initial=0.0)
+    accel = force + peaks[2]  # |a| = |g - (c v + w^2 u)|
+    jerk = rate + c * accel + w2 * peaks[1]  # |a'| = |g' - c a - w^2 v|
+    curvature = np.stack([accel, jerk, w2 * accel + c * jerk])
+    allowance = (h * h / 8) * _turning_factor(omega, c, h) * curvature  # (3, m)
+    found = []
+    for quantity, y in enumerate(quantities):
+        osc, piece = _screened_pieces(y, peaks[quantity], allowance[quantity])
+        found.append((osc, piece, np.full(osc.size, quantity)))
+    osc, piece, which = (np.concatenate(parts) for parts in zip(*found))
+    pieces = _Pieces.make(
+        osc, which, omega, c, u[osc, piece], v[osc, piece], g[piece], slope[piece], h
+    )
+    return peaks, pieces
+
+
+def _screened_pieces(y, best, extra):
+    """(oscillator, piece) of the pieces with an end at least `best - extra` (the largest
+    |y| and the allowance of a piece, per oscillator), each piece once."""
+    m, p = y.shape
+    hot = np.flatnonzero(np.abs(y) >= (best - extra)[:, None])  # few: near the peaks
+    node = hot % p
+    after = hot[node < p - 1]  # the pieces after and before each such node, each once
+    before = hot[(node > 0) & (np.diff(hot, prepend=-2) != 1)] - 1
+    flat = np.concatenate([after, before])
+    return flat // p, flat % p
+
+
+def _turning_factor(omega, c, h):
+    """A bound of max |f| / max(|f(0)|, |f(h)|) over [0, h] for every free response f of
+    the oscillator (omega h <= 1): under-damped, f = e^{-zeta omega s} R cos(omega_d s + p)
+    and a sinusoid's segment of phase omega_d h < pi exceeds its larger end by at most
+    1 / cos(omega_d h / 2), so the factor is e^{zeta omega h} / cos(omega_d h / 2);
+    otherwise f = e^{lam1 s} (A + B e^{(lam2 - lam1) s}) or e^{lam s} (A + B s), whose
+    second factor is monotone: e^{|lam1| h}, lam1 the slower characteristic value."""
+    mean = 0.5 * c
+    damped2 = omega**2 - mean**2
+    under = damped2 > 0
+    omega_d = np.sqrt(np.where(under, damped2, 0.0))
+    slow = mean - np.sqrt(np.where(under, 0.0, -damped2))  # |lam1| for zeta >= 1
+    with np.errstate(over="ignore"):
+        return np.where(under, np.exp(mean * h) / np.cos(0.5 * omega_d * h), np.exp(slow * h))
+
+
+@dataclass(frozen=True)
+class _Pieces:
+    """Pieces searched for an interior extremum, pair by pair: the oscillator (`osc`,
+    omega, c), the quantity (`which`: 0 u, 1 v, 2 a_abs) as y = e0 u + e1 v, the state
+    (u0, v0) and force (g0, slope) at the start of the piece, and its length h."""
+
+    osc: NDArray[np.intp]
+    which: NDArray[np.intp]
+    omega: NDArray[np.float64]
+    c: NDArray[np.float64]
+    e0: NDArray[np.float64]
+    e1: NDArray[np.float64]
+    u0: NDArray[np.float64]
+    v0: NDArray[np.float64]
+    g0: NDArray[np.float64]
+    slope: NDArray[np.float64]
+    h: NDArray[np.float64]
+
+    @staticmethod
+    def make(osc, which, omega, c, u0, v0, g0, slope, h) -> _Pieces:
+        """Pieces of oscillators `osc` (of omega, c), quantities `which`, starting from
+        states u0, v0 and forces g0 (slope), all of length h."""
+        w, cc = omega[osc], c[osc]
+        e0 = np.choose(which, [np.ones(osc.size), np.zeros(osc.size), w**2])
+        e1 = np.choose(which, [np.zeros(osc.size), np.ones(osc.size), cc])
+        return _Pieces(osc, which, w, cc, e0, e1, u0, v0, g0, slope, np.full(osc.size, h))
+
+    def select(self, keep) -> _Pieces:
+        return _Pieces(*(getattr(self, name)[keep] for name in self.__dataclass_fields__))
+
+    def shifted(self, offset: int) -> _Pieces:
+        """The same pieces with oscillator numbers counted from `offset` on."""
+        return dataclasses.replace(self, osc=self.osc + offset)
+
+    @staticmethod
+    def join(parts: list[_Pieces]) -> _Pieces:
+        names = _Pieces.__dataclass_fields__
+        return _Pieces(*(np.concatenate([getattr(p, name) for p in parts]) for name in names))
+
+    def at(self, s):
+        """y and its first three derivatives at s into each piece (within a piece the force
+        is linear, so that a''' = -c a'' - omega^2 a')."""
+        (p11, p12, p21, p22), (r0u, r0v), (r1u, r1v) = step_response(self.omega, self.c, s, self.h)
+        ramp = self.slope * self.h
+        u = p11 * self.u0 + p12 * self.v0 + r0u * self.g0 + r1u * ramp
+        v = p21 * self.u0 + p22 * self.v0 + r0v * self.g0 + r1v * ramp
+        w2 = self.omega**2
+        a = self.g0 + self.slope * s - self.c * v - w2 * u
+        jerk = self.slope - self.c * a - w2 * v
+        snap = -self.c * jerk - w2 * a
+        e0, e1 = self.e0, self.e1
+        return e0 * u + e1 * v, e0 * v + e1 * a, e0 * a + e1 * jerk, e0 * jerk + e1 * snap
+
+
+def _interior_extrema(pieces: _Pieces) -> list[tuple[_Pieces, NDArray[np.float64]]]:
+    """The values of y at its extrema inside the pieces, as (pieces, values) parts.
+
+    Within a piece y' is a damped sinusoid of the oscillator plus a constant (it obeys the
+    oscillator's equation with a constant force: the force is linear there), and with
+    omega h <= 1 the sinusoid turns at most once: y'' has at most one root, and y' at most
+    two. So a piece holds one extremum of y where y' changes sign between its ends, and two
+    where it does not but y'' does and y' at the root of y'' has the other sign.
+    """
+    zero, h = np.zeros(pieces.h.size), pieces.h
+    start, end = list(pieces.at(zero)), list(pieces.at(h))
+    # where y' is 0 at an end (from rest, at t0), the way it leaves: the sign of y'' there
+    tiny = np.finfo(float).tiny
+    start[1] = np.where(start[1] == 0, tiny * np.sign(start[2]), start[1])
+    end[1] = np.where(end[1] == 0, -tiny * np.sign(end[2]), end[1])
+    parts = []
+    one = start[1] * end[1] < 0
+    if one.any():
+        part = pieces.select(one)
+        parts.append((part, _root(part, 1, zero[one], h[one], start[1][one], end[1][one])[1]))
+    turning = ~one & (start[2] * end[2] < 0)
+    if turning.any():
+        part = pieces.select(turning)
+        low, high = start[1][turning], end[1][turning]
+        root, there = _root(part, 2, zero[turning], h[turning], start[2][turning], end[2][turning])
+        two = there * low < 0  # y' at the root of y'' (its extremum) has the other sign
+        if two.any():
+            part = part.select(two)
+            root, low, high, there = root[two], low[two], high[two], there[two]
+            parts.append((part, _root(part, 1, np.zeros(root.size), root, low, there)[1]))
+            parts.append((part, _root(part, 1, root, part.h, there, high)[1]))
+    return parts
+
+
+def _root(pieces: _Pieces, order, low, high, f_low, f_high):
+    """The root s of the derivative of y of this order in (low, high), where it changes
+    sign once (f_low, f_high at the ends), and there the derivative one order lower.
+
+    Newton on the exact derivatives, safeguarded by bisection, from the chord's root; each
+    stops when its root is known to ROOT_TOLERANCE of its piece (its last step, or its
+    bracket, is that short). The returned lower derivative is where last evaluated, within
+    ROOT_TOLERANCE h of the root: for order 1, the value y at its extremum, where y is
+    stationary (its error quadratic in that distance).
+    """
+    low, high = low.copy(), high.copy()
+    s = low + (high - low) * f_low / (f_low - f_high)
+    sign_low = np.sign(f_low)
+    lower = np.empty(s.size)
+    active = np.arange(s.size)
+    part = pieces
+    for _ in range(MAX_NEWTON_STEPS):
+        k = active
+        derivatives = part.at(s[k])
+        lower[k] = derivatives[order - 1]
+        f, df = derivatives[order], derivatives[order + 1]
+        same = np.sign(f) == sign_low[k]
+        low[k] = np.where(same, s[k], low[k])
+        high[k] = np.where(same, high[k], s[k])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = s[k] - f / df
+        inside = np.isfinite(newton) & (newton >= low[k]) & (newton <= high[k])
+        moved = np.where(inside, newton, 0.5 * (low[k] + high[k]))
+        tolerance = ROOT_TOLERANCE * pieces.h[k]
+        converged = (np.abs(moved - s[k]) <= tolerance) | (f == 0)
+        converged |= high[k] - low[k] <= tolerance
+        s[k] = moved
+        active = k[~converged]
+        if active.size == 0:
+            break
+        part = part.select(~converged)
+    return s, lower
