@@ -57,10 +57,9 @@ def continuous_peaks(states: OscillatorStates) -> NDArray[np.float64]:
 
     searched = []
     for count, block in blocks:
-        k = omega[block], c[block]
-        u, v = states.u[block], states.v[block]
-        grid = _refined(u, v, force, dt, *k, count, states.ramp)
-        peaks[:, block], found = _sample_peaks(*grid, dt / count, *k, states.ramp)
+        w, cc = omega[block], c[block]
+        u, v, g = _refined(states.u[block], states.v[block], force, dt, w, cc, count, states.ramp)
+        peaks[:, block], found = _sample_peaks(u, v, g, dt / count, w, cc, states.ramp)
         searched.append(found.shifted(block.start))
     # the interior extrema of every block's pieces at once
     for part, values in _interior_extrema(_Pieces.join(searched)):
