@@ -37,34 +37,47 @@ def pieces_per_step(omega, dt):
     return np.maximum(1, np.ceil(omega * dt / MAX_PHASE_STEP)).astype(int)
 
 
-def continuous_peaks(states: OscillatorStates) -> NDArray[np.float64]:
-    """Peak |u|, |v| and |a_abs| = |c v + omega^2 u| (3, k) of each oscillator over its
-    continuous response, from its exact states at the samples.
+class PeakSearch:
+    """The peaks of |u|, |v| and |a_abs| = |c v + omega^2 u| of m oscillators over their
+    continuous responses, from their exact states at the samples, given a block of
+    oscillators at a time (`add`, while the block is in the processor's cache); `finish`
+    finds the interior extrema of every block's pieces at once.
 
-    The oscillators of `states` come ordered by `pieces_per_step`; the samples are searched
-    a block of oscillators at a time.
+    Parameters
+    ----------
+    m : int
+        The number of oscillators.
     """
-    omega, c, dt = states.omega, states.c, states.dt
-    pieces = pieces_per_step(omega, dt)
-    n = states.u.shape[1]
-    force = states.force
-    peaks = np.empty((3, omega.size))
-    counts, starts = np.unique(pieces, return_index=True)
-    blocks = []
-    for count, first, stop in zip(counts, starts, list(starts[1:]) + [omega.size]):
-        rows = max(1, CHUNK_BYTES // (8 * count * n))
-        blocks += [(count, slice(a, min(a + rows, stop))) for a in range(first, stop, rows)]
 
-    searched = []
-    for count, block in blocks:
-        w, cc = omega[block], c[block]
-        u, v, g = _refined(states.u[block], states.v[block], force, dt, w, cc, count, states.ramp)
-        peaks[:, block], found = _sample_peaks(u, v, g, dt / count, w, cc, states.ramp)
-        searched.append(found.shifted(block.start))
-    # the interior extrema of every block's pieces at once
-    for part, values in _interior_extrema(_Pieces.join(searched)):
-        np.maximum.at(peaks, (part.which, part.osc), np.abs(values))
-    return peaks
+    def __init__(self, m: int) -> None:
+        self.peaks = np.zeros((3, m))
+        self.searched: list[_Pieces] = []
+
+    def add(self, states: OscillatorStates) -> None:
+        """The largest samples of the oscillators `states.index`, and the pieces that may
+        hold larger values; the oscillators of a block come ordered by `pieces_per_step`."""
+        omega, c, dt = states.omega, states.c, states.dt
+        n = states.u.shape[1]
+        counts, starts = np.unique(pieces_per_step(omega, dt), return_index=True)
+        for count, first, stop in zip(counts, starts, list(starts[1:]) + [omega.size]):
+            rows = max(1, CHUNK_BYTES // (8 * count * n))
+            for start in range(first, stop, rows):
+                block = slice(start, min(start + rows, stop))
+                w, cc = omega[block], c[block]
+                u, v, g = _refined(
+                    states.u[block], states.v[block], states.force, dt, w, cc, count, states.ramp
+                )
+                found, pieces = _sample_peaks(u, v, g, dt / count, w, cc, states.ramp)
+                index = states.index[block]
+                self.peaks[:, index] = found
+                self.searched.append(pieces.renumbered(index))
+
+    def finish(self) -> NDArray[np.float64]:
+        """The peaks (3, m)."""
+        for part, values in _interior_extrema(_Pieces.join(self.searched)):
+            np.maximum.at(self.peaks, (part.which, part.osc), np.abs(values))
+        self.searched = []
+        return self.peaks
 
 
 def _refined(u, v, force, dt, omega, c, count, ramp):
@@ -190,9 +203,9 @@ class _Pieces:
     def select(self, keep) -> _Pieces:
         return _Pieces(*(getattr(self, name)[keep] for name in self.__dataclass_fields__))
 
-    def shifted(self, offset: int) -> _Pieces:
-        """The same pieces with oscillator numbers counted from `offset` on."""
-        return dataclasses.replace(self, osc=self.osc + offset)
+    def renumbered(self, index) -> _Pieces:
+        """The same pieces with oscillator k numbered index[k]."""
+        return dataclasses.replace(self, osc=index[self.osc])
 
     @staticmethod
     def join(parts: list[_Pieces]) -> _Pieces:

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from specdyn import _validation as check
-from specdyn.peaks import continuous_peaks, pieces_per_step
+from specdyn.peaks import PeakSearch, pieces_per_step
 from specdyn.sam.oscillators import oscillator_states
 
 #: Readings of the record for which the spectrum is exact between samples.
@@ -164,9 +164,11 @@ def response_spectrum(
     pieces = pieces_per_step(omega, dt)
     order = np.argsort(pieces, kind="stable")
     omega, c = omega[order], c[order]
-    peaks = np.empty((3, omega.size))
+    search = PeakSearch(omega.size)
     for states in oscillator_states(-record, dt, omega, c, interpolation):
-        peaks[:, order[states.index]] = continuous_peaks(states)
+        search.add(states)  # a block of oscillators at a time, while in the cache
+    peaks = np.empty((3, omega.size))
+    peaks[:, order] = search.finish()
     shape = (zetas.size, period.size)
     sd, sv, sa = (x.reshape(shape) for x in peaks)
     w = 2 * np.pi / period

@@ -51,7 +51,7 @@ class OscillatorStates:
     dt: float
 
 
-def oscillator_states(record, dt, omega, c, interpolation) -> list[OscillatorStates]:
+def oscillator_states(record, dt, omega, c, interpolation, block_bytes=2**21):
     """The states at the samples of every oscillator ``u'' + c u' + omega^2 u = record``,
     from rest, by one SAM solve.
 
@@ -65,12 +65,16 @@ def oscillator_states(record, dt, omega, c, interpolation) -> list[OscillatorSta
         Natural frequencies (> 0) and damping coefficients (>= 0).
     interpolation : {"foh", "zoh"}
         The reading of the record.
+    block_bytes : int
+        The regular oscillators come a block at a time, with u and v of about this many
+        bytes (so that the next step finds them in the processor's cache).
 
-    Returns
-    -------
-    list of OscillatorStates
-        The regular oscillators, and (if any) those that resonate with a bin or are slow for
-        the record, which take the SAM's general path; `index` says which are which.
+    Yields
+    ------
+    OscillatorStates
+        Blocks of the regular oscillators, then (if any) those that resonate with a bin or
+        are slow for the record, which take the SAM's general path; `index` says which are
+        which (in the order given).
 
     Notes
     -----
@@ -89,60 +93,76 @@ def oscillator_states(record, dt, omega, c, interpolation) -> list[OscillatorSta
     padded[:n] = record
     padded[n:] = record[-1]
     grid, parts = _oscillator_plans(omega, c, size, dt, interpolation)
-    states = []
+    ramp = interpolation == "foh"
     for index, modes, plan, general in parts:
         if general:
             u, v = _general_states(grid, padded, modes, plan, interpolation)
-        else:
-            u, v = _regular_states(grid, padded, modes, plan)
-        ramp = interpolation == "foh"
-        states.append(
-            OscillatorStates(index, u[:, :n], v[:, :n], omega[index], c[index], record, ramp, dt)
+            yield OscillatorStates(
+                index, u[:, :n], v[:, :n], omega[index], c[index], record, ramp, dt
+            )
+            continue
+        bank = _Bank(grid, padded, modes, plan)
+        rows = max(1, block_bytes // (16 * size))
+        for start in range(0, index.size, rows):
+            block = slice(start, min(start + rows, index.size))
+            u, v = bank.states(block)
+            k = index[block]
+            yield OscillatorStates(k, u[:, :n], v[:, :n], omega[k], c[k], record, ramp, dt)
+
+
+class _Bank:
+    """The SAM's states of oscillators with no resonant pair and no slow mode, a block of
+    them at a time (`states`), from what all of them share: the record's spectrum and the
+    rows P, w P, w^2 P, 1, w of their numerators."""
+
+    def __init__(self, grid, padded, modes, plan) -> None:
+        self.grid, self.modes, self.plan = grid, modes, plan
+        force = scipy.fft.rfft(padded)
+        basis = np.empty((5, grid.n_bins), dtype=complex)  # P, w P, w^2 P, 1, w
+        basis[0] = force
+        np.multiply(force, grid.back, out=basis[1])
+        np.multiply(basis[1], grid.back, out=basis[2])
+        basis[3], basis[4] = 1.0, grid.back
+        self.basis = basis
+        self.weighted = (basis[:3] * grid.weights).T  # for the sums over all N bins
+
+    def states(self, block: slice):
+        """u, v (rows, N) of the oscillators `block`."""
+        grid, plan = self.grid, self.plan
+        size, dt = grid.n, grid.dt
+        # the polynomial's coefficients (m, 2) for u and v, from the hold's one-step terms
+        g, h = plan.gamma0[block] - plan.gamma1[block], plan.gamma1[block]
+        adjugate = plan.adjugate[block]
+        a0 = h
+        a1 = g - np.einsum("mij,mj->mi", adjugate, h)
+        a2 = -np.einsum("mij,mj->mi", adjugate, g)
+        inverse = plan.factors[0][block]  # 1/den (rows, bins)
+        # Eq. (57): the periodic state at t0, (1/N) sum over all bins (the rfft weights)
+        sums = (inverse @ self.weighted).real / size  # (rows, 3)
+        start = a0 * sums[:, :1] + a1 * sums[:, 1:2] + a2 * sums[:, 2:3]  # (rows, 2)
+        numerators = transient_numerators(
+            self.modes.omega[block],
+            self.modes.c[block],
+            plan.lam1[block],
+            plan.lam2[block],
+            tuple(entry[block] for entry in plan.phi),
+            -start[None, :, 0],
+            -start[None, :, 1],
+            dt,
+            size,
+            plan.time_domain[block],
         )
-    return states
-
-
-def _regular_states(grid, padded, modes, plan):
-    """u, v (m, N) of oscillators with no resonant pair and no slow mode."""
-    size, dt = grid.n, grid.dt
-    m = modes.omega.size
-    force = scipy.fft.rfft(padded)
-    basis = np.empty((5, grid.n_bins), dtype=complex)  # P, w P, w^2 P, 1, w
-    basis[0] = force
-    np.multiply(force, grid.back, out=basis[1])
-    np.multiply(basis[1], grid.back, out=basis[2])
-    basis[3], basis[4] = 1.0, grid.back
-    # the polynomial's coefficients (m, 2) for u and v, from the hold's one-step terms
-    g, h = plan.gamma0 - plan.gamma1, plan.gamma1
-    a0 = h
-    a1 = g - np.einsum("mij,mj->mi", plan.adjugate, h)
-    a2 = -np.einsum("mij,mj->mi", plan.adjugate, g)
-    inverse = plan.factors[0]  # 1/den (m, bins)
-    # Eq. (57): the periodic state at t0, (1/N) sum over all bins (the rfft weights)
-    sums = (inverse @ (basis[:3] * grid.weights).T).real / size  # (m, 3)
-    start = a0 * sums[:, :1] + a1 * sums[:, 1:2] + a2 * sums[:, 2:3]  # (m, 2)
-    numerators = transient_numerators(
-        modes.omega,
-        modes.c,
-        plan.lam1,
-        plan.lam2,
-        plan.phi,
-        -start[None, :, 0],
-        -start[None, :, 1],
-        dt,
-        size,
-        plan.time_domain,
-    )
-    num_a, num_b, num_a_dot, num_b_dot = (x[0] for x in numerators)
-    coefficients = np.empty((2, m, 5), dtype=complex)  # u, then v
-    for q, (num, num_b_q) in enumerate(((num_a, num_b), (num_a_dot, num_b_dot))):
-        coefficients[q, :, 0], coefficients[q, :, 1] = a0[:, q], a1[:, q]
-        coefficients[q, :, 2], coefficients[q, :, 3] = a2[:, q], num
-        coefficients[q, :, 4] = -num_b_q
-    spectra = coefficients @ basis  # (2, m, bins): the numerators
-    spectra *= inverse
-    u, v = scipy.fft.irfft(spectra, n=size, axis=-1, overwrite_x=True)
-    return u, v
+        num_a, num_b, num_a_dot, num_b_dot = (x[0] for x in numerators)
+        rows = a0.shape[0]
+        coefficients = np.empty((2, rows, 5), dtype=complex)  # u, then v
+        for q, (num, num_b_q) in enumerate(((num_a, num_b), (num_a_dot, num_b_dot))):
+            coefficients[q, :, 0], coefficients[q, :, 1] = a0[:, q], a1[:, q]
+            coefficients[q, :, 2], coefficients[q, :, 3] = a2[:, q], num
+            coefficients[q, :, 4] = -num_b_q
+        spectra = coefficients @ self.basis  # (2, rows, bins): the numerators
+        spectra *= inverse
+        u, v = scipy.fft.irfft(spectra, n=size, axis=-1, overwrite_x=True)
+        return u, v
 
 
 def _oscillator_plans(omega, c, size, dt, interpolation):
