@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.fft
+import scipy.optimize
 
 from specdyn.loads import PiecewiseLinear, held_piecewise_linear
 from specdyn.memory import Maxwell, evaluate_terms
@@ -62,11 +63,10 @@ def surrogate(system: System, dt: float) -> System:
     """The system that the SAM solves exactly in place of `system` (see the module), for
     records sampled at `dt`; kept in the plan cache with the system's plans.
 
-    Each non-rational term ``g K_j`` becomes its static share ``g(0) K_j``, plus, when g
-    behaves like ``a + c s`` at the frequencies of the alias bands (a dashpot, a
-    Maxwell-like term that tends to a spring), a dashpot ``c K_j`` and a Maxwell term
-    ``(a - g(0)) K_j`` (relaxation time dt): the surrogate then has the same instantaneous
-    response, so that the remainder starts smoothly from rest.
+    Each non-rational term ``g K_j`` becomes its static share ``g(0) K_j``, plus the
+    dashpot and Maxwell term nearest to ``g - g(0)`` at the frequencies of the alias bands
+    (`_high_frequency_terms`): the smaller the remainder there, the faster its alias bands
+    fall off (a Maxwell term given as a general g leaves none).
     """
 
     def build():
@@ -79,37 +79,56 @@ def surrogate(system: System, dt: float) -> System:
                 continue
             static += term.g0 * term.stiffness
             try:
-                asymptote = _high_frequency_form(term, dt)
+                dashpot, share, tau = _high_frequency_terms(term, dt)
             except ValueError as exc:
                 raise ValueError(f"`memory[{j}]`: {exc}") from None
-            if asymptote is not None:
-                spring, dashpot = asymptote
-                damping += dashpot * term.stiffness
-                if abs(spring - term.g0) > 0:
-                    terms.append(Maxwell((spring - term.g0) * term.stiffness, dt))
+            damping += dashpot * term.stiffness
+            if share > 0:
+                terms.append(Maxwell(share * term.stiffness, tau))
         return System(M, damping, static, memory=terms)
 
     return PLANS.get((system.token, dt, "surrogate"), build)
 
 
-#: A term is taken as ``a + c s + b / s`` at high frequency when that fit is within this
-#: fraction of g.
-ASYMPTOTE_RTOL = 1e-2
+def _high_frequency_terms(term, dt):
+    """(c, k, tau): the dashpot c >= 0 and Maxwell term k s tau / (1 + s tau), k >= 0, that
+    added to g(0) come nearest to g over the frequencies of the alias bands, w in
+    [1/2, 16] w_s (w_s = 2 pi / dt), if they fit g - g(0) there within FIT_RTOL (else
+    zeros).
+
+    For each tau (a scan over 10^-3..10^3 dt, then refined) c and k are a non-negative
+    least-squares fit of g - g(0); a Maxwell term is fitted exactly (then the remainder
+    vanishes), and a term that tends to a spring or a dashpot keeps the surrogate's
+    instantaneous response, so that the remainder starts smoothly from rest.
+    """
+    s = 1j * (2 * np.pi / dt) * np.geomspace(0.5, 16.0, 13)
+    target = term.g(s) - term.g0
+    rhs = np.concatenate([target.real, target.imag])
+
+    def fit(log_tau):
+        tau = np.exp(log_tau)
+        relax = s * tau / (1 + s * tau)
+        design = np.column_stack(
+            [np.concatenate([x.real, x.imag]) for x in (s, relax)]
+        )
+        (c, k), residual = scipy.optimize.nnls(design, rhs)
+        return residual, c, k, tau
+
+    scan = [fit(x) for x in np.log(dt) + np.linspace(-3, 3, 37) * np.log(10.0)]
+    best = min(range(len(scan)), key=lambda i: scan[i][0])
+    low, high = scan[max(best - 1, 0)], scan[min(best + 1, len(scan) - 1)]
+    refined = scipy.optimize.minimize_scalar(
+        lambda x: fit(x)[0], bounds=(np.log(low[3]), np.log(high[3])), method="bounded"
+    )
+    residual, c, k, tau = min(scan[best], fit(refined.x), key=lambda r: r[0])
+    if residual > FIT_RTOL * np.linalg.norm(rhs):
+        return 0.0, 0.0, dt  # no such form there (e.g. a fractional power): g(0) alone
+    return float(c), float(k), float(tau)
 
 
-def _high_frequency_form(term, dt):
-    """(a, c) with ``g(i w) ~ a + c i w + b / (i w)`` on w in [1, 16] w_s (w_s = 2 pi / dt),
-    or None when g has no such form there (e.g. a fractional power)."""
-    w = 2 * np.pi / dt * np.geomspace(1.0, 16.0, 9)
-    g = term.g(1j * w)
-    zero, one = np.zeros(w.size), np.ones(w.size)
-    # real part a + 0, imaginary part c w - b / w
-    design = np.vstack([np.column_stack([one, zero, zero]), np.column_stack([zero, w, -1 / w])])
-    (a, c, b), *_ = np.linalg.lstsq(design, np.concatenate([g.real, g.imag]), rcond=None)
-    fitted = a + 1j * (c * w - b / w)
-    if np.max(np.abs(fitted - g)) <= ASYMPTOTE_RTOL * np.max(np.abs(g)):
-        return float(a), max(float(c), 0.0)
-    return None
+#: The dashpot and Maxwell term are kept when they fit g - g(0) on the alias bands within
+#: this fraction (else the remainder would not start smoothly: a fractional power).
+FIT_RTOL = 1e-2
 
 
 def solve_window(
@@ -385,12 +404,25 @@ class _Model:
                 s = sigma + 1j * (omega + m * omega_s)
                 exact, check = self.transfer(s[coarse]), self.transfer(s[middle])
                 guess = _interpolate(omega[coarse], exact, omega[middle])
+                # G's size, and its round-off (eps |D^-1|: where D and D_s agree, G is that
+                # round-off only, which no grid resolves and which does not count)
                 size = np.abs(exact).max(initial=0.0)
-                good &= bool(np.abs(guess - check).max(initial=0.0) <= INTERPOLATION_RTOL * size)
+                noise = ROUNDOFF * self.compliance_size(s[middle])
+                allowed = INTERPOLATION_RTOL * size + noise
+                good &= bool(np.abs(guess - check).max(initial=0.0) <= allowed)
             if good:
                 return coarse
             stride //= 2
         return np.arange(bins)
+
+    def compliance_size(self, s):
+        """max |D_s(s)^-1| over the bins s."""
+        surrogate = (
+            self.M[:, :, None] * s**2 + self.C[:, :, None] * s + self.static[:, :, None] + 0j
+        )
+        for term, g in zip(self.rational, evaluate_terms(self.rational, s)):
+            surrogate += term.stiffness[:, :, None] * g
+        return float(np.abs(invert_batched(surrogate)).max(initial=0.0))
 
     def transfer(self, s):
         """G(s) = D(s)^-1 - D_s(s)^-1, (n, n, bins) with the bins last."""
@@ -426,6 +458,8 @@ def _interpolate(x, values, points):
 #: that matches G at the midpoints to INTERPOLATION_RTOL of its size.
 INTERPOLATION_STRIDE = 32
 INTERPOLATION_RTOL = 1e-6
+#: The round-off of G = D^-1 - D_s^-1, relative to |D_s^-1|.
+ROUNDOFF = 1e-13
 
 
 def invert_batched(A):
