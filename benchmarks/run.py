@@ -490,24 +490,35 @@ def spectrum_case(quick: bool) -> dict:
     omega = np.tile(2 * np.pi / periods, zetas.size)
     damping = 2 * np.repeat(zetas, count) * omega
 
-    def recursion():  # the exact first-order-hold recursion, peaks at the samples only
+    def recursion():
+        """The exact first-order-hold recursion of all oscillators at once, with the
+        spectrum's outputs (peaks of |u|, |v|, |a_abs|) taken at the samples only."""
         m = omega.size
         A = np.zeros((m, 2, 2))
         A[:, 0, 1], A[:, 1, 0], A[:, 1, 1] = 1.0, -(omega**2), -damping
         B = np.zeros((m, 2, 1))
         B[:, 1, 0] = 1.0
         phi, g0, g1 = (x[0] for x in foh_coefficients(A, B, np.array([dt])))
-        g0, g1 = g0[..., 0], g1[..., 0]
-        u, v, peak = np.zeros(m), np.zeros(m), np.zeros(m)
+        # contiguous coefficient rows: x_{r+1} = Phi x_r + (g0 - g1) f_r + g1 f_{r+1}
+        p00, p01, p10, p11 = (np.ascontiguousarray(phi[:, i, j]) for i in (0, 1) for j in (0, 1))
+        h0u, h0v = (np.ascontiguousarray(g0[:, i, 0] - g1[:, i, 0]) for i in (0, 1))
+        h1u, h1v = (np.ascontiguousarray(g1[:, i, 0]) for i in (0, 1))
+        w2 = omega**2
+        u, v = np.zeros(m), np.zeros(m)
+        peaks = np.zeros((3, m))
+        scratch = np.empty(m)
         f = -ag
         for r in range(t.size - 1):
-            jump = f[r + 1] - f[r]
             u, v = (
-                phi[:, 0, 0] * u + phi[:, 0, 1] * v + g0[:, 0] * f[r] + g1[:, 0] * jump,
-                phi[:, 1, 0] * u + phi[:, 1, 1] * v + g0[:, 1] * f[r] + g1[:, 1] * jump,
+                p00 * u + p01 * v + h0u * f[r] + h1u * f[r + 1],
+                p10 * u + p11 * v + h0v * f[r] + h1v * f[r + 1],
             )
-            np.maximum(peak, np.abs(u), out=peak)
-        return peak.reshape(zetas.size, count)
+            np.maximum(peaks[0], np.abs(u, out=scratch), out=peaks[0])
+            np.maximum(peaks[1], np.abs(v, out=scratch), out=peaks[1])
+            np.multiply(w2, u, out=scratch)
+            scratch += damping * v
+            np.maximum(peaks[2], np.abs(scratch, out=scratch), out=peaks[2])
+        return peaks[0].reshape(zetas.size, count)
 
     # the target's ratio: the two timed in turn
     ours, loop = paired_times(
@@ -516,7 +527,9 @@ def spectrum_case(quick: bool) -> dict:
     rows.insert(
         0, ("specdyn response_spectrum (exact peaks between samples)", ours, error(spectrum.sd))
     )
-    rows.append(("vectorised exact-hold recursion, peaks at the samples", loop, error(recursion())))
+    rows.append(
+        ("vectorised exact-hold recursion, SD, SV, SA at the samples", loop, error(recursion()))
+    )
     per_period = median_time(
         lambda: [
             sd.solve(sd.System(1.0, c, w * w), t, -ag, interpolation="foh")

@@ -301,21 +301,29 @@ def test_property_rational_sam_equals_augmented_reference(case, interpolation, n
 @given(memory_systems(), st.sampled_from(["foh", "zoh"]), st.integers(8, 120))
 def test_property_general_path_equals_rational_path(case, interpolation, n_t):
     """The general (complex-frequency) path on Maxwell terms given as FrequencyDependent,
-    against the exact rational path: u within 1e-6 of its peak, and the error estimate not
-    more than 10 times below the true error."""
+    against the exact rational path: the error estimate at least the true error (round-off
+    apart), and u within 1e-4 of its peak (1e-6 and better on the paper's system:
+    `test_general_path_equals_rational_path`)."""
     mass, damping, stiffness, terms, seed = case
     n = mass.shape[0]
     rng = np.random.default_rng(seed + 2)
     t = 0.02 * np.arange(n_t)
     f = rng.standard_normal((n, n_t)) * 10.0
     u0, v0 = rng.standard_normal(n) * 0.01, rng.standard_normal(n) * 0.1
-    rational = sd.System(mass, damping, stiffness, memory=[sd.Maxwell(P, tau) for P, tau in terms])
+    # each general term is two Maxwell branches (tau and 10 tau) in one g, which no single
+    # Maxwell term of the surrogate fits: the remainder is not trivial
+    branches = [(0.5 * P, x) for P, tau in terms for x in (tau, 10 * tau)]
+    rational = sd.System(mass, damping, stiffness, memory=[sd.Maxwell(P, x) for P, x in branches])
+
+    def two_branches(s, tau):
+        return 0.5 * s * tau / (1 + s * tau) + 0.5 * s * 10 * tau / (1 + s * 10 * tau)
+
     general = sd.System(
         mass,
         damping,
         stiffness,
         memory=[
-            sd.FrequencyDependent(P, lambda s, tau=tau: s * tau / (1 + s * tau), 0.0)
+            sd.FrequencyDependent(P, lambda s, tau=tau: two_branches(s, tau), 0.0)
             for P, tau in terms
         ],
     )
@@ -323,5 +331,9 @@ def test_property_general_path_equals_rational_path(case, interpolation, n_t):
     res = sd.solve(general, t, f, u0, v0, interpolation=interpolation)
     error = np.abs(res.u - exact.u).max()
     peak = np.abs(exact.u).max()
-    assert error <= 1e-6 * peak
-    assert error <= 10 * res.info["error_estimate"] + 1e-13 * peak
+    estimate = res.info["error_estimate"]
+    # the estimate bounds the error (round-off apart); the error itself is that of the alias
+    # bands left out (at most MAX_BANDS pairs: slow for a stiff, undamped mode above the
+    # Nyquist frequency)
+    assert error <= estimate + 1e-10 * peak
+    assert error <= 1e-4 * peak

@@ -52,11 +52,20 @@ MAX_BANDS = 12
 #: The second evaluation (the error estimate): sigma and the period changed by these factors.
 CHECK_SIGMA = 1.05
 CHECK_PAD = 1.5
-#: The check sums this many more pairs of alias bands; the estimate is CHECK_SAFETY times the
-#: extrapolated difference (measured on 300 random systems: 0.63 to 21 times the true error,
-#: median 1.9, 86 % of them within 1 to 10 times).
+#: The check sums at least this many more pairs of alias bands (`_extra`); the estimate is
+#: CHECK_SAFETY times the extrapolated difference (measured on 200 random systems whose
+#: general terms are two Maxwell branches each, against the exact rational path: u's
+#: estimate 1.05 to 7.2 times the true error, median 2.2).
 CHECK_EXTRA_BANDS = 2
-CHECK_SAFETY = 2.0
+
+
+def _extra(bands):
+    """The pairs of bands that the check sums beyond the first evaluation's: as many again
+    (at least CHECK_EXTRA_BANDS), so that its own band error is far below the first's."""
+    return max(CHECK_EXTRA_BANDS, bands)
+
+
+CHECK_SAFETY = 2.2
 
 
 def surrogate(system: System, dt: float) -> System:
@@ -108,9 +117,7 @@ def _high_frequency_terms(term, dt):
     def fit(log_tau):
         tau = np.exp(log_tau)
         relax = s * tau / (1 + s * tau)
-        design = np.column_stack(
-            [np.concatenate([x.real, x.imag]) for x in (s, relax)]
-        )
+        design = np.column_stack([np.concatenate([x.real, x.imag]) for x in (s, relax)])
         (c, k), residual = scipy.optimize.nnls(design, rhs)
         return residual, c, k, tau
 
@@ -158,7 +165,10 @@ def solve_window(
     # the check: a longer period, another sigma and more alias bands
     longer = scipy.fft.next_fast_len(int(np.ceil(CHECK_PAD * n_pad)), real=True)
     check, *_ = window.remainder(
-        CHECK_SIGMA * sigma, longer, scale, bands=bands + CHECK_EXTRA_BANDS
+        CHECK_SIGMA * sigma,
+        longer,
+        scale,
+        bands=bands + _extra(bands),
     )
     out = slice(None) if dofs is None else np.asarray(dofs)
     u, v, a = (
@@ -166,12 +176,12 @@ def solve_window(
         for x, r in zip((response.u, response.v, response.a), remainder)
     )
     sigma_error = np.abs(remainder[:, :, out] - check[:, :, out]).max(axis=(1, 2, 3), initial=0.0)
-    # The check has a longer period and CHECK_EXTRA_BANDS more pairs of bands: the difference
+    # The check has a longer period and `_extra` more pairs of bands: the difference
     # is the first one's window error plus the bands between; the bands beyond fall off as
     # m^-p (p from the last pairs), so the whole tail is the difference over
     # 1 - (B / (B + extra))^(p - 1) (Richardson's extrapolation)
     exponent = np.clip(decay - 1.0, 0.5, 8.0)
-    part = (bands / (bands + CHECK_EXTRA_BANDS)) ** exponent if bands else np.zeros(3)
+    part = (bands / (bands + _extra(bands))) ** exponent if bands else np.zeros(3)
     estimate = CHECK_SAFETY * sigma_error / (1.0 - part)
     info = {
         "error_estimate": float(estimate[0]),
