@@ -780,6 +780,32 @@ def structure_cases_fresh(quick: bool) -> dict:
     return results
 
 
+def yes(met: bool) -> str:
+    return "yes" if met else "NO"
+
+
+def only_case(name: str, quick: bool) -> str:
+    """Run one case alone (``--only``) and return its targets' line."""
+    if name == "dask":
+        result = dask_case(quick)
+        return (
+            f"target: 2 workers / one process >= 1.2: {result['speedup']:.2f} "
+            f"({yes(result['speedup'] >= 1.2)}); peaks vs local {result['agreement']:.1e} "
+            f"(<= 1e-12: {yes(result['agreement'] <= 1e-12)}); worker RSS "
+            f"{result['worker_rss']:.0f} MiB (< 1536: {yes(result['worker_rss'] < 1536)})"
+        )
+    if name == "memory":
+        memory = memory_case(quick)
+        general = memory["general"]
+        return f"target: general path / viscous sam <= 10: {general:.1f} ({yes(general <= 10)})"
+    spectra = spectrum_case(quick)
+    ratio = spectra["ours"] / spectra["recursion"]
+    return (
+        f"target: spectrum time / samples-only recursion <= 1: {ratio:.2f} ({yes(ratio <= 1)}); "
+        f"SD error {spectra['error']:.1e} (<= 1e-3: {yes(spectra['error'] <= 1e-3)})"
+    )
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
@@ -794,35 +820,8 @@ def main() -> int:
     say()
     say(machine_line())
     say()
-    if args.only == "dask":
-        result = dask_case(args.quick)
-        say(
-            f"target: 2 workers / one process >= 1.2: {result['speedup']:.2f} "
-            f"({'yes' if result['speedup'] >= 1.2 else 'NO'}); peaks vs local "
-            f"{result['agreement']:.1e} (<= 1e-12: {'yes' if result['agreement'] <= 1e-12 else 'NO'}); "
-            f"worker RSS {result['worker_rss']:.0f} MiB (< 1536: "
-            f"{'yes' if result['worker_rss'] < 1536 else 'NO'})"
-        )
-        if args.out:
-            args.out.write_text("\n".join(LINES) + "\n")
-        return 0
-    if args.only == "memory":
-        memory = memory_case(args.quick)
-        say(
-            f"target: general path / viscous sam <= 10: {memory['general']:.1f} "
-            f"({'yes' if memory['general'] <= 10 else 'NO'})"
-        )
-        if args.out:
-            args.out.write_text("\n".join(LINES) + "\n")
-        return 0
-    if args.only == "spectrum":
-        spectra = spectrum_case(args.quick)
-        ratio = spectra["ours"] / spectra["recursion"]
-        say(
-            f"target: spectrum time / samples-only recursion <= 1: {ratio:.2f} "
-            f"({'yes' if ratio <= 1 else 'NO'}); SD error {spectra['error']:.1e} "
-            f"(<= 1e-3: {'yes' if spectra['error'] <= 1e-3 else 'NO'})"
-        )
+    if args.only:
+        say(only_case(args.only, args.quick))
         if args.out:
             args.out.write_text("\n".join(LINES) + "\n")
         return 0
