@@ -64,6 +64,19 @@ def test_a_constant_acceleration_gives_the_static_overshoot():
     np.testing.assert_allclose(spectrum.sv, 2.0 / w, rtol=1e-12)
 
 
+def test_a_record_of_zeros_and_a_record_of_two_samples():
+    # at rest: zeros (not -0.0); two samples: the exact peak of one straight-line step
+    t = np.arange(100) * 0.01
+    spectrum = sd.response_spectrum(t, np.zeros(100), [0.1, 1.0, 100.0], [0.0, 0.05])
+    assert np.all(spectrum.sd == 0) and not np.any(np.signbit(spectrum.sd))
+    for period in (0.05, 1.0):
+        got = sd.response_spectrum(np.array([0.0, 0.01]), [0.0, 1.0], [period], 0.0)
+        exact = fine_responses(
+            np.array([0.0, 0.01]), np.array([0.0, 1.0]), period, 0.0, 4096, "foh"
+        )
+        np.testing.assert_allclose(got.sd, np.abs(exact[0]).max(), rtol=1e-6)
+
+
 @pytest.mark.parametrize(
     "kwargs, message",
     [

@@ -126,7 +126,7 @@ def _sample_peaks(u, v, g, h, omega, c, ramp):
     minus_a_abs += (omega**2)[:, None] * u
     m, p = u.shape
     quantities = (u, v, minus_a_abs)
-    peaks = np.stack([np.maximum(y.max(axis=1), -y.min(axis=1)) for y in quantities])
+    peaks = np.stack([np.maximum(y.max(axis=1), -y.min(axis=1)) for y in quantities]) + 0.0
     # bounds of |y''| at the ends of every piece, per oscillator: y'' = a, a' and a_abs''
     w2 = omega**2
     force, rate = np.abs(g).max(), np.abs(slope).max(initial=0.0)

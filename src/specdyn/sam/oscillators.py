@@ -88,12 +88,16 @@ def oscillator_states(record, dt, omega, c, interpolation, block_bytes=2**21):
     multiplication by the kept 1/den and one inverse transform give u and v.
     """
     n = record.size
+    ramp = interpolation == "foh"
+    if not np.any(record):  # from rest and no force: at rest
+        zeros = np.zeros((omega.size, n))
+        yield OscillatorStates(np.arange(omega.size), zeros, zeros, omega, c, record, ramp, dt)
+        return
     size = scipy.fft.next_fast_len(n + 1, real=True)
     padded = np.empty(size)
     padded[:n] = record
     padded[n:] = record[-1]
     grid, parts = _oscillator_plans(omega, c, size, dt, interpolation)
-    ramp = interpolation == "foh"
     for index, modes, plan, general in parts:
         if general:
             u, v = _general_states(grid, padded, modes, plan, interpolation)
