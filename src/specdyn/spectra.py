@@ -5,8 +5,8 @@ rest. All oscillators share one transform of the record: they are solved togethe
 SAM solve (`specdyn.sam.oscillators`), so their responses at the samples are exact for the
 record's reading (straight lines between samples, or held samples). The peaks are those of
 the continuous response (`specdyn.peaks`): between two samples the response is known
-exactly, an interior extremum lies where the derivative changes sign, and there it is found
-by Newton's method on the exact derivative.
+exactly, a piece of a step holds at most two extrema, located by the signs of the first two
+derivatives at its ends and found by Newton's method on the exact derivatives.
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from specdyn.sam.grid import Grid
 from specdyn.sam.modes import SecondOrderModes
-from specdyn.sam.plans import PLANS, second_order_plan
+from specdyn.sam.plans import PLANS, hold_polynomial, second_order_plan
 from specdyn.sam.second_order import add_second_order, transient_numerators
 from specdyn.sam.spectrum import Spectrum, add_modes
 
@@ -135,11 +135,7 @@ class _Bank:
         grid, plan = self.grid, self.plan
         size, dt = grid.n, grid.dt
         # the polynomial's coefficients (m, 2) for u and v, from the hold's one-step terms
-        g, h = plan.gamma0[block] - plan.gamma1[block], plan.gamma1[block]
-        adjugate = plan.adjugate[block]
-        a0 = h
-        a1 = g - np.einsum("mij,mj->mi", adjugate, h)
-        a2 = -np.einsum("mij,mj->mi", adjugate, g)
+        a0, a1, a2 = hold_polynomial(plan.gamma0[block], plan.gamma1[block], plan.adjugate[block])
         inverse = plan.factors[0][block]  # 1/den (rows, bins)
         # Eq. (57): the periodic state at t0, (1/N) sum over all bins (the rfft weights)
         sums = (inverse @ self.weighted).real / size  # (rows, 3)

@@ -166,8 +166,7 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
         return _freeze(SecondOrderPlan(**common, compliance=compliance, harmonic_gains=gains))
     _, gamma0, gamma1 = one_step(A, B, dt, interpolation)
     adjugate = np.stack([np.stack([p22, -p12], -1), np.stack([-p21, p11], -1)], -2)
-    g, h = gamma0 - gamma1, gamma1
-    a0, a1, a2 = h, g - np.einsum("mij,mj->mi", adjugate, h), -np.einsum("mij,mj->mi", adjugate, g)
+    a0, a1, a2 = hold_polynomial(gamma0, gamma1, adjugate)
     multipliers = np.empty((2, m, w.size), dtype=complex)
     for component in (0, 1):
         # (a0 + a1 w + a2 w^2) / den, with w = cos - i sin; 0 at the resonant pairs
@@ -189,6 +188,14 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
         adjugate=adjugate,
     )
     return _freeze(plan)
+
+
+def hold_polynomial(gamma0, gamma1, adjugate):
+    """a0, a1, a2 (each (m, 2)) of a hold's periodic state spectra
+    ``X_n = (a0 + a1 w_n + a2 w_n^2) p_n / den_n`` (see `second_order._held_periodic`):
+    with g = Gamma0 - Gamma1 and h = Gamma1, a0 = h, a1 = g - adj(Phi) h, a2 = -adj(Phi) g."""
+    g, h = gamma0 - gamma1, gamma1
+    return h, g - np.einsum("mij,mj->mi", adjugate, h), -np.einsum("mij,mj->mi", adjugate, g)
 
 
 def _harmonic_gains(A, B, on_circle, w, dt):
