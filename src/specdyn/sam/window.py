@@ -412,12 +412,13 @@ class _Model:
             good = True
             for m in (1, -1):
                 s = sigma + 1j * (omega + m * omega_s)
-                exact, check = self.transfer(s[coarse]), self.transfer(s[middle])
+                exact = self.transfer(s[coarse])
+                check, compliance = self.transfer_and_compliance(s[middle])
                 guess = _interpolate(omega[coarse], exact, omega[middle])
                 # G's size, and its round-off (eps |D^-1|: where D and D_s agree, G is that
                 # round-off only, which no grid resolves and which does not count)
                 size = np.abs(exact).max(initial=0.0)
-                noise = ROUNDOFF * self.compliance_size(s[middle])
+                noise = ROUNDOFF * np.abs(compliance).max(initial=0.0)
                 allowed = INTERPOLATION_RTOL * size + noise
                 good &= bool(np.abs(guess - check).max(initial=0.0) <= allowed)
             if good:
@@ -425,22 +426,22 @@ class _Model:
             stride //= 2
         return np.arange(bins)
 
-    def compliance_size(self, s):
-        """max |D_s(s)^-1| over the bins s."""
+    def surrogate_stiffness(self, s):
+        """D_s(s), (n, n, bins) with the bins last."""
         surrogate = (
             self.M[:, :, None] * s**2 + self.C[:, :, None] * s + self.static[:, :, None] + 0j
         )
         for term, g in zip(self.rational, evaluate_terms(self.rational, s)):
             surrogate += term.stiffness[:, :, None] * g
-        return float(np.abs(invert_batched(surrogate)).max(initial=0.0))
+        return surrogate
 
     def transfer(self, s):
         """G(s) = D(s)^-1 - D_s(s)^-1, (n, n, bins) with the bins last."""
-        surrogate = (
-            self.M[:, :, None] * s**2 + self.C[:, :, None] * s + self.static[:, :, None] + 0j
-        )
-        for term, g in zip(self.rational, evaluate_terms(self.rational, s)):
-            surrogate += term.stiffness[:, :, None] * g
+        return self.transfer_and_compliance(s)[0]
+
+    def transfer_and_compliance(self, s):
+        """G(s) and D_s(s)^-1, each (n, n, bins)."""
+        surrogate = self.surrogate_stiffness(s)
         E = self.damping_difference[:, :, None] * s + self.stiffness_difference[:, :, None] + 0j
         for term, g in zip(self.other, evaluate_terms(self.other, s)):
             E += term.stiffness[:, :, None] * g
@@ -448,7 +449,8 @@ class _Model:
             E -= term.stiffness[:, :, None] * term.g(s)
         # D^-1 - D_s^-1 directly: its round-off is eps |D^-1|, small against the response
         # (which is what the remainder is added to) even where E is small
-        return invert_batched(surrogate + E) - invert_batched(surrogate)
+        compliance = invert_batched(surrogate)
+        return invert_batched(surrogate + E) - compliance, compliance
 
 
 def _interpolate(x, values, points):
