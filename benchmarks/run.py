@@ -355,18 +355,19 @@ def structure_cases(quick: bool) -> dict:
     non_classical = sd.System(M3, np.diag([40.0, 0, 0]) + 4 * P, 1000 * P)
     for s in (classical, non_classical):
         sd.solve(s, t, f)  # warm: the plans are made
-    cl, nc, floor = paired_times(
-        lambda: sd.solve(classical, t, f),
-        lambda: sd.solve(non_classical, t, f),
-        lambda: fft_floor(f),
-        repeats=15,
+    # each ratio from its own pair timed in turn (a third solve in between would evict the
+    # first one's plans from the processor's caches and time that instead)
+    cl, floor = paired_times(lambda: sd.solve(classical, t, f), lambda: fft_floor(f), repeats=15)
+    cl_again, nc = paired_times(
+        lambda: sd.solve(classical, t, f), lambda: sd.solve(non_classical, t, f), repeats=15
     )
     results["warm"] = cl / floor
-    results["non-classical"] = nc / cl
+    results["non-classical"] = nc / cl_again
     say(
-        f"N = {n}, 3 dof, warm (plans kept): sam trig classical {1e3 * cl:.2f} ms, "
-        f"non-classical {1e3 * nc:.2f} ms, FFT floor {1e3 * floor:.2f} ms: "
-        f"classical / floor {cl / floor:.2f}, non-classical / classical {nc / cl:.2f}"
+        f"N = {n}, 3 dof, warm (plans kept), each pair timed in turn: sam trig classical "
+        f"{1e3 * cl:.2f} ms and FFT floor {1e3 * floor:.2f} ms: classical / floor "
+        f"{cl / floor:.2f}; classical {1e3 * cl_again:.2f} ms and non-classical "
+        f"{1e3 * nc:.2f} ms: non-classical / classical {nc / cl_again:.2f}"
     )
     say()
     # an exact load with a breakpoint inside every interval

@@ -13,12 +13,19 @@ import scipy.linalg.blas as blas
 
 
 def gemm_into(out, weights, x, alpha=1.0, beta=1.0):
-    """``out = beta out + alpha weights @ x`` in place; all 2-D and C-contiguous.
+    """``out = beta out + alpha weights @ x`` in place; all 2-D and C-contiguous; `alpha`
+    and `beta` real when `weights` are real and `out` complex.
 
     A C-contiguous array is the transpose of a Fortran one, so this is
     ``out^T = beta out^T + alpha x^T weights^T`` for BLAS, without copies.
     """
     complex_ = np.iscomplexobj(out)
+    if complex_ and not np.iscomplexobj(weights) and x.dtype == np.complex128:
+        # real weights on complex data: one real product on the interleaved (re, im) pairs
+        # (a quarter of the complex product's arithmetic)
+        if out.flags.c_contiguous and x.flags.c_contiguous:
+            gemm_into(out.view(np.float64), weights, x.view(np.float64), alpha, beta)
+            return out
     gemm = blas.zgemm if complex_ else blas.dgemm
     dtype = complex if complex_ else float
     weights = np.ascontiguousarray(weights, dtype=dtype)

@@ -37,7 +37,7 @@ def add_second_order(
     # unless the modal acceleration needs it afterwards.
     periodic = np.empty((2, shapes.shape[1], spectrum.batch, spectrum.omega.size), dtype=complex)
     periodic_q, periodic_v = periodic
-    p = spectrum.modal_force(shapes.T, out=periodic_v if spectrum.held else periodic_q)
+    p = spectrum.modal_force(shapes.T, out=periodic_v)
     force = p.copy() if spectrum.a_needed else None
     if spectrum.drop_force_after_second_order:
         spectrum.force = None
@@ -53,15 +53,16 @@ def add_second_order(
             assert plan.harmonic_gains is not None  # built with the resonant pairs (trig)
             resonant = plan.harmonic_gains[:, None, :] * p[k, :, bins][:, :, None]
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10),
-        # by the kept 1/D, in place
+        # by the kept 1/D; eq. (35), the steady-state velocity, by the kept i w_n / D (the
+        # modal force is in periodic_v, which it becomes)
         assert plan.compliance is not None  # the trigonometric reading's plan
-        periodic_q *= plan.compliance[:, None, :]
+        np.multiply(p, plan.compliance[0][:, None, :], out=periodic_q)
+        periodic_v *= plan.compliance[1][:, None, :]
         periodic_q[slow, :, 0] = 0.0
-        # Eq. (35): spectra of the steady-state velocity
-        np.multiply(periodic_q, 1j * spectrum.omega, out=periodic_v)
     # Eq. (57c, d): what the transient must supply at t0 (divided by N)
-    x0 = q0 - spectrum.value_at_t0(periodic_q)
-    x0_dot = q0_dot - spectrum.value_at_t0(periodic_v)
+    at_t0 = spectrum.value_at_t0(periodic)  # (batch, m, 2)
+    x0 = q0 - at_t0[..., 0]
+    x0_dot = q0_dot - at_t0[..., 1]
     # Eq. (45)-(46) over the common denominator: H = (A - B w) / den, per case and mode
     num_a, num_b, num_a_dot, num_b_dot = transient_numerators(
         omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, slow
@@ -71,7 +72,6 @@ def add_second_order(
     coefficients = np.stack(
         [np.stack([num_a, -num_b], axis=1), np.stack([num_a_dot, -num_b_dot], axis=1)]
     )
-    spectrum.add_spectra("uv", spectrum.project_pair(rows, periodic, coefficients, factors))
     if spectrum.a_needed:
         # the modal equation of motion at the samples, bin by bin: q'' = p - c q' - omega^2 q
         p = force
@@ -79,6 +79,8 @@ def add_second_order(
         p -= (omega_k**2)[:, None, None] * periodic_q
         accel = [-c * num_a_dot - omega_k**2 * num_a, c * num_b_dot + omega_k**2 * num_b]
         spectrum.add_spectra("a", spectrum.project(rows, p, np.stack(accel, axis=1), factors))
+    # the periodic spectra are consumed here (the product may work in their memory)
+    spectrum.add_spectra("uv", spectrum.project_pair(rows, periodic, coefficients, factors))
     del periodic, periodic_q, periodic_v, factors
     if on_circle is not None:
         _transient_on_the_unit_circle(spectrum, on_circle, rows, omega_k, c, phi, x0, x0_dot)

@@ -15,6 +15,9 @@ from specdyn._blas import gemm_into, matmul_new
 from specdyn._exact import expm_stack, foh_coefficients, group_steps
 from specdyn.sam.grid import Grid
 
+#: Bins x rows of the temporary of a projection done in place (`Spectrum.project_pair`).
+PROJECTION_BLOCK = 2**15
+
 
 class Spectrum:
     """The force's spectrum and the response spectra being accumulated (rfft bins).
@@ -88,10 +91,13 @@ class Spectrum:
     def value_at_t0(self, spectra):
         """(1/N) sum over all N bins: the value at t0 of the signal with these rfft spectra.
 
-        spectra (m, batch, bins) -> (batch, m).
+        spectra (m, batch, bins) -> (batch, m); (2, m, batch, bins) -> (batch, m, 2).
         """
         flat = spectra.reshape(-1, spectra.shape[-1])
-        total = flat.real @ self.weights  # the real part of sum_n w_n X_n
+        if flat.flags.c_contiguous:  # the real part of sum_n w_n X_n, as one real product
+            total = flat.view(np.float64) @ self.grid.pair_weights
+        else:
+            total = flat.real @ self.weights
         return (total / self.n).reshape(spectra.shape[:-1]).T
 
     def complex_value_at_t0(self, spectra):
@@ -129,7 +135,8 @@ class Spectrum:
         target += term
 
     def project_pair(self, rows, modal, coefficients, factors):
-        """`project` for u and v at once: modal (2, m, batch, bins) and coefficients
+        """`project` for u and v at once, in the memory of `modal` where it is large enough
+        (then `modal` is consumed): modal (2, m, batch, bins) and coefficients
         (2, batch, J, m) (displacement, velocity) with shared factors (J, m, bins); returns
         (2, n_out, batch, bins) by one product for the periodic parts and one for the
         transients."""
@@ -137,7 +144,17 @@ class Spectrum:
         n_out = rows.shape[0]
         pair = np.zeros((2 * n_out, 2 * m))
         pair[:n_out, :m] = pair[n_out:, m:] = rows
-        term = matmul_new(pair, modal.reshape(2 * m, batch * bins), complex)
+        flat = modal.reshape(2 * m, batch * bins)
+        if n_out <= m:
+            # in the modal spectra's own memory (`modal` is consumed), a block of bins at a
+            # time: no second array of spectra (a smaller peak, which the allocator reuses)
+            term = flat[: 2 * n_out]
+            step = max(1, PROJECTION_BLOCK // (2 * m))
+            for start in range(0, flat.shape[1], step):
+                block = slice(start, start + step)
+                term[:, block] = matmul_new(pair, flat[:, block], complex)
+        else:
+            term = matmul_new(pair, flat, complex)
         blocks = coefficients.shape[2]
         # weights[(q, o), b, (j, k)] = rows[o, k] coefficients[q, b, j, k]
         weights = rows[None, :, None, None, :] * coefficients[:, None, :, :, :]
