@@ -27,9 +27,6 @@ class Grid:
         cos and sin of w_n dt and 2 w_n dt (back = cos1 - i sin1), for real arithmetic.
     weights : ndarray (N//2 + 1,)
         `hermitian_weights`: what each rfft bin stands for in a sum over all N bins.
-    pair_weights : ndarray (2 (N//2 + 1),)
-        `weights` on the real parts of complex bins seen as (re, im) pairs of floats, zero on
-        the imaginary parts: the real part of a weighted sum as one real product.
     """
 
     n: int
@@ -41,16 +38,12 @@ class Grid:
     cos2: NDArray[np.float64]
     sin2: NDArray[np.float64]
     weights: NDArray[np.float64]
-    pair_weights: NDArray[np.float64]
 
     @classmethod
     def build(cls, n: int, dt: float) -> Grid:
         omega = bin_frequencies(n, dt)
         angle = omega * dt
         back = np.exp(-1j * angle)
-        weights = hermitian_weights(n)
-        pair_weights = np.zeros(2 * omega.size)
-        pair_weights[::2] = weights
         arrays = dict(
             omega=omega,
             back=back,
@@ -58,8 +51,7 @@ class Grid:
             sin1=np.sin(angle),
             cos2=np.cos(2 * angle),
             sin2=np.sin(2 * angle),
-            weights=weights,
-            pair_weights=pair_weights,
+            weights=hermitian_weights(n),
         )
         for array in arrays.values():
             array.setflags(write=False)

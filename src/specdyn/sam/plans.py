@@ -98,8 +98,7 @@ class SecondOrderPlan:
     time_domain : (m,) bool: rigid and slow modes (mean force and transient in time).
     slow_gamma0 : (m, 2): the state a unit constant force drives over one step (for the
         mean force of the time-domain modes).
-    compliance : (2, m, bins) 1/D(w_n) and i w_n / D(w_n), the periodic displacement and
-        velocity per unit modal force (trig), or None.
+    compliance : (m, bins) 1/D(w_n) (trig), or None.
     multipliers : (2, m, bins) the hold's periodic factors (zoh, foh, exact), or None.
     A, B, gamma0, gamma1, adjugate : the hold's one-step matrices (holds), or None.
     harmonic_gains : (pairs, 2) the state that each resonant pair's harmonic drives over a
@@ -160,12 +159,10 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
         gains = None
         if on_circle is not None:
             dynamic_stiffness[on_circle] = 1.0
-        compliance = np.empty((2, m, w.size), dtype=complex)
-        np.divide(1.0, dynamic_stiffness, out=compliance[0])  # 1/D
+        compliance = np.divide(1.0, dynamic_stiffness, out=dynamic_stiffness)  # 1/D
         if on_circle is not None:
-            compliance[0][on_circle] = 0.0  # resonant pairs: time domain
+            compliance[on_circle] = 0.0  # resonant pairs: time domain
             gains = _harmonic_gains(A, B, on_circle, w, dt)
-        np.multiply(compliance[0], 1j * w, out=compliance[1])  # eq. (35): i w / D
         return _freeze(SecondOrderPlan(**common, compliance=compliance, harmonic_gains=gains))
     _, gamma0, gamma1 = one_step(A, B, dt, interpolation)
     adjugate = np.stack([np.stack([p22, -p12], -1), np.stack([-p21, p11], -1)], -2)

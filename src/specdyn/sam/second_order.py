@@ -53,12 +53,12 @@ def add_second_order(
             assert plan.harmonic_gains is not None  # built with the resonant pairs (trig)
             resonant = plan.harmonic_gains[:, None, :] * p[k, :, bins][:, :, None]
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10),
-        # by the kept 1/D; eq. (35), the steady-state velocity, by the kept i w_n / D (the
-        # modal force is in periodic_v, which it becomes)
+        # by the kept 1/D
         assert plan.compliance is not None  # the trigonometric reading's plan
-        np.multiply(p, plan.compliance[0][:, None, :], out=periodic_q)
-        periodic_v *= plan.compliance[1][:, None, :]
+        np.multiply(p, plan.compliance[:, None, :], out=periodic_q)
         periodic_q[slow, :, 0] = 0.0
+        # Eq. (35): spectra of the steady-state velocity (in place of the modal force)
+        np.multiply(periodic_q, 1j * spectrum.omega, out=periodic_v)
     # Eq. (57c, d): what the transient must supply at t0 (divided by N)
     at_t0 = spectrum.value_at_t0(periodic)  # (batch, m, 2)
     x0 = q0 - at_t0[..., 0]

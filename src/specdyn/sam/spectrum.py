@@ -94,10 +94,11 @@ class Spectrum:
         spectra (m, batch, bins) -> (batch, m); (2, m, batch, bins) -> (batch, m, 2).
         """
         flat = spectra.reshape(-1, spectra.shape[-1])
-        if flat.flags.c_contiguous:  # the real part of sum_n w_n X_n, as one real product
-            total = flat.view(np.float64) @ self.grid.pair_weights
-        else:
-            total = flat.real @ self.weights
+        # the real part of sum_n w_n X_n, w_n = 2 but at bins 0 and (even N) N/2 (weight 1):
+        # a contiguous complex sum instead of a product with the strided real parts
+        total = 2.0 * flat.sum(axis=-1).real - flat[:, 0].real
+        if self.n % 2 == 0:
+            total -= flat[:, -1].real
         return (total / self.n).reshape(spectra.shape[:-1]).T
 
     def complex_value_at_t0(self, spectra):
