@@ -227,3 +227,49 @@ def test_truncated_non_classical_model_loaded_on_every_dof():
     u = phi @ q.u + static
     np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
     np.testing.assert_allclose(res.v, phi @ q.v, rtol=0, atol=1e-9 * np.abs(q.v).max())
+
+
+# --- the products of the hot paths (specdyn._blas): every branch against numpy ------------
+
+
+@pytest.mark.parametrize(
+    "rows, inner, columns",
+    [(3, 3, 10), (6, 3, 40000), (6, 6, 33000), (1, 6, 5000), (80, 5, 801), (400, 3, 700)],
+)
+@pytest.mark.parametrize("kinds", ["real", "real on complex", "complex"])
+@pytest.mark.parametrize("alpha, beta", [(1.0, 0.0), (1.0, 1.0), (-1.0, 1.0), (2.5, 0.5)])
+def test_products_equal_numpy_on_every_branch(rows, inner, columns, kinds, alpha, beta):
+    from specdyn._blas import gemm_into
+
+    rng = np.random.default_rng(rows * columns)
+
+    def draw(shape, complex_):
+        x = rng.standard_normal(shape)
+        return x + 1j * rng.standard_normal(shape) if complex_ else x
+
+    weights = draw((rows, inner), kinds == "complex")
+    x = draw((inner, columns), kinds != "real")
+    start = draw((rows, columns), kinds != "real")
+    out = start.copy()
+    gemm_into(out, weights, x, alpha, beta)
+    expected = beta * start + alpha * (weights @ x)
+    np.testing.assert_allclose(out, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+
+
+def test_blocked_products_are_safe_under_threads():
+    """Products cut into column blocks (each block's BLAS arguments are the call's own),
+    from 8 threads at once: each equal to numpy's."""
+    from specdyn._blas import matmul_new
+
+    rng = np.random.default_rng(3)
+    jobs = [
+        (
+            rng.standard_normal((6, 6)) + 1j * rng.standard_normal((6, 6)),
+            rng.standard_normal((6, 20000)) + 1j * rng.standard_normal((6, 20000)),
+        )
+        for _ in range(32)
+    ]
+    with concurrent.futures.ThreadPoolExecutor(8) as pool:
+        results = list(pool.map(lambda job: matmul_new(job[0], job[1], complex), jobs))
+    for (weights, x), result in zip(jobs, results):
+        np.testing.assert_allclose(result, weights @ x, rtol=1e-12, atol=1e-10)

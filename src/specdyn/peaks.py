@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from specdyn._blas import matmul_new
 from specdyn.sam.formulas import step_response
 from specdyn.sam.oscillators import OscillatorStates
 
@@ -98,7 +99,7 @@ def _refined(u, v, force, dt, omega, c, count, ramp):
             (fine_u, (p11, p12), r0[0], r1[0]),
             (fine_v, (p21, p22), r0[1], r1[1]),
         ):
-            state = np.stack([g0, g1], axis=1) @ shared
+            state = matmul_new(np.stack([g0, g1], axis=1), shared, float)
             state += row_u[:, None] * u0
             state += row_v[:, None] * v0
             fine[:, j::count] = state

@@ -14,6 +14,7 @@ import numpy as np
 import scipy.fft
 from numpy.typing import NDArray
 
+from specdyn._blas import matmul_new
 from specdyn.sam.grid import Grid
 from specdyn.sam.modes import SecondOrderModes
 from specdyn.sam.plans import PLANS, hold_polynomial, second_order_plan
@@ -128,7 +129,8 @@ class _Bank:
         np.multiply(basis[1], grid.back, out=basis[2])
         basis[3], basis[4] = 1.0, grid.back
         self.basis = basis
-        self.weighted = (basis[:3] * grid.weights).T  # for the sums over all N bins
+        # for the sums over all N bins
+        self.weighted = np.ascontiguousarray((basis[:3] * grid.weights).T)
 
     def states(self, block: slice):
         """u, v (rows, N) of the oscillators `block`."""
@@ -138,7 +140,8 @@ class _Bank:
         a0, a1, a2 = hold_polynomial(plan.gamma0[block], plan.gamma1[block], plan.adjugate[block])
         inverse = plan.factors[0][block]  # 1/den (rows, bins)
         # Eq. (57): the periodic state at t0, (1/N) sum over all bins (the rfft weights)
-        sums = (inverse @ self.weighted).real / size  # (rows, 3)
+        rows = inverse.shape[0]
+        sums = matmul_new(inverse, self.weighted, complex).real / size  # (rows, 3)
         start = a0 * sums[:, :1] + a1 * sums[:, 1:2] + a2 * sums[:, 2:3]  # (rows, 2)
         numerators = transient_numerators(
             self.modes.omega[block],
@@ -153,13 +156,14 @@ class _Bank:
             plan.time_domain[block],
         )
         num_a, num_b, num_a_dot, num_b_dot = (x[0] for x in numerators)
-        rows = a0.shape[0]
         coefficients = np.empty((2, rows, 5), dtype=complex)  # u, then v
         for q, (num, num_b_q) in enumerate(((num_a, num_b), (num_a_dot, num_b_dot))):
             coefficients[q, :, 0], coefficients[q, :, 1] = a0[:, q], a1[:, q]
             coefficients[q, :, 2], coefficients[q, :, 3] = a2[:, q], num
             coefficients[q, :, 4] = -num_b_q
-        spectra = coefficients @ self.basis  # (2, rows, bins): the numerators
+        # the numerators (2, rows, bins)
+        spectra = matmul_new(coefficients.reshape(2 * rows, 5), self.basis, complex)
+        spectra = spectra.reshape(2, rows, -1)
         spectra *= inverse
         u, v = scipy.fft.irfft(spectra, n=size, axis=-1, overwrite_x=True)
         return u, v

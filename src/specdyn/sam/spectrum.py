@@ -93,20 +93,23 @@ class Spectrum:
 
         spectra (m, batch, bins) -> (batch, m); (2, m, batch, bins) -> (batch, m, 2).
         """
-        flat = spectra.reshape(-1, spectra.shape[-1])
-        # the real part of sum_n w_n X_n, w_n = 2 but at bins 0 and (even N) N/2 (weight 1):
-        # a contiguous complex sum instead of a product with the strided real parts
-        total = 2.0 * flat.sum(axis=-1).real - flat[:, 0].real
-        if self.n % 2 == 0:
-            total -= flat[:, -1].real
+        total = self._weighted_sum(spectra).real
         return (total / self.n).reshape(spectra.shape[:-1]).T
 
     def complex_value_at_t0(self, spectra):
         """(1/N) sum_n w_n X_n over the rfft bins, complex: spectra (m, batch, bins) ->
         (batch, m). Its real part is `value_at_t0`; the complex sum is what a complex
         combination of these spectra (complex modes) needs before the real part is taken."""
+        return (self._weighted_sum(spectra) / self.n).reshape(spectra.shape[:-1]).T
+
+    def _weighted_sum(self, spectra):
+        """sum_n w_n X_n over the last axis (w_n = 2 but at bins 0 and, for an even N, N/2):
+        a contiguous sum, not a product (which the BLAS library might hand to its threads)."""
         flat = spectra.reshape(-1, spectra.shape[-1])
-        return (flat @ self.weights / self.n).reshape(spectra.shape[:-1]).T
+        total = 2.0 * flat.sum(axis=-1) - flat[:, 0]
+        if self.n % 2 == 0:
+            total -= flat[:, -1]
+        return total
 
     def mean_force(self, projection):
         """The mean over the record of the modal forces ``projection @ f``: (batch, m)."""
