@@ -123,11 +123,16 @@ def _sample_peaks(u, v, g, h, omega, c, ramp):
     that allowance of it: only those pieces are searched.
     """
     slope = np.diff(g) / h if ramp else np.zeros(g.size - 1)
-    minus_a_abs = c[:, None] * v
-    minus_a_abs += (omega**2)[:, None] * u
-    m, p = u.shape
-    quantities = (u, v, minus_a_abs)
-    peaks = np.stack([np.maximum(y.max(axis=1), -y.min(axis=1)) for y in quantities]) + 0.0
+    # |u|, |v| and |a_abs| = |c v + omega^2 u| at the nodes, each made once and then only
+    # read (for the largest, then for the screen)
+    sizes = np.empty((3,) + u.shape)
+    np.multiply(v, c[:, None], out=sizes[2])
+    np.multiply(u, (omega**2)[:, None], out=sizes[0])
+    sizes[2] += sizes[0]
+    np.abs(sizes[2], out=sizes[2])
+    np.abs(u, out=sizes[0])
+    np.abs(v, out=sizes[1])
+    peaks = sizes.max(axis=2)
     # bounds of |y''| at the ends of every piece, per oscillator: y'' = a, a' and a_abs''
     w2 = omega**2
     force, rate = np.abs(g).max(), np.abs(slope).max(initial=0.0)
@@ -136,8 +141,8 @@ def _sample_peaks(u, v, g, h, omega, c, ramp):
     curvature = np.stack([accel, jerk, w2 * accel + c * jerk])
     allowance = (h * h / 8) * _turning_factor(omega, c, h) * curvature  # (3, m)
     found = []
-    for quantity, y in enumerate(quantities):
-        osc, piece = _screened_pieces(y, peaks[quantity], allowance[quantity])
+    for quantity, size in enumerate(sizes):
+        osc, piece = _screened_pieces(size, peaks[quantity], allowance[quantity])
         found.append((osc, piece, np.full(osc.size, quantity)))
     osc, piece, which = (np.concatenate(parts) for parts in zip(*found))
     pieces = _Pieces.make(
@@ -146,11 +151,12 @@ def _sample_peaks(u, v, g, h, omega, c, ramp):
     return peaks, pieces
 
 
-def _screened_pieces(y, best, extra):
-    """(oscillator, piece) of the pieces with an end at least `best - extra` (the largest
-    |y| and the allowance of a piece, per oscillator), each piece once."""
-    m, p = y.shape
-    hot = np.flatnonzero(np.abs(y) >= (best - extra)[:, None])  # few: near the peaks
+def _screened_pieces(size, best, extra):
+    """(oscillator, piece) of the pieces with an end where `size` (|y| at the nodes) is at
+    least `best - extra` (the largest |y| and the allowance of a piece, per oscillator),
+    each piece once."""
+    m, p = size.shape
+    hot = np.flatnonzero(size >= (best - extra)[:, None])  # few: near the peaks
     node = hot % p
     after = hot[node < p - 1]  # the pieces after and before each such node, each once
     before = hot[(node > 0) & (np.diff(hot, prepend=-2) != 1)] - 1
