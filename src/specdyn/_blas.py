@@ -11,7 +11,8 @@ waits for them (measured on a 2-core VM: a warm non-classical solve at 2^16 took
 OpenBLAS's two threads, 11 ms with one). Setting the library's thread count would change it
 for the whole process (the caller's products too), so instead such a product is made of
 blocks of columns small enough (`THREAD_FREE_SIZE` multiply-adds) that the library does each
-on the calling thread by itself (OpenBLAS from 65536 up only). The blocks are strided parts
+on the calling thread by itself (OpenBLAS from 65536 up only); only a product large enough
+for the threads to pay (`THREADED_SIZE`, a batch of records) is left to them. The blocks are strided parts
 of the arrays, passed with their leading dimensions to SciPy's BLAS (`scipy.linalg.cython_blas`,
 through ctypes): no copies. Products with many rows and a long inner dimension (bound by
 arithmetic) are left whole, threads and all. No thread pool is changed here or anywhere in
@@ -21,6 +22,7 @@ specdyn.
 from __future__ import annotations
 
 import ctypes
+import threading
 
 import numpy as np
 import scipy.linalg.blas as blas
@@ -32,6 +34,9 @@ THREAD_FREE_SIZE = 2**15
 #: The same for a product with one row (a matrix-vector product for BLAS, which threads it
 #: from a smaller size).
 THREAD_FREE_VECTOR = 2**11
+#: A product of more multiply-adds than this is done whole, with the library's threads:
+#: there is enough work for each thread to pay for starting it (a batch of records).
+THREADED_SIZE = 2**22
 #: Blocks narrower than this would cost more in calls than the threads gain: such a product
 #: (many rows and a long inner dimension) is done whole.
 MIN_BLOCK = 64
@@ -57,19 +62,17 @@ def gemm_into(out, weights, x, alpha=1.0, beta=1.0):
     rows, inner = weights.shape
     columns = x.shape[1]
     size = THREAD_FREE_VECTOR if rows == 1 else THREAD_FREE_SIZE
-    if rows * inner * columns <= size:
+    work = rows * inner * columns
+    if work <= size or work > THREADED_SIZE:
         return _gemm(out, weights, x, alpha, beta)
-    width = size // (rows * inner)
-    if width >= MIN_BLOCK:  # few rows, short inner dimension: blocks of columns
-        _blocked_columns(out, weights, x, alpha, beta, width)
-        return out
-    height = THREAD_FREE_SIZE // (inner * columns)
-    if height >= 2:  # many rows, a short product per row: blocks of rows
-        for start in range(0, rows, height):
-            block = slice(start, start + height)
-            _gemm(out[block], weights[block], x, alpha, beta)
-        return out
-    return _gemm(out, weights, x, alpha, beta)  # bound by arithmetic: BLAS as it likes
+    # tiles of at most `size` multiply-adds: whole rows where the rows are few
+    height = rows if rows * inner * MIN_BLOCK <= size else max(1, size // (inner * MIN_BLOCK))
+    width = min(columns, max(1, size // (height * inner)))
+    height = min(rows, max(1, size // (inner * width)))
+    if width < MIN_BLOCK and height < 2:  # a long inner dimension: bound by arithmetic
+        return _gemm(out, weights, x, alpha, beta)
+    _tiled(out, weights, x, alpha, beta, height, width)
+    return out
 
 
 def matmul_new(weights, x, dtype):
@@ -107,28 +110,56 @@ def _kernel(name):
     return _KERNELS[name]
 
 
-def _blocked_columns(out, weights, x, alpha, beta, width):
-    """``out = beta out + alpha weights @ x`` a block of `width` columns at a time, each by
-    one BLAS call on the strided block (Fortran view: out^T[a:b] = x^T[a:b] weights^T)."""
-    complex_ = np.iscomplexobj(out)
-    gemm = _kernel("zgemm" if complex_ else "dgemm")
+class _Arguments(threading.local):
+    """The BLAS call's arguments, one set per thread (BLAS reads them through pointers)."""
+
+    def __init__(self) -> None:
+        self.ints = [ctypes.c_int() for _ in range(6)]  # m, n, k, lda, ldb, ldc
+        self.no = ctypes.c_char(b"N")
+        self.scalars = {kind: np.zeros(2, dtype=kind) for kind in (float, complex)}
+        self.addresses = [ctypes.addressof(value) for value in self.ints]
+
+
+_ARGUMENTS = _Arguments()
+
+
+def _tiled(out, weights, x, alpha, beta, height, width):
+    """``out = beta out + alpha weights @ x`` by tiles of `height` rows and `width` columns,
+    each by one BLAS call on the strided tile. In the Fortran view out^T = x^T weights^T,
+    the tile (rows r, columns c) is ``out^T[c, r] = x^T[c, :] weights^T[:, r]``."""
+    gemm = _kernel("zgemm" if np.iscomplexobj(out) else "dgemm")
     item = out.itemsize
     rows, inner = weights.shape
     columns = out.shape[1]
-    # the arguments live in this call's own objects (each thread has its own)
-    count = ctypes.c_int()
-    dims = [ctypes.c_int(v) for v in (rows, inner, x.strides[0] // item, inner)]
-    ldc = ctypes.c_int(out.strides[0] // item)
-    scalars = np.array([alpha, beta], dtype=out.dtype)
-    no = ctypes.c_char(b"N")
-    no_ = ctypes.addressof(no)
-    m_, n_, k_, lda_, ldb_ = (ctypes.addressof(v) for v in [count, *dims])
-    ldc_ = ctypes.addressof(ldc)
+    arguments = _ARGUMENTS
+    m, n, k, lda, ldb, ldc = arguments.ints
+    m_, n_, k_, lda_, ldb_, ldc_ = arguments.addresses
+    k.value, lda.value, ldb.value = inner, x.strides[0] // item, inner
+    ldc.value = out.strides[0] // item
+    scalars = arguments.scalars[complex if np.iscomplexobj(out) else float]
+    scalars[0], scalars[1] = alpha, beta
     alpha_, beta_ = scalars.ctypes.data, scalars.ctypes.data + item
+    no_ = ctypes.addressof(arguments.no)
     x_, w_, out_ = x.ctypes.data, weights.ctypes.data, out.ctypes.data
-    for start in range(0, columns, width):
-        count.value = min(width, columns - start)
-        offset = start * item
-        gemm(no_, no_, m_, n_, k_, alpha_, x_ + offset, lda_, w_, ldb_, beta_, out_ + offset, ldc_)
-    # keep the argument objects alive until the last call has returned
-    del dims, scalars, no
+    for top in range(0, rows, height):
+        n.value = min(height, rows - top)
+        w_top = w_ + top * inner * item
+        out_top = out_ + top * ldc.value * item
+        for left in range(0, columns, width):
+            m.value = min(width, columns - left)
+            shift = left * item
+            gemm(
+                no_,
+                no_,
+                m_,
+                n_,
+                k_,
+                alpha_,
+                x_ + shift,
+                lda_,
+                w_top,
+                ldb_,
+                beta_,
+                out_top + shift,
+                ldc_,
+            )
