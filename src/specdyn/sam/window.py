@@ -468,16 +468,19 @@ def _interpolate(x, values, points):
 
 def _upsampled(coarse, values, bins):
     """`_interpolate` from the bins `coarse` (every stride-th bin, and the last) to all
-    `bins`: a stride of bins at a time, as one broadcast product (no gathers)."""
+    `bins`, the j-th bin of every interval at a time (no gathers)."""
     if coarse.size == bins:
         return values
     stride = int(coarse[1] - coarse[0])
     full = int(np.count_nonzero(np.diff(coarse) == stride))  # intervals of a whole stride
     out = np.empty(values.shape[:-1] + (bins,), dtype=values.dtype)
-    low = values[..., :full, None]
+    low = values[..., :full]
+    step = values[..., 1 : full + 1] - low
     head = out[..., : full * stride].reshape(values.shape[:-1] + (full, stride))
-    np.multiply(values[..., 1 : full + 1, None] - low, np.arange(stride) / stride, out=head)
-    head += low
+    part = np.empty_like(low)
+    for j in range(stride):  # the j-th bin of every interval
+        np.multiply(step, j / stride, out=part)
+        np.add(part, low, out=head[..., j])
     rest = bins - full * stride  # the last, shorter interval (and its end)
     if rest:
         start = values[..., full, None]
