@@ -29,8 +29,9 @@ import scipy.linalg.blas as blas
 from scipy.linalg import cython_blas
 
 #: A block of a tall-and-thin product has at most this many multiply-adds (m k n), which
-#: BLAS libraries do on the calling thread.
-THREAD_FREE_SIZE = 2**15
+#: BLAS libraries do on the calling thread (SciPy's OpenBLAS starts its threads for zgemm
+#: above 65536, measured; the library's default threshold is four times that).
+THREAD_FREE_SIZE = 2**16 - 2**12
 #: The same for a product with one row (a matrix-vector product for BLAS, which threads it
 #: from a smaller size).
 THREAD_FREE_VECTOR = 2**11

@@ -75,7 +75,8 @@ class PeakSearch:
 
     def finish(self) -> NDArray[np.float64]:
         """The peaks (3, m)."""
-        for part, values in _interior_extrema(_Pieces.join(self.searched)):
+        pieces = _Pieces.join(self.searched)
+        for part, values in _interior_extrema(pieces, self.peaks[pieces.which, pieces.osc]):
             np.maximum.at(self.peaks, (part.which, part.osc), np.abs(values))
         self.searched = []
         return self.peaks
@@ -234,8 +235,9 @@ class _Pieces:
         return e0 * u + e1 * v, e0 * v + e1 * a, e0 * a + e1 * jerk, e0 * jerk + e1 * snap
 
 
-def _interior_extrema(pieces: _Pieces) -> list[tuple[_Pieces, NDArray[np.float64]]]:
-    """The values of y at its extrema inside the pieces, as (pieces, values) parts.
+def _interior_extrema(pieces: _Pieces, best) -> list[tuple[_Pieces, NDArray[np.float64]]]:
+    """The values of y at its extrema inside the pieces that may exceed `best` (the largest
+    |y| known of each piece's oscillator and quantity), as (pieces, values) parts.
 
     Within a piece y' is a damped sinusoid of the oscillator plus a constant (it obeys the
     oscillator's equation with a constant force: the force is linear there), and with
@@ -245,6 +247,17 @@ def _interior_extrema(pieces: _Pieces) -> list[tuple[_Pieces, NDArray[np.float64
     """
     zero, h = np.zeros(pieces.h.size), pieces.h
     start, end = list(pieces.at(zero)), list(pieces.at(h))
+    # y'' is a free response of the oscillator in the piece (the force is linear there), so
+    # |y| <= the larger end + (h^2 / 8) turning factor max(|y''| at the ends): a piece that
+    # cannot exceed `best` needs no search
+    curvature = np.maximum(np.abs(start[2]), np.abs(end[2]))
+    turning = _turning_factor(pieces.omega, pieces.c, h)
+    bound = np.maximum(np.abs(start[0]), np.abs(end[0])) + (h * h / 8) * turning * curvature
+    keep = bound > best
+    if not keep.all():
+        pieces = pieces.select(keep)
+        zero, h = zero[keep], h[keep]
+        start, end = [x[keep] for x in start], [x[keep] for x in end]
     # where y' is 0 at an end (from rest, at t0), the way it leaves: the sign of y'' there
     tiny = np.finfo(float).tiny
     start[1] = np.where(start[1] == 0, tiny * np.sign(start[2]), start[1])
