@@ -41,6 +41,9 @@ THREADED_SIZE = 2**22
 #: Blocks narrower than this would cost more in calls than the threads gain: such a product
 #: (many rows and a long inner dimension) is done whole.
 MIN_BLOCK = 64
+#: Tiles are at least this wide where they can be (BLAS is faster on wide tiles than on
+#: tall ones: measured 180 against 260 us for a 160 x 5 x 1602 product).
+WIDE = 256
 
 
 def gemm_into(out, weights, x, alpha=1.0, beta=1.0):
@@ -67,7 +70,7 @@ def gemm_into(out, weights, x, alpha=1.0, beta=1.0):
     if work <= size or work > THREADED_SIZE:
         return _gemm(out, weights, x, alpha, beta)
     # tiles of at most `size` multiply-adds: whole rows where the rows are few
-    height = rows if rows * inner * MIN_BLOCK <= size else max(1, size // (inner * MIN_BLOCK))
+    height = rows if rows * inner * WIDE <= size else max(1, size // (inner * WIDE))
     width = min(columns, max(1, size // (height * inner)))
     height = min(rows, max(1, size // (inner * width)))
     if width < MIN_BLOCK and height < 2:  # a long inner dimension: bound by arithmetic

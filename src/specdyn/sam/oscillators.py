@@ -155,8 +155,11 @@ class _Bank:
             size,
             plan.time_domain[block],
         )
-        num_a, num_b, num_a_dot, num_b_dot = (x[0] for x in numerators)
-        coefficients = np.empty((2, rows, 5), dtype=complex)  # u, then v
+        # real: each pair of characteristic values is real or conjugate, and so are its
+        # constants (eq. 58-60), so that A = 2 Re(a1 c1) and B = 2 Re(a1 c1 mu2) (their
+        # imaginary parts are round-off); real coefficients make the product below a real one
+        num_a, num_b, num_a_dot, num_b_dot = (x[0].real for x in numerators)
+        coefficients = np.empty((2, rows, 5))  # u, then v
         for q, (num, num_b_q) in enumerate(((num_a, num_b), (num_a_dot, num_b_dot))):
             coefficients[q, :, 0], coefficients[q, :, 1] = a0[:, q], a1[:, q]
             coefficients[q, :, 2], coefficients[q, :, 3] = a2[:, q], num
