@@ -256,6 +256,18 @@ def test_products_equal_numpy_on_every_branch(rows, inner, columns, kinds, alpha
     np.testing.assert_allclose(out, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
 
 
+def test_products_into_a_strided_output_equal_numpy():
+    """An output that is not C-contiguous (a transposed view) gets the right values."""
+    from specdyn._blas import gemm_into
+
+    rng = np.random.default_rng(5)
+    weights, x = rng.standard_normal((6, 3)), rng.standard_normal((3, 40000))
+    start = rng.standard_normal((40000, 6))
+    out = start.copy().T  # (6, 40000), Fortran order
+    gemm_into(out, weights, x, 1.0, 1.0)
+    np.testing.assert_allclose(out, start.T + weights @ x, rtol=1e-12, atol=1e-12)
+
+
 def test_blocked_products_are_safe_under_threads():
     """Products cut into column blocks (each block's BLAS arguments are the call's own),
     from 8 threads at once: each equal to numpy's."""

@@ -61,6 +61,10 @@ def gemm_into(out, weights, x, alpha=1.0, beta=1.0):
             gemm_into(out.view(np.float64), weights, x.view(np.float64), alpha, beta)
             return out
     dtype = complex if np.iscomplexobj(out) else float
+    if not out.flags.c_contiguous or out.dtype != dtype:  # the tiles need contiguous rows
+        target = np.ascontiguousarray(out, dtype=dtype)
+        out[...] = gemm_into(target, weights, x, alpha, beta)
+        return out
     weights = np.ascontiguousarray(weights, dtype=dtype)
     x = np.ascontiguousarray(x, dtype=dtype)
     rows, inner = weights.shape

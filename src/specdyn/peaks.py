@@ -141,28 +141,26 @@ def _sample_peaks(u, v, g, h, omega, c, ramp):
     jerk = rate + c * accel + w2 * peaks[1]  # |a'| = |g' - c a - w^2 v|
     curvature = np.stack([accel, jerk, w2 * accel + c * jerk])
     allowance = (h * h / 8) * _turning_factor(omega, c, h) * curvature  # (3, m)
-    found = []
-    for quantity, size in enumerate(sizes):
-        osc, piece = _screened_pieces(size, peaks[quantity], allowance[quantity])
-        found.append((osc, piece, np.full(osc.size, quantity)))
-    osc, piece, which = (np.concatenate(parts) for parts in zip(*found))
+    which, osc, piece = _screened_pieces(sizes, peaks - allowance)
     pieces = _Pieces.make(
         osc, which, omega, c, u[osc, piece], v[osc, piece], g[piece], slope[piece], h
     )
     return peaks, pieces
 
 
-def _screened_pieces(size, best, extra):
-    """(oscillator, piece) of the pieces with an end where `size` (|y| at the nodes) is at
-    least `best - extra` (the largest |y| and the allowance of a piece, per oscillator),
-    each piece once."""
-    m, p = size.shape
-    hot = np.flatnonzero(size >= (best - extra)[:, None])  # few: near the peaks
+def _screened_pieces(sizes, threshold):
+    """(quantity, oscillator, piece) of the pieces with an end where `sizes` (|u|, |v|,
+    |a_abs| at the nodes, (3, m, p)) is at least `threshold` (3, m) (the largest less the
+    allowance of a piece), each piece once; all three quantities in one pass."""
+    _, m, p = sizes.shape
+    hot = np.flatnonzero(sizes >= threshold[:, :, None])  # few: near the peaks
     node = hot % p
     after = hot[node < p - 1]  # the pieces after and before each such node, each once
     before = hot[(node > 0) & (np.diff(hot, prepend=-2) != 1)] - 1
     flat = np.concatenate([after, before])
-    return flat // p, flat % p
+    row, piece = np.divmod(flat, p)
+    which, osc = np.divmod(row, m)
+    return which, osc, piece
 
 
 def _turning_factor(omega, c, h):
