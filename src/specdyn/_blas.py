@@ -99,7 +99,10 @@ def _gemm(out, weights, x, alpha, beta):
     return out
 
 
-_PROTOTYPE = ctypes.CFUNCTYPE(None, *([ctypes.c_void_p] * 13))
+#: PYFUNCTYPE: the call keeps the GIL, as SciPy's own BLAS wrappers do, so that products
+#: from several Python threads reach OpenBLAS one at a time, as they always did (with the GIL
+#: released, one CI run hung in a batch of records solved in threads; not reproduced since).
+_PROTOTYPE = ctypes.PYFUNCTYPE(None, *([ctypes.c_void_p] * 13))
 _KERNELS: dict[str, object] = {}
 
 
