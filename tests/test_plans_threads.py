@@ -285,3 +285,25 @@ def test_blocked_products_are_safe_under_threads():
         results = list(pool.map(lambda job: matmul_new(job[0], job[1], complex), jobs))
     for (weights, x), result in zip(jobs, results):
         np.testing.assert_allclose(result, weights @ x, rtol=1e-12, atol=1e-10)
+
+
+def test_a_system_collected_while_the_cache_is_locked_never_deadlocks():
+    """The garbage collector may run a System's finalizer inside the cache's own locked
+    section (an allocation there): the finalizer must not wait for the lock (it did, and a
+    test run hung), and the plans go at the next call."""
+    t = np.linspace(0, 1, 64, endpoint=False)
+    system = sd.System(M3, 40 * P, 1000 * P)
+    sd.solve(system, t, np.ones((3, t.size)))
+    token = system.token
+    assert any(key[0] == token for key in PLANS._plans)
+    import threading
+
+    with PLANS._lock:  # as inside `get`
+        other = threading.Thread(target=PLANS.forget_collected, args=(token,))
+        other.start()
+        other.join(timeout=5)
+        assert not other.is_alive(), "the finalizer's forget waited for the cache's lock"
+        PLANS.forget_collected(token)  # the same thread: a blocking acquire would hang here
+        assert any(key[0] == token for key in PLANS._plans)  # not yet
+    len(PLANS)  # the next call drops them
+    assert not any(key[0] == token for key in PLANS._plans)

@@ -100,8 +100,7 @@ def _gemm(out, weights, x, alpha, beta):
 
 
 #: PYFUNCTYPE: the call keeps the GIL, as SciPy's own BLAS wrappers do, so that products
-#: from several Python threads reach OpenBLAS one at a time, as they always did (with the GIL
-#: released, one CI run hung in a batch of records solved in threads; not reproduced since).
+#: from several Python threads reach OpenBLAS one at a time, as they always have.
 _PROTOTYPE = ctypes.PYFUNCTYPE(None, *([ctypes.c_void_p] * 13))
 _KERNELS: dict[str, object] = {}
 

@@ -175,7 +175,7 @@ class System:
         from specdyn.sam.plans import PLANS
 
         self.token = next(_TOKENS)
-        weakref.finalize(self, PLANS.forget, self.token)
+        weakref.finalize(self, PLANS.forget_collected, self.token)
 
     def __getstate__(self) -> dict:
         # the matrices only: modes and plans are rebuilt where they are needed

@@ -11,7 +11,7 @@ never refer back to the System. They live in one cache, `PLANS`, keyed by
 from __future__ import annotations
 
 import threading
-from collections import OrderedDict
+from collections import OrderedDict, deque
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass, fields
 from typing import Any
@@ -345,26 +345,36 @@ def first_order_plan(modes: FirstOrderModes, grid: Grid, interpolation: str):
 class PlanCache:
     """Plans by key, least recently used first out, at most `max_bytes` (the newest plan
     always stays). Thread-safe: look-ups and insertions under a lock; a plan is built
-    outside it (two threads may build the same plan; the first one stored is kept)."""
+    outside it (two threads may build the same plan; the first one stored is kept).
+
+    A System's finalizer forgets its plans (`forget_collected`) at any moment the garbage
+    collector runs, possibly in a thread that holds the lock (an allocation inside `get`):
+    it never waits for the lock; what it cannot drop at once is dropped at the next call.
+    """
 
     def __init__(self, max_bytes: int = PLAN_CACHE_BYTES) -> None:
         self.max_bytes = max_bytes
         self._lock = threading.Lock()
         self._plans: OrderedDict[tuple, tuple[Any, int]] = OrderedDict()
+        self._pending: deque[Hashable] = deque()  # owners collected while the lock was held
 
     def get(self, key: tuple, build: Callable[[], Any]) -> Any:
         with self._lock:
+            dropped = self._drop_pending()
             entry = self._plans.get(key)
             if entry is not None:
                 self._plans.move_to_end(key)
                 return entry[0]
+        del dropped
         plan = build()
+        size = nbytes(plan)
         evicted = []  # released after the lock: a plan may own a System, whose finalizer
-        with self._lock:  # calls `forget`
+        with self._lock:  # forgets its plans
+            evicted.extend(self._drop_pending())
             entry = self._plans.get(key)
             if entry is not None:
                 return entry[0]
-            self._plans[key] = (plan, nbytes(plan))
+            self._plans[key] = (plan, size)
             total = sum(size for _, size in self._plans.values())
             while total > self.max_bytes and len(self._plans) > 1:
                 _, old = self._plans.popitem(last=False)
@@ -376,17 +386,47 @@ class PlanCache:
     def forget(self, owner: Hashable) -> None:
         """Drop every plan whose key starts with `owner`."""
         with self._lock:
-            dropped = [self._plans.pop(key) for key in [k for k in self._plans if k[0] == owner]]
+            self._pending.append(owner)
+            dropped = self._drop_pending()
         del dropped  # outside the lock (see `get`)
+
+    def forget_collected(self, owner: Hashable) -> None:
+        """`forget` for a finalizer: drops the plans now if the lock is free, else at the
+        next call (the lock may be held by this very thread, which the collector
+        interrupted)."""
+        self._pending.append(owner)
+        if not self._lock.acquire(blocking=False):
+            return
+        try:
+            dropped = self._drop_pending()
+        finally:
+            self._lock.release()
+        del dropped
+
+    def _drop_pending(self) -> list:
+        """Under the lock: remove the plans of the pending owners; returns them, to be
+        released after the lock."""
+        dropped = []
+        while self._pending:
+            owner = self._pending.popleft()
+            for key in [k for k in self._plans if k[0] == owner]:
+                dropped.append(self._plans.pop(key))
+        return dropped
 
     @property
     def nbytes(self) -> int:
         with self._lock:
-            return sum(size for _, size in self._plans.values())
+            dropped = self._drop_pending()
+            total = sum(size for _, size in self._plans.values())
+        del dropped
+        return total
 
     def __len__(self) -> int:
         with self._lock:
-            return len(self._plans)
+            dropped = self._drop_pending()
+            count = len(self._plans)
+        del dropped
+        return count
 
 
 #: The one cache of plans: keys (system token, ...), see `plans_for`.
