@@ -10,13 +10,13 @@ worker threads spin after each product and, on a busy or shared machine, the cal
 waits for them (measured on a 2-core VM: a warm non-classical solve at 2^16 took 23 ms with
 OpenBLAS's two threads, 11 ms with one). Setting the library's thread count would change it
 for the whole process (the caller's products too), so instead such a product is made of
-blocks of columns small enough (`THREAD_FREE_SIZE` multiply-adds) that the library does each
-on the calling thread by itself (OpenBLAS from 65536 up only); only a product large enough
-for the threads to pay (`THREADED_SIZE`, a batch of records) is left to them. The blocks are strided parts
-of the arrays, passed with their leading dimensions to SciPy's BLAS (`scipy.linalg.cython_blas`,
-through ctypes): no copies. Products with many rows and a long inner dimension (bound by
-arithmetic) are left whole, threads and all. No thread pool is changed here or anywhere in
-specdyn.
+tiles small enough (`THREAD_FREE_SIZE` multiply-adds) that the library does each on the
+calling thread by itself (OpenBLAS starts its threads above 65536 only). The tiles are
+strided parts of the arrays, passed with their leading dimensions to SciPy's BLAS
+(`scipy.linalg.cython_blas`, through ctypes): no copies. A product large enough for the
+threads to pay (`THREADED_SIZE`, a batch of records) or bound by arithmetic (many rows and a
+long inner dimension) is left whole, threads and all. No thread pool is changed here or
+anywhere in specdyn.
 """
 
 from __future__ import annotations
