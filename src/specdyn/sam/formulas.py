@@ -30,6 +30,16 @@ def hermitian_weights(n_samples: int) -> NDArray[np.float64]:
     return weights
 
 
+def hermitian_sum(spectra: NDArray[np.complex128], n_samples: int) -> NDArray[np.complex128]:
+    """``spectra @ hermitian_weights(n_samples)`` over the last axis, as a contiguous sum
+    (twice the sum, less the bins that stand for themselves): no product, which a BLAS
+    library might hand to its threads. spectra (..., bins) -> (...)."""
+    total = 2.0 * spectra.sum(axis=-1) - spectra[..., 0]
+    if n_samples % 2 == 0:
+        total -= spectra[..., -1]
+    return total
+
+
 def geometric_dft(
     lam: NDArray[np.complex128], omega: NDArray[np.float64], dt: float, n_samples: int
 ) -> NDArray[np.complex128]:

@@ -13,6 +13,7 @@ import scipy.fft
 
 from specdyn._blas import gemm_into, matmul_new
 from specdyn._exact import expm_stack, foh_coefficients, group_steps
+from specdyn.sam.formulas import hermitian_sum
 from specdyn.sam.grid import Grid
 
 #: Bins x rows of the temporary of a projection done in place (`Spectrum.project_pair`).
@@ -93,23 +94,14 @@ class Spectrum:
 
         spectra (m, batch, bins) -> (batch, m); (2, m, batch, bins) -> (batch, m, 2).
         """
-        total = self._weighted_sum(spectra).real
-        return (total / self.n).reshape(spectra.shape[:-1]).T
+        total = hermitian_sum(spectra, self.n).real
+        return (total / self.n).T
 
     def complex_value_at_t0(self, spectra):
         """(1/N) sum_n w_n X_n over the rfft bins, complex: spectra (m, batch, bins) ->
         (batch, m). Its real part is `value_at_t0`; the complex sum is what a complex
         combination of these spectra (complex modes) needs before the real part is taken."""
-        return (self._weighted_sum(spectra) / self.n).reshape(spectra.shape[:-1]).T
-
-    def _weighted_sum(self, spectra):
-        """sum_n w_n X_n over the last axis (w_n = 2 but at bins 0 and, for an even N, N/2):
-        a contiguous sum, not a product (which the BLAS library might hand to its threads)."""
-        flat = spectra.reshape(-1, spectra.shape[-1])
-        total = 2.0 * flat.sum(axis=-1) - flat[:, 0]
-        if self.n % 2 == 0:
-            total -= flat[:, -1]
-        return total
+        return (hermitian_sum(spectra, self.n) / self.n).T
 
     def mean_force(self, projection):
         """The mean over the record of the modal forces ``projection @ f``: (batch, m)."""
