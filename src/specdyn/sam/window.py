@@ -310,7 +310,7 @@ class _Window:
                 for p in range(-2, 3):
                     pair[p + 2] += G_m * s_m[coarse] ** p
                 if off is not None:  # not periodic over the bands: this band's own part
-                    G_full = _upsampled(coarse, G_m, omega.size)
+                    G_full = _interpolate(omega[coarse], G_m, omega)
                     extra = _apply(G_full, self.model.off_grid_force(s_m, off)[:, None])[0]
                     spectrum += np.stack([extra, extra * s_m, extra * s_m**2])[:, None]
             sums += pair
@@ -319,13 +319,13 @@ class _Window:
             change = np.abs(pair).reshape(5, -1).max(axis=1)
             if count == 1:
                 first_change = np.maximum(change, np.finfo(float).tiny)
-                alias = _combine(_upsampled(coarse, pair, omega.size), parts)
+                alias = _combine(_interpolate(omega[coarse], pair, omega), parts)
                 first = np.abs(samples(alias)).max(axis=(1, 2, 3), initial=0.0)
             ratio = change / first_change
             sizes.append(first * np.array([ratio[q : q + 3].max() for q in range(3)]))
             if bands is None and count >= 2 and np.all(sizes[-1][:2] <= BAND_TOLERANCE * scale[:2]):
                 break
-        full = _upsampled(coarse, sums, omega.size)
+        full = _interpolate(omega[coarse], sums, omega)
         spectrum += _combine(full, parts)
         return samples(spectrum), _decay(sizes), count
 
@@ -464,32 +464,6 @@ def _interpolate(x, values, points):
     high *= weight
     high += low
     return high
-
-
-def _upsampled(coarse, values, bins):
-    """`_interpolate` from the bins `coarse` (every stride-th bin, and the last) to all
-    `bins`, the j-th bin of every interval at a time (no gathers)."""
-    if coarse.size == bins:
-        return values
-    stride = int(coarse[1] - coarse[0])
-    full = int(np.count_nonzero(np.diff(coarse) == stride))  # intervals of a whole stride
-    out = np.empty(values.shape[:-1] + (bins,), dtype=values.dtype)
-    low = values[..., :full]
-    step = values[..., 1 : full + 1] - low
-    head = out[..., : full * stride].reshape(values.shape[:-1] + (full, stride))
-    part = np.empty_like(low)
-    for j in range(stride):  # the j-th bin of every interval
-        np.multiply(step, j / stride, out=part)
-        np.add(part, low, out=head[..., j])
-    rest = bins - full * stride  # the last, shorter interval (and its end)
-    if rest:
-        start = values[..., full, None]
-        if full + 1 < coarse.size:
-            weight = np.arange(rest) / (coarse[full + 1] - coarse[full])
-            out[..., full * stride :] = start + (values[..., full + 1, None] - start) * weight
-        else:
-            out[..., full * stride :] = start
-    return out
 
 
 #: Alias bands: G exact on every INTERPOLATION_STRIDE-th bin (at most), linear between, if
