@@ -35,6 +35,7 @@ import scipy.fft
 import scipy.optimize
 
 from specdyn.loads import PiecewiseLinear, held_piecewise_linear
+from specdyn._blas import matmul_new
 from specdyn.memory import Maxwell, evaluate_terms
 from specdyn.sam.plans import PLANS
 from specdyn.system import System
@@ -271,62 +272,75 @@ class _Window:
         n_out, dt = self.n_out, self.dt
         period = n_pad * dt
         damp = np.exp(-sigma * dt * np.arange(n_out))
-        # P_A, P_B at s_n = sigma + i w_n (the same at every alias band: e^{-i m w_s tau_k} = 1)
+        bins = n_pad // 2 + 1
+        # P_A, P_B at s_n = sigma + i w_n (the same at every alias band: e^{-i m w_s tau_k} = 1),
+        # with zero bins after the last up to a whole number of the alias grid's segments
         spectra = [
-            scipy.fft.rfft(x * damp, n=n_pad, axis=-1, workers=self.workers)
+            _padded(scipy.fft.rfft(x * damp, n=n_pad, axis=-1, workers=self.workers))
             for x in (on_grid_a, on_grid_b)
         ]
-        omega = 2 * np.pi * np.arange(n_pad // 2 + 1) / period
+        omega = 2 * np.pi * np.arange(bins) / period
         omega_s = 2 * np.pi / dt
         grow = np.exp(sigma * dt * np.arange(n_out)) / dt
 
         def samples(spectrum):
-            x = scipy.fft.irfft(spectrum, n=n_pad, axis=-1, workers=self.workers)
+            x = scipy.fft.irfft(spectrum[..., :bins], n=n_pad, axis=-1, workers=self.workers)
             return x[..., :n_out] * grow
 
         # band 0 exactly (it holds the resonances)
         s = sigma + 1j * omega
         G = self.model.transfer(s)
-        B = self.model.load(s, spectra, off, self.u0, self.v0)
+        B = self.model.load(s, [x[..., :bins] for x in spectra], off, self.u0, self.v0)
         term = _apply(G, B)  # R(s) (batch, n, bins)
-        spectrum = np.stack([term, term * s, term * s**2])  # r, r', r''
+        spectrum = np.zeros((3,) + term.shape[:2] + spectra[0].shape[-1:], dtype=complex)
+        for q in range(3):  # r, r', r''
+            spectrum[q, ..., :bins] = term * s**q
         last = MAX_BANDS if bands is None else bands
         if last == 0:
             return samples(spectrum), np.zeros(3), 0
         # the alias bands: G is smooth there, so it is evaluated on a coarse grid of bins
         # (checked) and summed as S_p = sum_m G(s_m) s_m^p, p = -2..2, pair by pair until a
-        # pair adds nothing; then sum_m s_m^q G(s_m) B(s_m) = S_(q-1) (P_A - D0 u0)
-        # + S_(q-2) P_B + S_q M v0 (knots between samples: band by band, below)
-        coarse = self.model.alias_grid(sigma, omega, omega_s)
-        sums = np.zeros((5,) + G.shape[:2] + (coarse.size,), dtype=complex)
-        parts = self.model.load_parts(spectra, self.u0, self.v0, None)
+        # pair adds nothing; then sum_m s_m^q G(s_m) B(s_m) = S_(q+1) (P_A - D0 u0)
+        # + S_q P_B + S_(q+2) M v0 (knots between samples: band by band, below)
+        grid = self.model.alias_grid(sigma, period, bins, omega_s)
+        parts = self.model.load_parts(spectra, self.u0, self.v0)
+        sums = np.zeros((5,) + G.shape[:2] + grid.omega.shape, dtype=complex)
         sizes = [np.zeros(3)]
         count = 0
         for count in range(1, last + 1):
             pair = np.zeros_like(sums)
             for m in (count, -count):
-                s_m = sigma + 1j * (omega + m * omega_s)
-                G_m = self.model.transfer(s_m[coarse])
+                s_m = sigma + 1j * (grid.omega + m * omega_s)
+                G_m = self.model.transfer(s_m)
                 for p in range(-2, 3):
-                    pair[p + 2] += G_m * s_m[coarse] ** p
+                    pair[p + 2] += G_m * s_m**p
                 if off is not None:  # not periodic over the bands: this band's own part
-                    G_full = _interpolate(omega[coarse], G_m, omega)
-                    extra = _apply(G_full, self.model.off_grid_force(s_m, off)[:, None])[0]
-                    spectrum += np.stack([extra, extra * s_m, extra * s_m**2])[:, None]
+                    s_full = sigma + 1j * (omega + m * omega_s)
+                    G_full = grid.interpolate(G_m)[..., :bins]
+                    extra = _apply(G_full, self.model.off_grid_force(s_full, off)[:, None])[0]
+                    for q in range(3):
+                        spectrum[q, ..., :bins] += extra * s_full**q
             sums += pair
             # the pair's size in time: the first pair's, measured, times how much smaller
-            # this pair's sums are (for each of r, r', r'': the S_p that it uses)
+            # this pair's sums are (for each of r, r', r'': the S_p that it uses); the size
+            # of r'' counts only as a ratio (its fall-off), so it is not measured
+            # (a given number of pairs, for the check: sizes are not needed, nor measured)
             change = np.abs(pair).reshape(5, -1).max(axis=1)
             if count == 1:
                 first_change = np.maximum(change, np.finfo(float).tiny)
-                alias = _combine(_interpolate(omega[coarse], pair, omega), parts)
-                first = np.abs(samples(alias)).max(axis=(1, 2, 3), initial=0.0)
+                first = np.ones(3)
+                if bands is None:
+                    sums -= pair  # kept in `spectrum` from here on
+                    alias = grid.combine(pair, parts)
+                    grid.segmented(spectrum)[...] += alias
+                    measured = np.abs(samples(grid.joined(alias[:2])))
+                    first[:2] = measured.max(axis=(1, 2, 3), initial=0.0)
             ratio = change / first_change
             sizes.append(first * np.array([ratio[q : q + 3].max() for q in range(3)]))
             if bands is None and count >= 2 and np.all(sizes[-1][:2] <= BAND_TOLERANCE * scale[:2]):
                 break
-        full = _interpolate(omega[coarse], sums, omega)
-        spectrum += _combine(full, parts)
+        if count > 1 or bands is not None:
+            grid.segmented(spectrum)[...] += grid.combine(sums, parts)
         return samples(spectrum), _decay(sizes), count
 
 
@@ -340,18 +354,6 @@ def _decay(sizes):
     return np.where(np.isfinite(p), p, np.inf)
 
 
-def _combine(sums, weights):
-    """sum_m s_m^q G B for q = 0, 1, 2 from S_p (5, n, n, bins) and the load's parts
-    (P_A - D0 u0, P_B, M v0) (each (n, batch, bins)): (3, batch, n, bins)."""
-    jump, slope, velocity = weights
-    return np.stack(
-        [
-            _apply(sums[q + 1], jump) + _apply(sums[q], slope) + _apply(sums[q + 2], velocity)
-            for q in range(3)
-        ]
-    )
-
-
 def _apply(G, B):
     """G (n, n, bins) applied to B (n, batch, bins), bin by bin: (batch, n, bins)."""
     out = G[:, 0, None, :] * B[0][None]
@@ -361,35 +363,42 @@ def _apply(G, B):
 
 
 class _Model:
-    """D(s), the surrogate's D_s(s) and their difference E(s) = D(s) - D_s(s) at complex s."""
+    """D(s) and the surrogate's D_s(s) at complex s, each from its own coefficients:
+    ``D(s) = sum_k A_k phi_k(s)`` over the functions phi = (s^2, s, 1, g_j(s) of the system's
+    terms, then of the terms that the surrogate adds), assembled by one real product."""
 
     def __init__(self, system: System, base: System) -> None:
         M, C, K = system.dense("the dynamic stiffness")
         _, C_s, K_s = base.dense("the dynamic stiffness")
-        self.M, self.C, self.static = M, C_s, K_s
-        self.rational = list(base.memory)  # the system's rational terms, then the added ones
+        self.M, self.static = M, K_s
+        self.terms = list(system.memory)
         kept = sum(term.rational for term in system.memory)
-        self.added = self.rational[kept:]
-        self.other = [term for term in system.memory if not term.rational]
-        # the viscous parts of E, from the matrices themselves (no cancellation in s^2 M)
-        self.damping_difference, self.stiffness_difference = C - C_s, K - K_s
+        self.added = list(base.memory)[kept:]  # base: the system's rational terms, then these
+        n = M.shape[0]
+        zero = np.zeros((n, n))
+        exact = [M, C, K] + [term.stiffness for term in self.terms] + [zero] * len(self.added)
+        shared = [term.stiffness if term.rational else zero for term in self.terms]
+        approximate = [M, C_s, K_s] + shared + [term.stiffness for term in self.added]
+        # rows (D's n^2 entries, then D_s's), columns the functions phi
+        self.coefficients = np.stack(
+            [np.stack([x.ravel() for x in exact], 1), np.stack([x.ravel() for x in approximate], 1)]
+        ).reshape(2 * n * n, -1)
 
     def load(self, s, spectra, off, u0, v0):
         """B(s) = F(s) + M v0 - D(0) u0 / s on band 0: (n, batch, bins)."""
-        jump, slope, velocity = self.load_parts(spectra, u0, v0, None)
-        rhs = jump / s + slope / s**2 + velocity
+        (jump, slope), velocity = self.load_parts(spectra, u0, v0)
+        rhs = (jump / s + slope / s**2).transpose(1, 0, 2) + velocity[:, :, None]
         if off is not None:
             rhs = rhs + self.off_grid_force(s, off)[:, None]
         return rhs
 
-    def load_parts(self, spectra, u0, v0, bins):
+    def load_parts(self, spectra, u0, v0):
         """The parts of B(s) = (P_A - D0 u0) / s + P_B / s^2 + M v0 (+ knots between
-        samples) that are the same on every alias band: (P_A - D0 u0, P_B, M v0), each
-        (n, batch, bins) (at `bins` only when given)."""
-        p_a, p_b = (x if bins is None else x[..., bins] for x in spectra)
+        samples) that are the same on every alias band: (P_A - D0 u0, P_B) stacked
+        (2, batch, n, bins) and M v0 (n, batch)."""
+        p_a, p_b = spectra
         jump = p_a - (self.static @ u0.T).T[:, :, None]
-        velocity = np.broadcast_to((self.M @ v0.T).T[:, :, None], p_a.shape)
-        return jump.transpose(1, 0, 2), p_b.transpose(1, 0, 2), velocity.transpose(1, 0, 2)
+        return np.stack([jump, np.broadcast_to(p_b, jump.shape)]), self.M @ v0.T
 
     @staticmethod
     def off_grid_force(s, off):
@@ -398,23 +407,23 @@ class _Model:
         phase = np.exp(-np.outer(times, s))  # (knots, bins)
         return (jumps @ phase) / s + (turns @ phase) / s**2
 
-    def alias_grid(self, sigma, omega, omega_s):
-        """Bins on which G of the alias bands is evaluated: every stride-th (and the last),
-        the stride halved from INTERPOLATION_STRIDE until linear interpolation matches G at
-        the midpoints of bands +1 and -1 (the nearest to any resonance) to
-        INTERPOLATION_RTOL of its size."""
-        bins = omega.size
+    def alias_grid(self, sigma, period, bins, omega_s) -> _AliasGrid:
+        """The coarse grid on which G of the alias bands is evaluated: every stride-th bin,
+        the stride (a power of two) halved from INTERPOLATION_STRIDE until linear
+        interpolation matches G at the midpoints of bands +1 and -1 (the nearest to any
+        resonance) to INTERPOLATION_RTOL of its size."""
         # at least 16 coarse points on a band (a short record has few bins)
-        stride = min(INTERPOLATION_STRIDE, bins // 16)
+        stride = 1 << max(min(INTERPOLATION_STRIDE, bins // 16), 1).bit_length() - 1
         while stride > 1:
-            coarse = np.unique(np.append(np.arange(0, bins, stride), bins - 1))
-            middle = (coarse[:-1] + coarse[1:]) // 2
+            grid = _AliasGrid(stride, bins, period)
+            middle = grid.omega[:-1] + np.pi * stride / period
             good = True
             for m in (1, -1):
-                s = sigma + 1j * (omega + m * omega_s)
-                exact = self.transfer(s[coarse])
-                check, compliance = self.transfer_and_compliance(s[middle])
-                guess = _interpolate(omega[coarse], exact, omega[middle])
+                exact = self.transfer(sigma + 1j * (grid.omega + m * omega_s))
+                check, compliance = self.transfer_and_compliance(
+                    sigma + 1j * (middle + m * omega_s)
+                )
+                guess = 0.5 * (exact[..., :-1] + exact[..., 1:])
                 # G's size, and its round-off (eps |D^-1|: where D and D_s agree, G is that
                 # round-off only, which no grid resolves and which does not count)
                 size = np.abs(exact).max(initial=0.0)
@@ -422,18 +431,18 @@ class _Model:
                 allowed = INTERPOLATION_RTOL * size + noise
                 good &= bool(np.abs(guess - check).max(initial=0.0) <= allowed)
             if good:
-                return coarse
+                return grid
             stride //= 2
-        return np.arange(bins)
+        return _AliasGrid(1, bins, period)
 
-    def surrogate_stiffness(self, s):
-        """D_s(s), (n, n, bins) with the bins last."""
-        surrogate = (
-            self.M[:, :, None] * s**2 + self.C[:, :, None] * s + self.static[:, :, None] + 0j
-        )
-        for term, g in zip(self.rational, evaluate_terms(self.rational, s)):
-            surrogate += term.stiffness[:, :, None] * g
-        return surrogate
+    def stiffnesses(self, s):
+        """D(s) and D_s(s), (2, n, n, bins) with the bins last."""
+        phi = np.empty((self.coefficients.shape[1], s.size), dtype=complex)
+        phi[0], phi[1], phi[2] = s * s, s, 1.0
+        phi[3:] = evaluate_terms(self.terms, s) + [term.g(s) for term in self.added]
+        out = matmul_new(self.coefficients, phi, complex)
+        n = self.M.shape[0]
+        return out.reshape(2, n, n, s.size)
 
     def transfer(self, s):
         """G(s) = D(s)^-1 - D_s(s)^-1, (n, n, bins) with the bins last."""
@@ -441,29 +450,75 @@ class _Model:
 
     def transfer_and_compliance(self, s):
         """G(s) and D_s(s)^-1, each (n, n, bins)."""
-        surrogate = self.surrogate_stiffness(s)
-        E = self.damping_difference[:, :, None] * s + self.stiffness_difference[:, :, None] + 0j
-        for term, g in zip(self.other, evaluate_terms(self.other, s)):
-            E += term.stiffness[:, :, None] * g
-        for term in self.added:
-            E -= term.stiffness[:, :, None] * term.g(s)
+        exact, approximate = self.stiffnesses(s)
         # D^-1 - D_s^-1 directly: its round-off is eps |D^-1|, small against the response
-        # (which is what the remainder is added to) even where E is small
-        compliance = invert_batched(surrogate)
-        return invert_batched(surrogate + E) - compliance, compliance
+        # (which is what the remainder is added to) even where D and D_s are close
+        compliance = invert_batched(approximate)
+        transfer = invert_batched(exact)
+        transfer -= compliance
+        return transfer, compliance
 
 
-def _interpolate(x, values, points):
-    """Linear interpolation along the last axis of values (..., k) given at x (increasing)
-    to `points`: all entries at once."""
-    index = np.clip(np.searchsorted(x, points, side="right") - 1, 0, x.size - 2)
-    weight = (points - x[index]) / (x[index + 1] - x[index])
-    low = np.take(values, index, axis=-1)
-    high = np.take(values, index + 1, axis=-1)
-    high -= low
-    high *= weight
-    high += low
-    return high
+class _AliasGrid:
+    """Every `stride`-th bin (from 0 to past the last of `bins`) on which the alias bands' G
+    is evaluated, and linear interpolation between them, segment by segment: bin
+    ``k stride + j`` lies in segment k at the fraction ``j / stride`` of it."""
+
+    def __init__(self, stride: int, bins: int, period: float) -> None:
+        self.stride, self.bins = stride, bins
+        self.segments = -(-bins // stride)
+        self.omega = 2 * np.pi * stride * np.arange(self.segments + 1) / period
+        self.fraction = np.arange(stride) / stride
+
+    def segmented(self, spectrum):
+        """A view (..., segments, stride) of the bins of `spectrum` (..., bins after
+        padding) that the segments cover."""
+        return spectrum[..., : self.segments * self.stride].reshape(
+            spectrum.shape[:-1] + (self.segments, self.stride)
+        )
+
+    def joined(self, values):
+        """values (..., segments, stride) as (..., segments * stride)."""
+        return values.reshape(values.shape[:-2] + (-1,))
+
+    def interpolate(self, values):
+        """values (..., segments + 1) at the grid, interpolated to every bin of the
+        segments (..., segments * stride)."""
+        low = values[..., :-1, None]
+        full = (values[..., 1:, None] - low) * self.fraction + low
+        return full.reshape(values.shape[:-1] + (-1,))
+
+    def combine(self, sums, parts):
+        """sum_m s_m^q G(s_m) B(s_m) for q = 0, 1, 2, from the sums S_p (5, n, n, grid) at
+        the grid and the load's parts (`_Model.load_parts`): S_(q+1) (P_A - D0 u0) + S_q P_B
+        + S_(q+2) M v0, segment by segment (the sums at a segment's start, plus their change
+        over it times the fraction). A view (3, batch, n, segments, stride)."""
+        loads, velocity = parts  # (2, batch, n, bins after padding), (n, batch)
+        _, batch, n, _ = loads.shape
+        segments, stride = self.segments, self.stride
+        # at each grid point, rows (q, i) and columns (part, j): [S_(q+1) | S_q]
+        weights = np.concatenate([sums[1:4], sums[0:3]], axis=2).reshape(3 * n, 2 * n, -1)
+        weights = np.ascontiguousarray(weights.transpose(2, 0, 1))  # (grid, 3n, 2n)
+        columns = loads[..., : segments * stride].reshape(2, batch, n, segments, stride)
+        columns = columns.transpose(3, 0, 2, 1, 4).reshape(segments, 2 * n, batch * stride)
+        steady = np.einsum("qijk,jb->kqib", sums[2:5], velocity).reshape(-1, 3 * n, batch)
+        start = weights[:-1] @ columns  # (segments, 3n, batch stride)
+        out = (np.diff(weights, axis=0) @ columns).reshape(segments, 3 * n, batch, stride)
+        out += np.diff(steady, axis=0)[..., None]
+        out *= self.fraction
+        out += start.reshape(out.shape)
+        out += steady[:-1, ..., None]
+        return out.reshape(segments, 3, n, batch, stride).transpose(1, 3, 2, 0, 4)
+
+
+def _padded(spectrum):
+    """`spectrum` with zero bins after its last, up to a multiple of INTERPOLATION_STRIDE
+    (so a whole number of any alias grid's segments)."""
+    bins = spectrum.shape[-1]
+    size = -(-bins // INTERPOLATION_STRIDE) * INTERPOLATION_STRIDE
+    out = np.zeros(spectrum.shape[:-1] + (size,), dtype=complex)
+    out[..., :bins] = spectrum
+    return out
 
 
 #: Alias bands: G exact on every INTERPOLATION_STRIDE-th bin (at most), linear between, if
@@ -482,17 +537,18 @@ def invert_batched(A):
         return 1.0 / A
     if n == 2:
         (a, b), (c, d) = A
-        det = a * d - b * c
-        return np.array([[d, -b], [-c, a]]) / det
+        out = np.array([[d, -b], [-c, a]])
+        out *= 1.0 / (a * d - b * c)
+        return out
     if n == 3:
         (a, b, c), (d, e, f), (g, h, i) = A
-        co = np.array(
+        out = np.array(
             [
                 [e * i - f * h, c * h - b * i, b * f - c * e],
                 [f * g - d * i, a * i - c * g, c * d - a * f],
                 [d * h - e * g, b * g - a * h, a * e - b * d],
             ]
         )
-        det = a * co[0, 0] + b * co[1, 0] + c * co[2, 0]
-        return co / det
+        out *= 1.0 / (a * out[0, 0] + b * out[1, 0] + c * out[2, 0])
+        return out
     return np.moveaxis(np.linalg.inv(np.moveaxis(A, -1, 0)), 0, -1)
