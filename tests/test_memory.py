@@ -140,6 +140,119 @@ def test_fractional_sdof_against_talbot(alpha):
     assert error <= res.info["error_estimate"]
 
 
+def test_fractional_two_dof_u_v_a_against_talbot():
+    """u, v and a of a 2-dof system with a fractional term (not proportional to K) under a
+    first-order hold of random samples, non-zero relaxed ICs: against Talbot on
+    U(s) = D^-1 [F(s) + M v0 - D(0) u0 / s] + u0 / s, sU - u0 and s^2 U - s u0 - v0."""
+    mass = np.diag([2.0, 1.0])
+    damping = np.array([[0.6, -0.2], [-0.2, 0.4]])
+    stiffness = np.array([[300.0, -100.0], [-100.0, 150.0]])
+    pattern = np.array([[40.0, 0.0], [0.0, 10.0]])
+    tau, alpha = 0.05, 0.5
+    u0, v0 = np.array([0.01, -0.005]), np.array([0.0, 0.2])
+    t = 0.02 * np.arange(64)
+    f = np.random.default_rng(11).standard_normal((2, t.size)) * 5.0
+    system = sd.System(mass, damping, stiffness, memory=[sd.Fractional(pattern, tau, alpha)])
+    res = sd.solve(system, t, f, u0, v0, interpolation="foh")
+    mp.mp.dps = 40
+    slopes = np.diff(f, axis=1) / 0.02  # foh: the last value holds after the record
+    turns = np.diff(np.concatenate([slopes, np.zeros((2, 1))], axis=1), axis=1)
+
+    def transform(s, dof, order, at):
+        # knots after `at` do not act before it (and their e^{-s t_k} would spoil Talbot's
+        # contour in the left half-plane)
+        after = [k for k in range(t.size - 1) if t[k + 1] < at]
+        D = [
+            [
+                mass[i, j] * s**2
+                + damping[i, j] * s
+                + stiffness[i, j]
+                + pattern[i, j] * (s * tau) ** alpha
+                for j in range(2)
+            ]
+            for i in range(2)
+        ]
+        F = [
+            f[i, 0] / s
+            + slopes[i, 0] / s**2
+            + sum(turns[i, k] * mp.exp(-s * t[k + 1]) for k in after) / s**2
+            for i in range(2)
+        ]
+        D0u0 = stiffness @ u0
+        B = [F[i] + (mass @ v0)[i] - D0u0[i] / s for i in range(2)]
+        det = D[0][0] * D[1][1] - D[0][1] * D[1][0]
+        U = [(D[1][1] * B[0] - D[0][1] * B[1]) / det, (D[0][0] * B[1] - D[1][0] * B[0]) / det]
+        U = U[dof] + u0[dof] / s
+        return [U, s * U - u0[dof], s**2 * U - s * u0[dof] - v0[dof]][order]
+
+    pick = np.array([3, 17, 40, 63])
+    for order, name in enumerate("uva"):
+        ours = getattr(res, name)
+        for dof in range(2):
+            ref = [
+                float(
+                    mp.invertlaplace(
+                        lambda s, x=x, d=dof, q=order: transform(s, d, q, x),
+                        float(x),
+                        method="talbot",
+                    )
+                )
+                for x in t[pick]
+            ]
+            scale = np.abs(ours[dof]).max()
+            assert np.abs(ours[dof, pick] - ref).max() <= 1e-6 * scale, (name, dof)
+            if name == "u":
+                assert np.abs(ours[dof, pick] - ref).max() <= res.info["error_estimate"]
+
+
+def test_invert_batched_against_numpy():
+    from specdyn.sam.window import invert_batched
+
+    rng = np.random.default_rng(2)
+    for n in (1, 2, 3, 4):
+        A = rng.standard_normal((n, n, 50)) + 1j * rng.standard_normal((n, n, 50))
+        cases = [(A, False), (A + A.transpose(1, 0, 2), True)]
+        for matrices, symmetric in cases:
+            ours = invert_batched(matrices, symmetric)
+            ref = np.linalg.inv(np.moveaxis(matrices, -1, 0))
+            assert np.allclose(np.moveaxis(ours, -1, 0), ref, rtol=1e-12, atol=0.0)
+
+
+@pytest.mark.parametrize("stride, bins", [(1, 40), (4, 37), (8, 129), (32, 1000)])
+def test_alias_grid_combine_against_entrywise_interpolation(stride, bins):
+    """The segment-by-segment combination equals the sums interpolated entry by entry
+    (np.interp on the real and imaginary parts) and applied bin by bin."""
+    from specdyn.sam.window import _AliasGrid
+
+    rng = np.random.default_rng(stride)
+    n, batch = 2, 3
+    grid = _AliasGrid(stride, bins, period=2.0)
+    size = grid.segments * stride
+    sums = rng.standard_normal((5, n, n, grid.segments + 1)) * (1 + 1j)
+    sums += 1j * rng.standard_normal(sums.shape)
+    loads = rng.standard_normal((2, batch, n, size + 5)) + 1j * rng.standard_normal(
+        (2, batch, n, size + 5)
+    )
+    velocity = rng.standard_normal((n, batch))
+    ours = grid.joined(grid.combine(sums, (loads, velocity)))
+    omega = 2 * np.pi * np.arange(size) / 2.0
+
+    def at_bins(values):
+        return np.interp(omega, grid.omega, values.real) + 1j * np.interp(
+            omega, grid.omega, values.imag
+        )
+
+    S = np.array([[[at_bins(sums[p, i, j]) for j in range(n)] for i in range(n)] for p in range(5)])
+    for q in range(3):
+        for b in range(batch):
+            ref = (
+                np.einsum("ijk,jk->ik", S[q + 1], loads[0, b, :, :size])
+                + np.einsum("ijk,jk->ik", S[q], loads[1, b, :, :size])
+                + np.einsum("ijk,j->ik", S[q + 2], velocity[:, b])
+            )
+            assert np.allclose(ours[q, b], ref, rtol=1e-13, atol=1e-13)
+
+
 def test_frf_and_dynamic_stiffness_against_hand_built_matrices():
     tau, alpha = 0.05, 0.4
     Kf = 300.0 * np.eye(3)

@@ -25,7 +25,11 @@ or an exact piecewise-linear load; after the record the last value holds), at co
 ``info["error_estimate"]`` (in u's units; ``info["error_estimates"]`` for u, v and a) comes
 from a second evaluation with another sigma, a longer period and more alias bands: their
 difference, extrapolated over the bands left out (from how fast the last ones fell off), times
-a safety factor.
+a safety factor, plus the window's own round-off (eps |u| grown by exp(sigma t) to the end).
+
+Band 0 is evaluated in blocks of bins that stay in the cache; the alias bands' sums, smooth
+there, on a coarse grid of bins, and applied to the load segment by segment of that grid
+(`_AliasGrid`), never interpolated to every bin as matrices.
 """
 
 from __future__ import annotations
@@ -34,8 +38,8 @@ import numpy as np
 import scipy.fft
 import scipy.optimize
 
-from specdyn.loads import PiecewiseLinear, held_piecewise_linear
 from specdyn._blas import matmul_new
+from specdyn.loads import PiecewiseLinear, held_piecewise_linear
 from specdyn.memory import Maxwell, evaluate_terms
 from specdyn.sam.plans import PLANS
 from specdyn.system import System
@@ -74,7 +78,7 @@ def surrogate(system: System, dt: float) -> System:
     records sampled at `dt`; kept in the plan cache with the system's plans.
 
     Each non-rational term ``g K_j`` becomes its static share ``g(0) K_j``, plus the
-    dashpot and Maxwell term nearest to ``g - g(0)`` at the frequencies of the alias bands
+    dashpot and Maxwell terms nearest to ``g - g(0)`` at the frequencies of the alias bands
     (`_high_frequency_terms`): the smaller the remainder there, the faster its alias bands
     fall off (a Maxwell term given as a general g leaves none).
     """
@@ -89,54 +93,63 @@ def surrogate(system: System, dt: float) -> System:
                 continue
             static += term.g0 * term.stiffness
             try:
-                dashpot, share, tau = _high_frequency_terms(term, dt)
+                dashpot, branches = _high_frequency_terms(term, dt)
             except ValueError as exc:
                 raise ValueError(f"`memory[{j}]`: {exc}") from None
             damping += dashpot * term.stiffness
-            if share > 0:
-                terms.append(Maxwell(share * term.stiffness, tau))
+            terms += [Maxwell(share * term.stiffness, tau) for share, tau in branches]
         return System(M, damping, static, memory=terms)
 
     return PLANS.get((system.token, dt, "surrogate"), build)
 
 
 def _high_frequency_terms(term, dt):
-    """(c, k, tau): the dashpot c >= 0 and Maxwell term k s tau / (1 + s tau), k >= 0, that
-    added to g(0) come nearest to g over the frequencies of the alias bands, w in
-    [1/2, 16] w_s (w_s = 2 pi / dt), if they fit g - g(0) there within FIT_RTOL (else
-    zeros).
+    """(c, [(k, tau), ...]): the dashpot c >= 0 and Maxwell terms k s tau / (1 + s tau),
+    k >= 0, that added to g(0) come nearest to g over the frequencies of the alias bands,
+    w in [1/2, 16] w_s (w_s = 2 pi / dt), if they fit g - g(0) there within FIT_RTOL (else
+    none).
 
-    For each tau (a scan over 10^-3..10^3 dt, then refined) c and k are a non-negative
-    least-squares fit of g - g(0); a Maxwell term is fitted exactly (then the remainder
-    vanishes), and a term that tends to a spring or a dashpot keeps the surrogate's
-    instantaneous response, so that the remainder starts smoothly from rest.
+    Two non-negative least-squares fits of g - g(0), the nearer kept: a dashpot and one
+    Maxwell term, its tau scanned over 10^-3..10^3 dt and refined (a Maxwell term given as
+    a general g is fitted exactly, and then the remainder vanishes), and a dashpot and
+    Maxwell terms on FIT_TERMS fixed tau over the bands (a smooth g such as a fractional
+    power: the smaller the remainder on the bands, the fewer bands it needs). A term that
+    tends to a spring or a dashpot keeps the surrogate's instantaneous response, so that
+    the remainder starts smoothly from rest.
     """
-    s = 1j * (2 * np.pi / dt) * np.geomspace(0.5, 16.0, 13)
+    omega_s = 2 * np.pi / dt
+    s = 1j * omega_s * np.geomspace(0.5, 16.0, 4 * FIT_TERMS)
     target = term.g(s) - term.g0
     rhs = np.concatenate([target.real, target.imag])
 
-    def fit(log_tau):
-        tau = np.exp(log_tau)
-        relax = s * tau / (1 + s * tau)
-        design = np.column_stack([np.concatenate([x.real, x.imag]) for x in (s, relax)])
-        (c, k), residual = scipy.optimize.nnls(design, rhs)
-        return residual, c, k, tau
+    def fit(taus):
+        columns = [s] + [s * tau / (1 + s * tau) for tau in taus]
+        design = np.column_stack([np.concatenate([x.real, x.imag]) for x in columns])
+        weights, residual = scipy.optimize.nnls(design, rhs)
+        return residual, weights[0], [(k, tau) for k, tau in zip(weights[1:], taus) if k > 0]
 
-    scan = [fit(x) for x in np.log(dt) + np.linspace(-3, 3, 37) * np.log(10.0)]
+    def single(log_tau):
+        return fit([np.exp(log_tau)])
+
+    grid = np.log(dt) + np.linspace(-3, 3, 37) * np.log(10.0)
+    scan = [single(x) for x in grid]
     best = min(range(len(scan)), key=lambda i: scan[i][0])
-    low, high = scan[max(best - 1, 0)], scan[min(best + 1, len(scan) - 1)]
     refined = scipy.optimize.minimize_scalar(
-        lambda x: fit(x)[0], bounds=(np.log(low[3]), np.log(high[3])), method="bounded"
+        lambda x: single(x)[0],
+        bounds=(grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)]),
+        method="bounded",
     )
-    residual, c, k, tau = min(scan[best], fit(refined.x), key=lambda r: r[0])
+    several = fit(1.0 / (omega_s * np.geomspace(1 / 8, 64, FIT_TERMS)))
+    residual, c, branches = min(scan[best], single(refined.x), several, key=lambda r: r[0])
     if residual > FIT_RTOL * np.linalg.norm(rhs):
-        return 0.0, 0.0, dt  # no such form there (e.g. a fractional power): g(0) alone
-    return float(c), float(k), float(tau)
+        return 0.0, []  # no such form there: g(0) alone
+    return float(c), [(float(k), float(tau)) for k, tau in branches]
 
 
-#: The dashpot and Maxwell term are kept when they fit g - g(0) on the alias bands within
-#: this fraction (else the remainder would not start smoothly: a fractional power).
+#: The dashpot and Maxwell terms are kept when they fit g - g(0) on the alias bands within
+#: this fraction; the fixed taus of the second fit, log-spaced over [1/8, 64] w_s.
 FIT_RTOL = 1e-2
+FIT_TERMS = 10
 
 
 def solve_window(
@@ -165,12 +178,7 @@ def solve_window(
     remainder, decay, bands = window.remainder(sigma, n_pad, scale)
     # the check: a longer period, another sigma and more alias bands
     longer = scipy.fft.next_fast_len(int(np.ceil(CHECK_PAD * n_pad)), real=True)
-    check, *_ = window.remainder(
-        CHECK_SIGMA * sigma,
-        longer,
-        scale,
-        bands=bands + _extra(bands),
-    )
+    check, *_ = window.remainder(CHECK_SIGMA * sigma, longer, scale, bands=bands + _extra(bands))
     out = slice(None) if dofs is None else np.asarray(dofs)
     u, v, a = (
         x.reshape((-1,) + x.shape[-2:]) + r[:, out]
@@ -183,7 +191,9 @@ def solve_window(
     # 1 - (B / (B + extra))^(p - 1) (Richardson's extrapolation)
     exponent = np.clip(decay - 1.0, 0.5, 8.0)
     part = (bands / (bands + _extra(bands))) ** exponent if bands else np.zeros(3)
-    estimate = CHECK_SAFETY * sigma_error / (1.0 - part)
+    # plus the round-off of the window itself: eps |u| grown by exp(sigma t) to the end
+    roundoff = np.finfo(float).eps * np.exp(sigma * dt * (n_out - 1)) * scale
+    estimate = CHECK_SAFETY * sigma_error / (1.0 - part) + roundoff
     info = {
         "error_estimate": float(estimate[0]),
         "error_estimates": {
@@ -275,10 +285,7 @@ class _Window:
         bins = n_pad // 2 + 1
         # P_A, P_B at s_n = sigma + i w_n (the same at every alias band: e^{-i m w_s tau_k} = 1),
         # with zero bins after the last up to a whole number of the alias grid's segments
-        spectra = [
-            _padded(scipy.fft.rfft(x * damp, n=n_pad, axis=-1, workers=self.workers))
-            for x in (on_grid_a, on_grid_b)
-        ]
+        spectra = [_padded_rfft(x * damp, n_pad, self.workers) for x in (on_grid_a, on_grid_b)]
         omega = 2 * np.pi * np.arange(bins) / period
         omega_s = 2 * np.pi / dt
         grow = np.exp(sigma * dt * np.arange(n_out)) / dt
@@ -287,14 +294,17 @@ class _Window:
             x = scipy.fft.irfft(spectrum[..., :bins], n=n_pad, axis=-1, workers=self.workers)
             return x[..., :n_out] * grow
 
-        # band 0 exactly (it holds the resonances)
-        s = sigma + 1j * omega
-        G = self.model.transfer(s)
-        B = self.model.load(s, [x[..., :bins] for x in spectra], off, self.u0, self.v0)
-        term = _apply(G, B)  # R(s) (batch, n, bins)
-        spectrum = np.zeros((3,) + term.shape[:2] + spectra[0].shape[-1:], dtype=complex)
-        for q in range(3):  # r, r', r''
-            spectrum[q, ..., :bins] = term * s**q
+        # band 0 exactly (it holds the resonances), in blocks of bins that stay in cache
+        n = self.model.M.shape[0]
+        spectrum = np.zeros((3,) + spectra[0].shape, dtype=complex)
+        for start in range(0, bins, BLOCK):
+            block = slice(start, min(start + BLOCK, bins))
+            s = sigma + 1j * omega[block]
+            G = self.model.transfer(s)
+            B = self.model.load(s, [x[..., block] for x in spectra], off, self.u0, self.v0)
+            term = _apply(G, B)  # R(s) (batch, n, block)
+            for q in range(3):  # r, r', r''
+                spectrum[q, ..., block] = term * s**q
         last = MAX_BANDS if bands is None else bands
         if last == 0:
             return samples(spectrum), np.zeros(3), 0
@@ -304,7 +314,7 @@ class _Window:
         # + S_q P_B + S_(q+2) M v0 (knots between samples: band by band, below)
         grid = self.model.alias_grid(sigma, period, bins, omega_s)
         parts = self.model.load_parts(spectra, self.u0, self.v0)
-        sums = np.zeros((5,) + G.shape[:2] + grid.omega.shape, dtype=complex)
+        sums = np.zeros((5, n, n) + grid.omega.shape, dtype=complex)
         sizes = [np.zeros(3)]
         count = 0
         for count in range(1, last + 1):
@@ -320,21 +330,21 @@ class _Window:
                     extra = _apply(G_full, self.model.off_grid_force(s_full, off)[:, None])[0]
                     for q in range(3):
                         spectrum[q, ..., :bins] += extra * s_full**q
-            sums += pair
             # the pair's size in time: the first pair's, measured, times how much smaller
             # this pair's sums are (for each of r, r', r'': the S_p that it uses); the size
-            # of r'' counts only as a ratio (its fall-off), so it is not measured
-            # (a given number of pairs, for the check: sizes are not needed, nor measured)
+            # of r'' counts only as a ratio (its fall-off), so it is not measured; nor are
+            # the sizes when the number of pairs is given (the check)
             change = np.abs(pair).reshape(5, -1).max(axis=1)
             if count == 1:
                 first_change = np.maximum(change, np.finfo(float).tiny)
                 first = np.ones(3)
-                if bands is None:
-                    sums -= pair  # kept in `spectrum` from here on
-                    alias = grid.combine(pair, parts)
-                    grid.segmented(spectrum)[...] += alias
-                    measured = np.abs(samples(grid.joined(alias[:2])))
-                    first[:2] = measured.max(axis=(1, 2, 3), initial=0.0)
+            if count == 1 and bands is None:  # into the spectrum at once, and measured
+                alias = grid.combine(pair, parts)
+                grid.segmented(spectrum)[...] += alias
+                measured = np.abs(samples(grid.joined(alias[:2])))
+                first[:2] = measured.max(axis=(1, 2, 3), initial=0.0)
+            else:
+                sums += pair
             ratio = change / first_change
             sizes.append(first * np.array([ratio[q : q + 3].max() for q in range(3)]))
             if bands is None and count >= 2 and np.all(sizes[-1][:2] <= BAND_TOLERANCE * scale[:2]):
@@ -379,6 +389,8 @@ class _Model:
         exact = [M, C, K] + [term.stiffness for term in self.terms] + [zero] * len(self.added)
         shared = [term.stiffness if term.rational else zero for term in self.terms]
         approximate = [M, C_s, K_s] + shared + [term.stiffness for term in self.added]
+        #: D and D_s exactly symmetric (M, C, K and every term's matrix): their inverses too
+        self.symmetric = all(np.array_equal(x, x.T) for x in exact + approximate)
         # rows (D's n^2 entries, then D_s's), columns the functions phi
         self.coefficients = np.stack(
             [np.stack([x.ravel() for x in exact], 1), np.stack([x.ravel() for x in approximate], 1)]
@@ -387,7 +399,11 @@ class _Model:
     def load(self, s, spectra, off, u0, v0):
         """B(s) = F(s) + M v0 - D(0) u0 / s on band 0: (n, batch, bins)."""
         (jump, slope), velocity = self.load_parts(spectra, u0, v0)
-        rhs = (jump / s + slope / s**2).transpose(1, 0, 2) + velocity[:, :, None]
+        inverse = 1.0 / s
+        rhs = slope * inverse
+        rhs += jump
+        rhs *= inverse
+        rhs = rhs.transpose(1, 0, 2) + velocity[:, :, None]
         if off is not None:
             rhs = rhs + self.off_grid_force(s, off)[:, None]
         return rhs
@@ -453,8 +469,8 @@ class _Model:
         exact, approximate = self.stiffnesses(s)
         # D^-1 - D_s^-1 directly: its round-off is eps |D^-1|, small against the response
         # (which is what the remainder is added to) even where D and D_s are close
-        compliance = invert_batched(approximate)
-        transfer = invert_batched(exact)
+        compliance = invert_batched(approximate, self.symmetric)
+        transfer = invert_batched(exact, self.symmetric)
         transfer -= compliance
         return transfer, compliance
 
@@ -511,13 +527,18 @@ class _AliasGrid:
         return out.reshape(segments, 3, n, batch, stride).transpose(1, 3, 2, 0, 4)
 
 
-def _padded(spectrum):
-    """`spectrum` with zero bins after its last, up to a multiple of INTERPOLATION_STRIDE
-    (so a whole number of any alias grid's segments)."""
-    bins = spectrum.shape[-1]
+def _padded_rfft(x, n_pad, workers):
+    """The rfft of x (..., n) zero-padded to n_pad, with zero bins after its last up to a
+    multiple of INTERPOLATION_STRIDE (so a whole number of any alias grid's segments); no
+    transform where x is zero after its first sample (a jump at t0 only: the same at
+    every bin)."""
+    bins = n_pad // 2 + 1
     size = -(-bins // INTERPOLATION_STRIDE) * INTERPOLATION_STRIDE
-    out = np.zeros(spectrum.shape[:-1] + (size,), dtype=complex)
-    out[..., :bins] = spectrum
+    out = np.zeros(x.shape[:-1] + (size,), dtype=complex)
+    if x[..., 1:].any():
+        out[..., :bins] = scipy.fft.rfft(x, n=n_pad, axis=-1, workers=workers)
+    else:
+        out[..., :bins] = x[..., :1]
     return out
 
 
@@ -525,30 +546,58 @@ def _padded(spectrum):
 #: that matches G at the midpoints to INTERPOLATION_RTOL of its size.
 INTERPOLATION_STRIDE = 32
 INTERPOLATION_RTOL = 1e-6
+#: Band 0 is evaluated in blocks of this many bins (its temporaries stay in the cache).
+BLOCK = 2048
 #: The round-off of G = D^-1 - D_s^-1, relative to |D_s^-1|.
 ROUNDOFF = 1e-13
 
 
-def invert_batched(A):
-    """Inverses of matrices A (n, n, k), k of them: closed forms (cofactors) for n <= 3,
+def invert_batched(A, symmetric=False):
+    """Inverses of matrices A (n, n, k), k of them: closed forms (cofactors) for n <= 3
+    (written into one output array; for a `symmetric` A from its upper triangle only),
     else LAPACK."""
     n = A.shape[0]
     if n == 1:
         return 1.0 / A
+    if n > 3:
+        return np.moveaxis(np.linalg.inv(np.moveaxis(A, -1, 0)), 0, -1)
+    out = np.empty_like(A)
+    work = np.empty_like(A[0, 0])
+
+    def cofactor(target, p, q, r, t):  # target = p q - r t
+        np.multiply(p, q, out=target)
+        np.multiply(r, t, out=work)
+        target -= work
+
     if n == 2:
         (a, b), (c, d) = A
-        out = np.array([[d, -b], [-c, a]])
-        out *= 1.0 / (a * d - b * c)
-        return out
-    if n == 3:
+        out[0, 0], out[1, 1] = d, a
+        np.negative(b, out=out[0, 1])
+        np.negative(c, out=out[1, 0])
+        det = a * d
+        np.multiply(b, c, out=work)
+        det -= work
+    else:
         (a, b, c), (d, e, f), (g, h, i) = A
-        out = np.array(
-            [
-                [e * i - f * h, c * h - b * i, b * f - c * e],
-                [f * g - d * i, a * i - c * g, c * d - a * f],
-                [d * h - e * g, b * g - a * h, a * e - b * d],
-            ]
-        )
-        out *= 1.0 / (a * out[0, 0] + b * out[1, 0] + c * out[2, 0])
-        return out
-    return np.moveaxis(np.linalg.inv(np.moveaxis(A, -1, 0)), 0, -1)
+        if symmetric:  # d = b, g = c, h = f
+            d, g, h = b, c, f
+        cofactor(out[0, 0], e, i, f, h)
+        cofactor(out[0, 1], c, h, b, i)
+        cofactor(out[0, 2], b, f, c, e)
+        cofactor(out[1, 1], a, i, c, g)
+        cofactor(out[1, 2], c, d, a, f)
+        cofactor(out[2, 2], a, e, b, d)
+        if symmetric:
+            out[1, 0], out[2, 0], out[2, 1] = out[0, 1], out[0, 2], out[1, 2]
+        else:
+            cofactor(out[1, 0], f, g, d, i)
+            cofactor(out[2, 0], d, h, e, g)
+            cofactor(out[2, 1], b, g, a, h)
+        det = a * out[0, 0]
+        np.multiply(b, out[1, 0], out=work)
+        det += work
+        np.multiply(c, out[2, 0], out=work)
+        det += work
+    np.reciprocal(det, out=det)
+    out *= det
+    return out
