@@ -218,17 +218,18 @@ def test_invert_batched_against_numpy():
             assert np.allclose(np.moveaxis(ours, -1, 0), ref, rtol=1e-12, atol=0.0)
 
 
-@pytest.mark.parametrize("stride, bins", [(1, 40), (4, 37), (8, 129), (32, 1000)])
+@pytest.mark.parametrize("stride, bins", [(1, 40), (4, 37), (8, 129), (128, 1000)])
 def test_alias_grid_combine_against_entrywise_interpolation(stride, bins):
-    """The segment-by-segment combination equals the sums interpolated entry by entry
-    (np.interp on the real and imaginary parts) and applied bin by bin."""
+    """The segment-by-segment combination equals the sums interpolated entry by entry (at
+    each bin the cubic through the four nearest grid points, by np.polyfit) and applied bin
+    by bin; the grid's interpolation reproduces a cubic exactly."""
     from specdyn.sam.window import _AliasGrid
 
     rng = np.random.default_rng(stride)
     n, batch = 2, 3
     grid = _AliasGrid(stride, bins, period=2.0)
     size = grid.segments * stride
-    sums = rng.standard_normal((5, n, n, grid.segments + 1)) * (1 + 1j)
+    sums = rng.standard_normal((5, n, n, grid.omega.size)) * (1 + 1j)
     sums += 1j * rng.standard_normal(sums.shape)
     loads = rng.standard_normal((2, batch, n, size + 5)) + 1j * rng.standard_normal(
         (2, batch, n, size + 5)
@@ -236,11 +237,17 @@ def test_alias_grid_combine_against_entrywise_interpolation(stride, bins):
     velocity = rng.standard_normal((n, batch))
     ours = grid.joined(grid.combine(sums, (loads, velocity)))
     omega = 2 * np.pi * np.arange(size) / 2.0
+    segment = np.arange(size) // stride  # grid points segment .. segment + 3 around each bin
 
     def at_bins(values):
-        return np.interp(omega, grid.omega, values.real) + 1j * np.interp(
-            omega, grid.omega, values.imag
-        )
+        out = np.empty(size, dtype=complex)
+        for k in np.unique(segment):
+            x, y = grid.omega[k : k + 4], values[k : k + 4]
+            here = segment == k
+            out[here] = np.polyval(np.polyfit(x, y.real, 3), omega[here]) + 1j * np.polyval(
+                np.polyfit(x, y.imag, 3), omega[here]
+            )
+        return out
 
     S = np.array([[[at_bins(sums[p, i, j]) for j in range(n)] for i in range(n)] for p in range(5)])
     for q in range(3):
@@ -250,7 +257,9 @@ def test_alias_grid_combine_against_entrywise_interpolation(stride, bins):
                 + np.einsum("ijk,jk->ik", S[q], loads[1, b, :, :size])
                 + np.einsum("ijk,j->ik", S[q + 2], velocity[:, b])
             )
-            assert np.allclose(ours[q, b], ref, rtol=1e-13, atol=1e-13)
+            assert np.allclose(ours[q, b], ref, rtol=1e-9, atol=1e-9)
+    cubic = 1.0 + grid.omega * (0.5 - 0.1j) - 0.2 * grid.omega**3
+    assert np.allclose(grid.interpolate(cubic), 1.0 + omega * (0.5 - 0.1j) - 0.2 * omega**3)
 
 
 def test_frf_and_dynamic_stiffness_against_hand_built_matrices():

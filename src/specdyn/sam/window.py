@@ -40,7 +40,7 @@ import scipy.optimize
 
 from specdyn._blas import matmul_new
 from specdyn.loads import PiecewiseLinear, held_piecewise_linear
-from specdyn.memory import Maxwell, evaluate_terms
+from specdyn.memory import MemoryTerm, evaluate_terms
 from specdyn.sam.plans import PLANS
 from specdyn.system import System
 
@@ -97,10 +97,32 @@ def surrogate(system: System, dt: float) -> System:
             except ValueError as exc:
                 raise ValueError(f"`memory[{j}]`: {exc}") from None
             damping += dashpot * term.stiffness
-            terms += [Maxwell(share * term.stiffness, tau) for share, tau in branches]
+            if branches:
+                terms.append(_Branches(term.stiffness, branches))
         return System(M, damping, static, memory=terms)
 
     return PLANS.get((system.token, dt, "surrogate"), build)
+
+
+class _Branches(MemoryTerm):
+    """Maxwell branches on one matrix, ``g(s) = sum_b k_b s tau_b / (1 + s tau_b)``: the
+    rational part of the surrogate for one non-rational term (one function of s for all its
+    branches, where as Maxwell terms they would be one each)."""
+
+    kind = "surrogate branches"
+    rational = True
+
+    def __init__(self, stiffness, branches: list[tuple[float, float]]) -> None:
+        super().__init__(stiffness)
+        self.weights = np.array([k for k, _ in branches])
+        self.taus = np.array([tau for _, tau in branches])
+
+    def g(self, s):
+        st = np.asarray(s, dtype=complex)[..., None] * self.taus
+        return (self.weights * st / (1.0 + st)).sum(axis=-1)
+
+    def branches(self) -> list[tuple[float, float]]:
+        return list(zip(self.weights.tolist(), self.taus.tolist()))
 
 
 def _high_frequency_terms(term, dt):
@@ -149,7 +171,7 @@ def _high_frequency_terms(term, dt):
 #: The dashpot and Maxwell terms are kept when they fit g - g(0) on the alias bands within
 #: this fraction; the fixed taus of the second fit, log-spaced over [1/8, 64] w_s.
 FIT_RTOL = 1e-2
-FIT_TERMS = 10
+FIT_TERMS = 6
 
 
 def solve_window(
@@ -425,27 +447,26 @@ class _Model:
 
     def alias_grid(self, sigma, period, bins, omega_s) -> _AliasGrid:
         """The coarse grid on which G of the alias bands is evaluated: every stride-th bin,
-        the stride (a power of two) halved from INTERPOLATION_STRIDE until linear
-        interpolation matches G at the midpoints of bands +1 and -1 (the nearest to any
-        resonance) to INTERPOLATION_RTOL of its size."""
+        the stride (a power of two) halved from INTERPOLATION_STRIDE until cubic
+        interpolation matches G halfway through every segment of bands +1 and -1 (the
+        nearest to any resonance) to INTERPOLATION_RTOL of its size."""
         # at least 16 coarse points on a band (a short record has few bins)
         stride = 1 << max(min(INTERPOLATION_STRIDE, bins // 16), 1).bit_length() - 1
         while stride > 1:
             grid = _AliasGrid(stride, bins, period)
-            middle = grid.omega[:-1] + np.pi * stride / period
             good = True
             for m in (1, -1):
                 exact = self.transfer(sigma + 1j * (grid.omega + m * omega_s))
                 check, compliance = self.transfer_and_compliance(
-                    sigma + 1j * (middle + m * omega_s)
+                    sigma + 1j * (grid.middle + m * omega_s)
                 )
-                guess = 0.5 * (exact[..., :-1] + exact[..., 1:])
                 # G's size, and its round-off (eps |D^-1|: where D and D_s agree, G is that
                 # round-off only, which no grid resolves and which does not count)
                 size = np.abs(exact).max(initial=0.0)
                 noise = ROUNDOFF * np.abs(compliance).max(initial=0.0)
                 allowed = INTERPOLATION_RTOL * size + noise
-                good &= bool(np.abs(guess - check).max(initial=0.0) <= allowed)
+                error = np.abs(grid.at_middle(exact) - check).max(initial=0.0)
+                good &= bool(error <= allowed)
             if good:
                 return grid
             stride //= 2
@@ -476,15 +497,37 @@ class _Model:
 
 
 class _AliasGrid:
-    """Every `stride`-th bin (from 0 to past the last of `bins`) on which the alias bands' G
-    is evaluated, and linear interpolation between them, segment by segment: bin
-    ``k stride + j`` lies in segment k at the fraction ``j / stride`` of it."""
+    """Every `stride`-th bin, from one before bin 0 to two past the last of `bins`, on
+    which the alias bands' G is evaluated, and cubic (four-point Lagrange) interpolation
+    between them, segment by segment: bin ``k stride + j`` lies in segment k (between grid
+    points k and k + 1, which are `omega[k + 1]` and `omega[k + 2]`) at the fraction
+    ``x = j / stride``, and takes the grid's values at k - 1 .. k + 2 with `weights`."""
 
     def __init__(self, stride: int, bins: int, period: float) -> None:
         self.stride, self.bins = stride, bins
         self.segments = -(-bins // stride)
-        self.omega = 2 * np.pi * stride * np.arange(self.segments + 1) / period
-        self.fraction = np.arange(stride) / stride
+        self.omega = 2 * np.pi * stride * np.arange(-1, self.segments + 2) / period
+        x = np.arange(stride) / stride
+        self.weights = np.array(
+            [
+                -x * (x - 1) * (x - 2) / 6,
+                (x + 1) * (x - 1) * (x - 2) / 2,
+                -(x + 1) * x * (x - 2) / 2,
+                (x + 1) * x * (x - 1) / 6,
+            ]
+        )
+
+    @property
+    def middle(self):
+        """The frequencies halfway through each segment."""
+        return self.omega[1:-2] + 0.5 * (self.omega[1] - self.omega[0])
+
+    def at_middle(self, values):
+        """values (..., grid) interpolated halfway through each segment (..., segments)."""
+        end = self.segments
+        inner = values[..., 1 : end + 1] + values[..., 2 : end + 2]
+        outer = values[..., 0:end] + values[..., 3 : end + 3]
+        return (9.0 * inner - outer) / 16.0
 
     def segmented(self, spectrum):
         """A view (..., segments, stride) of the bins of `spectrum` (..., bins after
@@ -498,33 +541,36 @@ class _AliasGrid:
         return values.reshape(values.shape[:-2] + (-1,))
 
     def interpolate(self, values):
-        """values (..., segments + 1) at the grid, interpolated to every bin of the
-        segments (..., segments * stride)."""
-        low = values[..., :-1, None]
-        full = (values[..., 1:, None] - low) * self.fraction + low
-        return full.reshape(values.shape[:-1] + (-1,))
+        """values (..., grid) interpolated to every bin of the segments
+        (..., segments * stride)."""
+        end = self.segments
+        full = values[..., 0:end, None] * self.weights[0]
+        for point in range(1, 4):
+            full += values[..., point : point + end, None] * self.weights[point]
+        return self.joined(full)
 
     def combine(self, sums, parts):
         """sum_m s_m^q G(s_m) B(s_m) for q = 0, 1, 2, from the sums S_p (5, n, n, grid) at
         the grid and the load's parts (`_Model.load_parts`): S_(q+1) (P_A - D0 u0) + S_q P_B
-        + S_(q+2) M v0, segment by segment (the sums at a segment's start, plus their change
-        over it times the fraction). A view (3, batch, n, segments, stride)."""
+        + S_(q+2) M v0, segment by segment: one product of the four grid points' sums side
+        by side with the segment's load times each point's weight, stacked. A view
+        (3, batch, n, segments, stride)."""
         loads, velocity = parts  # (2, batch, n, bins after padding), (n, batch)
         _, batch, n, _ = loads.shape
-        segments, stride = self.segments, self.stride
+        end, stride = self.segments, self.stride
         # at each grid point, rows (q, i) and columns (part, j): [S_(q+1) | S_q]
-        weights = np.concatenate([sums[1:4], sums[0:3]], axis=2).reshape(3 * n, 2 * n, -1)
-        weights = np.ascontiguousarray(weights.transpose(2, 0, 1))  # (grid, 3n, 2n)
-        columns = loads[..., : segments * stride].reshape(2, batch, n, segments, stride)
-        columns = columns.transpose(3, 0, 2, 1, 4).reshape(segments, 2 * n, batch * stride)
-        steady = np.einsum("qijk,jb->kqib", sums[2:5], velocity).reshape(-1, 3 * n, batch)
-        start = weights[:-1] @ columns  # (segments, 3n, batch stride)
-        out = (np.diff(weights, axis=0) @ columns).reshape(segments, 3 * n, batch, stride)
-        out += np.diff(steady, axis=0)[..., None]
-        out *= self.fraction
-        out += start.reshape(out.shape)
-        out += steady[:-1, ..., None]
-        return out.reshape(segments, 3, n, batch, stride).transpose(1, 3, 2, 0, 4)
+        matrices = np.concatenate([sums[1:4], sums[0:3]], axis=2).reshape(3 * n, 2 * n, -1)
+        matrices = matrices.transpose(2, 0, 1)  # (grid, 3n, 2n)
+        side = np.concatenate([matrices[point : point + end] for point in range(4)], axis=2)
+        columns = loads[..., : end * stride].reshape(2, batch, n, end, stride)
+        weighted = np.empty((end, 4, 2, n, batch, stride), dtype=complex)
+        for point in range(4):  # (segments, (point, part, j), (batch, bin))
+            np.multiply(columns.transpose(3, 0, 2, 1, 4), self.weights[point], weighted[:, point])
+        out = side @ weighted.reshape(end, 8 * n, batch * stride)
+        out = out.reshape(end, 3, n, batch, stride).transpose(1, 3, 2, 0, 4)
+        steady = np.einsum("qijk,jb->qbik", sums[2:5], velocity)  # (3, batch, n, grid)
+        out += self.interpolate(steady).reshape(out.shape)
+        return out
 
 
 def _padded_rfft(x, n_pad, workers):
@@ -542,10 +588,10 @@ def _padded_rfft(x, n_pad, workers):
     return out
 
 
-#: Alias bands: G exact on every INTERPOLATION_STRIDE-th bin (at most), linear between, if
-#: that matches G at the midpoints to INTERPOLATION_RTOL of its size.
-INTERPOLATION_STRIDE = 32
-INTERPOLATION_RTOL = 1e-6
+#: Alias bands: G exact on every INTERPOLATION_STRIDE-th bin (at most), cubic between, if
+#: that matches G at the segments' middles to INTERPOLATION_RTOL of its size.
+INTERPOLATION_STRIDE = 128
+INTERPOLATION_RTOL = 1e-8
 #: Band 0 is evaluated in blocks of this many bins (its temporaries stay in the cache).
 BLOCK = 2048
 #: The round-off of G = D^-1 - D_s^-1, relative to |D_s^-1|.
