@@ -129,8 +129,11 @@ class _Bank:
         np.multiply(basis[1], grid.back, out=basis[2])
         basis[3], basis[4] = 1.0, grid.back
         self.basis = basis
-        # for the sums over all N bins
-        self.weighted = np.ascontiguousarray((basis[:3] * grid.weights).T)
+        # for the real parts of the sums over all N bins: Re(sum_n x_n b_n) is one real
+        # product of x's interleaved (re, im) pairs with the rows (Re b_n, -Im b_n)
+        weighted = basis[:3] * grid.weights
+        self.weighted = np.empty((2 * grid.n_bins, 3))
+        self.weighted[0::2], self.weighted[1::2] = weighted.real.T, -weighted.imag.T
 
     def states(self, block: slice):
         """u, v (rows, N) of the oscillators `block`."""
@@ -141,7 +144,7 @@ class _Bank:
         inverse = plan.factors[0][block]  # 1/den (rows, bins)
         # Eq. (57): the periodic state at t0, (1/N) sum over all bins (the rfft weights)
         rows = inverse.shape[0]
-        sums = matmul_new(inverse, self.weighted, complex).real / size  # (rows, 3)
+        sums = matmul_new(inverse.view(float), self.weighted, float) / size  # (rows, 3)
         start = a0 * sums[:, :1] + a1 * sums[:, 1:2] + a2 * sums[:, 2:3]  # (rows, 2)
         numerators = transient_numerators(
             self.modes.omega[block],
