@@ -98,6 +98,37 @@ def test_general_path_equals_rational_path(interpolation):
     assert true_error <= general.info["error_estimate"]
 
 
+@pytest.mark.parametrize("n", [2, 5])
+def test_general_path_dofs_and_batches_equal_rational_rows(n):
+    """A batch of records and a subset of dofs on the general path (Maxwell terms given as
+    general g on n dofs, n = 5 going through LAPACK's inverses) against the rational path's
+    full solution."""
+    rng = np.random.default_rng(n)
+    mass = np.diag(rng.uniform(0.5, 5.0, n))
+    stiffness = np.diag(rng.uniform(100.0, 3000.0, n))
+    stiffness[:-1, 1:] -= np.diag(np.full(n - 1, 50.0))
+    stiffness[1:, :-1] -= np.diag(np.full(n - 1, 50.0))
+    damping = 0.02 * stiffness
+    v = rng.standard_normal((n, 2))
+    pattern, tau = v @ v.T * 80.0, 0.03
+
+    def two(s):
+        return 0.5 * s * tau / (1 + s * tau) + 0.5 * s * 10 * tau / (1 + s * 10 * tau)
+
+    branches = [sd.Maxwell(0.5 * pattern, tau), sd.Maxwell(0.5 * pattern, 10 * tau)]
+    rational = sd.System(mass, damping, stiffness, memory=branches)
+    general = sd.System(mass, damping, stiffness, memory=[sd.FrequencyDependent(pattern, two, 0.0)])
+    t = 0.01 * np.arange(120)
+    f = rng.standard_normal((3, n, t.size)) * 10.0
+    u0, v0 = rng.standard_normal(n) * 0.01, rng.standard_normal(n) * 0.1
+    exact = sd.solve(rational, t, f, u0, v0, interpolation="foh")
+    rows = [n - 1, 0]
+    res = sd.solve(general, t, f, u0, v0, interpolation="foh", dofs=rows)
+    assert res.u.shape == (3, 2, t.size)
+    for q in "uv":
+        assert relative(getattr(res, q), getattr(exact, q)[:, rows]) <= 1e-6
+
+
 def test_general_exact_load_equals_rational():
     t = 0.01 * np.arange(200)
     load = sd.PiecewiseLinear(
@@ -385,13 +416,15 @@ from hypothesis import strategies as st  # noqa: E402
 
 @st.composite
 def memory_systems(draw):
-    n = draw(st.integers(1, 3))
+    n = draw(st.integers(1, 4))  # 4: the general path's inverses by LAPACK
     seed = draw(st.integers(0, 2**31 - 1))
     rng = np.random.default_rng(seed)
     mass = np.diag(rng.uniform(0.5, 5.0, n))
     spread = 10.0 ** draw(st.floats(0.0, 4.0))
     basis = np.linalg.qr(rng.standard_normal((n, n)))[0]
     stiffness = basis @ np.diag(rng.uniform(1.0, spread, n) * 100.0) @ basis.T
+    if draw(st.booleans()):  # exactly symmetric (the general path's symmetric inverses)
+        stiffness = (stiffness + stiffness.T) / 2
     damping = rng.uniform(0.0, 0.05) * stiffness * draw(st.sampled_from([0.0, 1.0]))
     terms = []
     for _ in range(draw(st.integers(1, 3))):

@@ -203,7 +203,7 @@ def solve_window(
     check, *_ = window.remainder(CHECK_SIGMA * sigma, longer, scale, bands=bands + _extra(bands))
     out = slice(None) if dofs is None else np.asarray(dofs)
     u, v, a = (
-        x.reshape((-1,) + x.shape[-2:]) + r[:, out]
+        x.reshape((-1,) + x.shape[-2:])[:, out] + r[:, out]
         for x, r in zip((response.u, response.v, response.a), remainder)
     )
     sigma_error = np.abs(remainder[:, :, out] - check[:, :, out]).max(axis=(1, 2, 3), initial=0.0)
