@@ -34,8 +34,11 @@ there, on a coarse grid of bins, and applied to the load segment by segment of t
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import scipy.fft
+import scipy.linalg
 import scipy.optimize
 
 from specdyn._blas import matmul_new
@@ -46,7 +49,7 @@ from specdyn.system import System
 
 #: The padded period is at least this many times the record, and at least MIN_PERIOD samples
 #: (a short record's remainder goes on long after it: a longer period keeps its wrap small).
-PAD_FACTOR = 2
+PAD_FACTOR = 1.5
 MIN_PERIOD = 128
 #: sigma is chosen so that exp(-sigma T) equals the round-off growth exp(sigma t_end) times
 #: this relative accuracy of the remainder's spectrum.
@@ -58,9 +61,11 @@ MAX_BANDS = 12
 CHECK_SIGMA = 1.05
 CHECK_PAD = 1.5
 #: The check sums at least this many more pairs of alias bands (`_extra`); the estimate is
-#: CHECK_SAFETY times the extrapolated difference (measured on 200 random systems whose
-#: general terms are two Maxwell branches each, against the exact rational path: u's
-#: estimate 1.05 to 7.2 times the true error, median 2.2).
+#: CHECK_SAFETY times the extrapolated difference plus the round-off (measured on 400 random
+#: systems whose general terms are two Maxwell branches each, against the exact rational
+#: path: u's estimate 1.0 to 10 times the larger of the true error and the round-off,
+#: median 2.6; on 200 with a dashpot and three branches in one g, time steps 0.003-0.06 s
+#: and 16-2000 samples: never below the error, above 10 times it in 7, all near MAX_BANDS).
 CHECK_EXTRA_BANDS = 2
 
 
@@ -71,6 +76,11 @@ def _extra(bands):
 
 
 CHECK_SAFETY = 2.2
+#: The estimate is at least this fraction of the response's size (besides the round-off grown
+#: by exp(sigma t)): the remainder's own round-off, seen up to 1e-11 of u on short records.
+ROUNDOFF_FLOOR = 1e-11
+#: A RuntimeWarning when u's estimate is more than this fraction of u's size.
+WARN_RTOL = 1e-6
 
 
 def surrogate(system: System, dt: float) -> System:
@@ -214,8 +224,18 @@ def solve_window(
     exponent = np.clip(decay - 1.0, 0.5, 8.0)
     part = (bands / (bands + _extra(bands))) ** exponent if bands else np.zeros(3)
     # plus the round-off of the window itself: eps |u| grown by exp(sigma t) to the end
-    roundoff = np.finfo(float).eps * np.exp(sigma * dt * (n_out - 1)) * scale
+    growth = np.exp(sigma * dt * (n_out - 1))
+    roundoff = (np.finfo(float).eps * growth + ROUNDOFF_FLOOR) * scale
     estimate = CHECK_SAFETY * sigma_error / (1.0 - part) + roundoff
+    if estimate[0] > WARN_RTOL * scale[0]:
+        warnings.warn(
+            f"specdyn: the complex-frequency SAM's error estimate is {estimate[0] / scale[0]:.2g} "
+            f"of the response's size after {bands} pairs of alias bands (a mode far above the "
+            "Nyquist frequency, lightly damped, converges slowly): see info['error_estimate']; "
+            "a shorter time step would help",
+            RuntimeWarning,
+            stacklevel=5,
+        )
     info = {
         "error_estimate": float(estimate[0]),
         "error_estimates": {
@@ -413,6 +433,7 @@ class _Model:
         approximate = [M, C_s, K_s] + shared + [term.stiffness for term in self.added]
         #: D and D_s exactly symmetric (M, C, K and every term's matrix): their inverses too
         self.symmetric = all(np.array_equal(x, x.T) for x in exact + approximate)
+        self.resonances = _natural_frequencies(system, base)
         # rows (D's n^2 entries, then D_s's), columns the functions phi
         self.coefficients = np.stack(
             [np.stack([x.ravel() for x in exact], 1), np.stack([x.ravel() for x in approximate], 1)]
@@ -448,14 +469,16 @@ class _Model:
     def alias_grid(self, sigma, period, bins, omega_s) -> _AliasGrid:
         """The coarse grid on which G of the alias bands is evaluated: every stride-th bin,
         the stride (a power of two) halved from INTERPOLATION_STRIDE until cubic
-        interpolation matches G halfway through every segment of bands +1 and -1 (the
-        nearest to any resonance) to INTERPOLATION_RTOL of its size."""
+        interpolation matches G halfway through every segment to INTERPOLATION_RTOL of its
+        size, on bands +1 and -1 and on every band that holds a natural frequency of D or
+        D_s or is next to one (a mode above the Nyquist frequency)."""
         # at least 16 coarse points on a band (a short record has few bins)
         stride = 1 << max(min(INTERPOLATION_STRIDE, bins // 16), 1).bit_length() - 1
+        bands = _resonant_bands(self.resonances, omega_s)
         while stride > 1:
             grid = _AliasGrid(stride, bins, period)
             good = True
-            for m in (1, -1):
+            for m in bands:
                 exact = self.transfer(sigma + 1j * (grid.omega + m * omega_s))
                 check, compliance = self.transfer_and_compliance(
                     sigma + 1j * (grid.middle + m * omega_s)
@@ -466,7 +489,9 @@ class _Model:
                 noise = ROUNDOFF * np.abs(compliance).max(initial=0.0)
                 allowed = INTERPOLATION_RTOL * size + noise
                 error = np.abs(grid.at_middle(exact) - check).max(initial=0.0)
-                good &= bool(error <= allowed)
+                good = bool(error <= allowed)
+                if not good:
+                    break
             if good:
                 return grid
             stride //= 2
@@ -494,6 +519,44 @@ class _Model:
         transfer = invert_batched(exact, self.symmetric)
         transfer -= compliance
         return transfer, compliance
+
+
+def _natural_frequencies(system: System, base: System):
+    """Undamped natural frequencies (rad/s) that bound where D and D_s resonate: of M with
+    the surrogate's static stiffness, with its memory terms at high frequency (a Maxwell
+    branch: its spring), and with the system's terms at the sampling-independent
+    high-frequency value |g(i w)| at w = the largest of these."""
+    M, _, K = system.dense("the natural frequencies")
+    _, _, K_s = base.dense("the natural frequencies")
+    stiff = K_s + sum(
+        (sum(w for w, _ in term.branches()) * term.stiffness for term in base.memory),
+        np.zeros_like(K),
+    )
+    found = []
+    for matrix in (K_s, stiff):
+        values = scipy.linalg.eigvalsh((matrix + matrix.T) / 2, M)
+        found.append(np.sqrt(np.maximum(values, 0.0)))
+    top = max(float(found[-1].max(initial=0.0)), 1.0)
+    loaded = K + sum(
+        (np.abs(term.g(np.array([1j * top]))[0]) * term.stiffness for term in system.memory),
+        np.zeros_like(K),
+    )
+    values = scipy.linalg.eigvalsh((loaded + loaded.T) / 2, M)
+    found.append(np.sqrt(np.maximum(values, 0.0)))
+    return np.concatenate(found)
+
+
+def _resonant_bands(resonances, omega_s):
+    """The alias bands m (band m covers w_n + m w_s, 0 <= w_n <= w_s / 2) on which the
+    alias grid is checked: +1 and -1, and each band that holds one of `resonances` (as
+    +w or -w) or is next to one, up to MAX_BANDS."""
+    bands = {1, -1}
+    for frequency in resonances:
+        middle = int(np.floor(frequency / omega_s))  # band +middle or -(middle + 1)
+        for m in range(middle - 1, middle + 3):
+            if 1 <= m <= MAX_BANDS:
+                bands |= {m, -m}
+    return sorted(bands, key=lambda m: (abs(m), -m))
 
 
 class _AliasGrid:
