@@ -537,8 +537,9 @@ def _natural_frequencies(system: System, base: System):
         values = scipy.linalg.eigvalsh((matrix + matrix.T) / 2, M)
         found.append(np.sqrt(np.maximum(values, 0.0)))
     top = max(float(found[-1].max(initial=0.0)), 1.0)
+    values = evaluate_terms(system.memory, np.array([1j * top]))
     loaded = K + sum(
-        (np.abs(term.g(np.array([1j * top]))[0]) * term.stiffness for term in system.memory),
+        (np.abs(g[0]) * term.stiffness for term, g in zip(system.memory, values)),
         np.zeros_like(K),
     )
     values = scipy.linalg.eigvalsh((loaded + loaded.T) / 2, M)
