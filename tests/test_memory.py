@@ -129,11 +129,9 @@ def test_general_path_dofs_and_batches_equal_rational_rows(n):
         assert relative(getattr(res, q), getattr(exact, q)[:, rows]) <= 1e-6
 
 
-def test_general_path_undamped_mode_far_above_nyquist():
+def _undamped_far_above_nyquist():
     """An undamped SDOF at 5 times the Nyquist frequency whose three Maxwell branches come
-    as one general g: its resonance sits on an alias band, which the alias grid must
-    resolve (once 3400 % off with no sign but info). Within 1e-4 of the exact rational
-    path and within its estimate, and a RuntimeWarning since that estimate is large."""
+    as one general g (and the same as Maxwell terms), with its record."""
     m, k, P = 1.0, 374.0**2 - 150.0, 150.0
     taus, weights = [1.1, 0.018, 0.011], [0.6, 0.25, 0.85]
     t = 0.043 * np.arange(1400)
@@ -147,11 +145,30 @@ def test_general_path_undamped_mode_far_above_nyquist():
     )
     general = sd.System(m, 0.0, k, memory=[sd.FrequencyDependent([[P]], g, 0.0)])
     exact = sd.solve(rational, t, f, [0.01], [0.1], interpolation="foh")
+    return general, t, f, exact
+
+
+def test_general_path_undamped_mode_far_above_nyquist():
+    """The resonance sits on an alias band, which the alias grid must resolve (once 3400 %
+    off with no sign but info): within 1e-6 of the exact rational path and within its
+    estimate."""
+    general, t, f, exact = _undamped_far_above_nyquist()
+    res = sd.solve(general, t, f, [0.01], [0.1], interpolation="foh")
+    error = np.abs(res.u - exact.u).max()
+    assert error <= 1e-6 * np.abs(exact.u).max()
+    assert error <= res.info["error_estimate"]
+
+
+def test_general_path_warns_when_its_estimate_is_large(monkeypatch):
+    """With too few alias bands allowed the same solve is off by about 2 %: a
+    RuntimeWarning, and the estimate still bounds the error."""
+    import specdyn.sam.window as window
+
+    monkeypatch.setattr(window, "MAX_BANDS", 3)
+    general, t, f, exact = _undamped_far_above_nyquist()
     with pytest.warns(RuntimeWarning, match="error estimate"):
         res = sd.solve(general, t, f, [0.01], [0.1], interpolation="foh")
-    error = np.abs(res.u - exact.u).max()
-    assert error <= 1e-4 * np.abs(exact.u).max()
-    assert error <= res.info["error_estimate"]
+    assert np.abs(res.u - exact.u).max() <= res.info["error_estimate"]
 
 
 def test_general_exact_load_equals_rational():

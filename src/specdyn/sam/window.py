@@ -56,16 +56,16 @@ MIN_PERIOD = 128
 SPECTRUM_ACCURACY = 1e-15
 #: Alias bands are added until one changes the spectrum by less than this (relative).
 BAND_TOLERANCE = 1e-8
-MAX_BANDS = 12
+MAX_BANDS = 32
 #: The second evaluation (the error estimate): sigma and the period changed by these factors.
 CHECK_SIGMA = 1.05
 CHECK_PAD = 1.5
 #: The check sums at least this many more pairs of alias bands (`_extra`); the estimate is
-#: CHECK_SAFETY times the extrapolated difference plus the round-off (measured on 400 random
-#: systems whose general terms are two Maxwell branches each, against the exact rational
-#: path: u's estimate 1.0 to 10 times the larger of the true error and the round-off,
-#: median 2.6; on 200 with a dashpot and three branches in one g, time steps 0.003-0.06 s
-#: and 16-2000 samples: never below the error, above 10 times it in 7, all near MAX_BANDS).
+#: CHECK_SAFETY times the extrapolated difference plus the round-off (measured against the
+#: exact rational path on 400 random systems whose general terms are two Maxwell branches
+#: each: u's estimate never below the true error and at most 7.3 times the larger of it and
+#: the round-off part, median 1.7; on 200 with a dashpot and three branches in one g, time
+#: steps 0.003-0.06 s and 16-2000 samples: never below, above 10 times in 3, at most 15).
 CHECK_EXTRA_BANDS = 2
 
 
@@ -76,8 +76,10 @@ def _extra(bands):
 
 
 CHECK_SAFETY = 2.2
-#: The estimate is at least this fraction of the response's size (besides the round-off grown
-#: by exp(sigma t)): the remainder's own round-off, seen up to 1e-11 of u on short records.
+#: The estimate's round-off part: ROUNDOFF_GROWTH eps |u| grown by exp(sigma t) to the end,
+#: plus ROUNDOFF_FLOOR |u| (the remainder's own round-off, seen up to 1e-11 of u on short
+#: records, and the sum of many alias bands).
+ROUNDOFF_GROWTH = 4.0
 ROUNDOFF_FLOOR = 1e-11
 #: A RuntimeWarning when u's estimate is more than this fraction of u's size.
 WARN_RTOL = 1e-6
@@ -225,7 +227,7 @@ def solve_window(
     part = (bands / (bands + _extra(bands))) ** exponent if bands else np.zeros(3)
     # plus the round-off of the window itself: eps |u| grown by exp(sigma t) to the end
     growth = np.exp(sigma * dt * (n_out - 1))
-    roundoff = (np.finfo(float).eps * growth + ROUNDOFF_FLOOR) * scale
+    roundoff = (ROUNDOFF_GROWTH * np.finfo(float).eps * growth + ROUNDOFF_FLOOR) * scale
     estimate = CHECK_SAFETY * sigma_error / (1.0 - part) + roundoff
     if estimate[0] > WARN_RTOL * scale[0]:
         warnings.warn(
