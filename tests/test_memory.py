@@ -331,6 +331,11 @@ def test_alias_grid_combine_against_entrywise_interpolation(stride, bins):
                 + np.einsum("ijk,j->ik", S[q + 2], velocity[:, b])
             )
             assert np.allclose(ours[q, b], ref, rtol=1e-9, atol=1e-9)
+    # a part of the segments, and r, r' only: the same as the whole
+    whole = grid.combine(sums, (loads, velocity))
+    part = slice(grid.segments // 3, grid.segments - grid.segments // 4)
+    assert np.allclose(grid.combine(sums, (loads, velocity), segments=part), whole[..., part, :])
+    assert np.allclose(grid.combine(sums, (loads, velocity), orders=2), whole[:2])
     cubic = 1.0 + grid.omega * (0.5 - 0.1j) - 0.2 * grid.omega**3
     assert np.allclose(grid.interpolate(cubic), 1.0 + omega * (0.5 - 0.1j) - 0.2 * omega**3)
 

@@ -338,29 +338,19 @@ class _Window:
             x = scipy.fft.irfft(spectrum[..., :bins], n=n_pad, axis=-1, workers=self.workers)
             return x[..., :n_out] * grow
 
-        # band 0 exactly (it holds the resonances), in blocks of bins that stay in cache
         n = self.model.M.shape[0]
         spectrum = np.zeros((3,) + spectra[0].shape, dtype=complex)
-        for start in range(0, bins, BLOCK):
-            block = slice(start, min(start + BLOCK, bins))
-            s = sigma + 1j * omega[block]
-            G = self.model.transfer(s)
-            B = self.model.load(s, [x[..., block] for x in spectra], off, self.u0, self.v0)
-            term = _apply(G, B)  # R(s) (batch, n, block)
-            for q in range(3):  # r, r', r''
-                spectrum[q, ..., block] = term * s**q
         last = MAX_BANDS if bands is None else bands
-        if last == 0:
-            return samples(spectrum), np.zeros(3), 0
-        # the alias bands: G is smooth there, so it is evaluated on a coarse grid of bins
-        # (checked) and summed as S_p = sum_m G(s_m) s_m^p, p = -2..2, pair by pair until a
-        # pair adds nothing; then sum_m s_m^q G(s_m) B(s_m) = S_(q+1) (P_A - D0 u0)
-        # + S_q P_B + S_(q+2) M v0 (knots between samples: band by band, below)
-        grid = self.model.alias_grid(sigma, period, bins, omega_s)
-        parts = self.model.load_parts(spectra, self.u0, self.v0)
-        sums = np.zeros((5, n, n) + grid.omega.shape, dtype=complex)
-        sizes = [np.zeros(3)]
-        count = 0
+        grid, sums, sizes, count = None, None, [np.zeros(3)], 0
+        if last > 0:
+            # the alias bands: G is smooth there, so it is evaluated on a coarse grid of bins
+            # (checked) and summed as S_p = sum_m G(s_m) s_m^p, p = -2..2, pair by pair until
+            # a pair adds nothing; then sum_m s_m^q G(s_m) B(s_m) = S_(q+1) (P_A - D0 u0)
+            # + S_q P_B + S_(q+2) M v0, applied below with band 0 (knots between samples:
+            # band by band, here)
+            grid = self.model.alias_grid(sigma, period, bins, omega_s)
+            parts = self.model.load_parts(spectra, self.u0, self.v0)
+            sums = np.zeros((5, n, n) + grid.omega.shape, dtype=complex)
         for count in range(1, last + 1):
             pair = np.zeros_like(sums)
             for m in (count, -count):
@@ -374,27 +364,38 @@ class _Window:
                     extra = _apply(G_full, self.model.off_grid_force(s_full, off)[:, None])[0]
                     for q in range(3):
                         spectrum[q, ..., :bins] += extra * s_full**q
-            # the pair's size in time: the first pair's, measured, times how much smaller
-            # this pair's sums are (for each of r, r', r'': the S_p that it uses); the size
-            # of r'' counts only as a ratio (its fall-off), so it is not measured; nor are
-            # the sizes when the number of pairs is given (the check)
+            sums += pair
+            # the pair's size in time: the first pair's u and v, measured, times how much
+            # smaller this pair's sums are (for each of r, r', r'': the S_p that it uses);
+            # the size of r'' counts only as a ratio (its fall-off), so it is not measured;
+            # nor are the sizes when the number of pairs is given (the check)
             change = np.abs(pair).reshape(5, -1).max(axis=1)
             if count == 1:
                 first_change = np.maximum(change, np.finfo(float).tiny)
                 first = np.ones(3)
-            if count == 1 and bands is None:  # into the spectrum at once, and measured
-                alias = grid.combine(pair, parts)
-                grid.segmented(spectrum)[...] += alias
-                measured = np.abs(samples(grid.joined(alias[:2])))
-                first[:2] = measured.max(axis=(1, 2, 3), initial=0.0)
-            else:
-                sums += pair
+                if bands is None:
+                    alias = grid.joined(grid.combine(pair, parts, orders=2))
+                    first[:2] = np.abs(samples(alias)).max(axis=(1, 2, 3), initial=0.0)
             ratio = change / first_change
             sizes.append(first * np.array([ratio[q : q + 3].max() for q in range(3)]))
             if bands is None and count >= 2 and np.all(sizes[-1][:2] <= BAND_TOLERANCE * scale[:2]):
                 break
-        if count > 1 or bands is not None:
-            grid.segmented(spectrum)[...] += grid.combine(sums, parts)
+        # band 0 exactly (it holds the resonances), and the alias bands' sums applied to the
+        # load, in blocks of bins that stay in the cache (whole segments of the alias grid)
+        for start in range(0, bins, BLOCK):
+            block = slice(start, min(start + BLOCK, bins))
+            s = sigma + 1j * omega[block]
+            G = self.model.transfer(s)
+            B = self.model.load(s, [x[..., block] for x in spectra], off, self.u0, self.v0)
+            term = _apply(G, B)  # R(s) (batch, n, block)
+            for q in range(3):  # r, r', r''
+                spectrum[q, ..., block] += term * s**q
+            if grid is not None:
+                first_segment = start // grid.stride
+                segments = slice(first_segment, first_segment + -(-term.shape[-1] // grid.stride))
+                alias = grid.combine(sums, parts, segments=segments)
+                target = spectrum[..., start : start + alias.shape[-2] * grid.stride]
+                target.reshape(alias.shape)[...] += alias  # a view: whole segments
         return samples(spectrum), _decay(sizes), count
 
 
@@ -609,34 +610,43 @@ class _AliasGrid:
     def interpolate(self, values):
         """values (..., grid) interpolated to every bin of the segments
         (..., segments * stride)."""
-        end = self.segments
-        full = values[..., 0:end, None] * self.weights[0]
-        for point in range(1, 4):
-            full += values[..., point : point + end, None] * self.weights[point]
-        return self.joined(full)
+        return self.joined(self._interpolated(values, self.weights, self.segments))
 
-    def combine(self, sums, parts):
-        """sum_m s_m^q G(s_m) B(s_m) for q = 0, 1, 2, from the sums S_p (5, n, n, grid) at
-        the grid and the load's parts (`_Model.load_parts`): S_(q+1) (P_A - D0 u0) + S_q P_B
-        + S_(q+2) M v0, segment by segment: one product of the four grid points' sums side
-        by side with the segment's load times each point's weight, stacked. A view
-        (3, batch, n, segments, stride)."""
+    def combine(self, sums, parts, orders=3, segments=None):
+        """sum_m s_m^q G(s_m) B(s_m) for q < `orders` (of r, r', r''), from the sums S_p
+        (5, n, n, grid) at the grid and the load's parts (`_Model.load_parts`):
+        S_(q+1) (P_A - D0 u0) + S_q P_B + S_(q+2) M v0, on the `segments` (a slice; all by
+        default), segment by segment: one product of the four grid points' sums side by
+        side with the segment's load times each point's weight, stacked. A view
+        (orders, batch, n, segments, stride)."""
         loads, velocity = parts  # (2, batch, n, bins after padding), (n, batch)
         _, batch, n, _ = loads.shape
-        end, stride = self.segments, self.stride
+        stride = self.stride
+        first, stop, _ = (segments or slice(0, self.segments)).indices(self.segments)
+        end = stop - first
         # at each grid point, rows (q, i) and columns (part, j): [S_(q+1) | S_q]
-        matrices = np.concatenate([sums[1:4], sums[0:3]], axis=2).reshape(3 * n, 2 * n, -1)
-        matrices = matrices.transpose(2, 0, 1)  # (grid, 3n, 2n)
+        near = sums[..., first : stop + 3]
+        matrices = np.concatenate([near[1 : orders + 1], near[0:orders]], axis=2)
+        matrices = matrices.reshape(orders * n, 2 * n, -1).transpose(2, 0, 1)  # (grid, qn, 2n)
         side = np.concatenate([matrices[point : point + end] for point in range(4)], axis=2)
-        columns = loads[..., : end * stride].reshape(2, batch, n, end, stride)
+        columns = loads[..., first * stride : stop * stride].reshape(2, batch, n, end, stride)
         weighted = np.empty((end, 4, 2, n, batch, stride), dtype=complex)
         for point in range(4):  # (segments, (point, part, j), (batch, bin))
             np.multiply(columns.transpose(3, 0, 2, 1, 4), self.weights[point], weighted[:, point])
         out = side @ weighted.reshape(end, 8 * n, batch * stride)
-        out = out.reshape(end, 3, n, batch, stride).transpose(1, 3, 2, 0, 4)
-        steady = np.einsum("qijk,jb->qbik", sums[2:5], velocity)  # (3, batch, n, grid)
-        out += self.interpolate(steady).reshape(out.shape)
+        out = out.reshape(end, orders, n, batch, stride).transpose(1, 3, 2, 0, 4)
+        steady = np.einsum("qijk,jb->qbik", near[2 : 2 + orders], velocity)  # (q, batch, n, grid)
+        out += _AliasGrid._interpolated(steady, self.weights, end).reshape(out.shape)
         return out
+
+    @staticmethod
+    def _interpolated(values, weights, end):
+        """values (..., end + 3) at grid points interpolated with `weights` (4, stride) over
+        `end` segments: (..., end, stride)."""
+        full = values[..., 0:end, None] * weights[0]
+        for point in range(1, 4):
+            full += values[..., point : point + end, None] * weights[point]
+        return full
 
 
 def _padded_rfft(x, n_pad, workers):
