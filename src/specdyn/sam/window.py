@@ -331,34 +331,63 @@ class _Window:
         # with zero bins after the last up to a whole number of the alias grid's segments
         spectra = [_padded_rfft(x * damp, n_pad, self.workers) for x in (on_grid_a, on_grid_b)]
         omega = 2 * np.pi * np.arange(bins) / period
-        omega_s = 2 * np.pi / dt
         grow = np.exp(sigma * dt * np.arange(n_out)) / dt
 
         def samples(spectrum):
             x = scipy.fft.irfft(spectrum[..., :bins], n=n_pad, axis=-1, workers=self.workers)
             return x[..., :n_out] * grow
 
-        n = self.model.M.shape[0]
         spectrum = np.zeros((3,) + spectra[0].shape, dtype=complex)
+        parts = self.model.load_parts(spectra, self.u0, self.v0)
         last = MAX_BANDS if bands is None else bands
-        grid, sums, sizes, count = None, None, [np.zeros(3)], 0
+        alias = None
         if last > 0:
-            # the alias bands: G is smooth there, so it is evaluated on a coarse grid of bins
-            # (checked) and summed as S_p = sum_m G(s_m) s_m^p, p = -2..2, pair by pair until
-            # a pair adds nothing; then sum_m s_m^q G(s_m) B(s_m) = S_(q+1) (P_A - D0 u0)
-            # + S_q P_B + S_(q+2) M v0, applied below with band 0 (knots between samples:
-            # band by band, here)
-            grid = self.model.alias_grid(sigma, period, bins, omega_s)
-            parts = self.model.load_parts(spectra, self.u0, self.v0)
-            sums = np.zeros((5, n, n) + grid.omega.shape, dtype=complex)
-        for count in range(1, last + 1):
+            alias = self._alias_sums(sigma, period, omega, spectrum, parts, scale, samples, bands)
+        # band 0 exactly (it holds the resonances), and the alias bands' sums applied to the
+        # load, in blocks of bins that stay in the cache (whole segments of the alias grid)
+        for start in range(0, bins, BLOCK):
+            block = slice(start, min(start + BLOCK, bins))
+            s = sigma + 1j * omega[block]
+            G = self.model.transfer(s)
+            B = self.model.load(s, [x[..., block] for x in spectra], off, self.u0, self.v0)
+            term = _apply(G, B)  # R(s) (batch, n, block)
+            for q in range(3):  # r, r', r''
+                spectrum[q, ..., block] += term * s**q
+            if alias is not None:
+                grid, sums = alias[:2]
+                first_segment = start // grid.stride
+                segments = slice(first_segment, first_segment + -(-term.shape[-1] // grid.stride))
+                part = grid.combine(sums, parts, segments=segments)
+                target = spectrum[..., start : start + part.shape[-2] * grid.stride]
+                target.reshape(part.shape)[...] += part  # a view: whole segments
+        if alias is None:
+            return samples(spectrum), np.zeros(3), 0
+        *_, sizes, count = alias
+        return samples(spectrum), _decay(sizes), count
+
+    def _alias_sums(self, sigma, period, omega, spectrum, parts, scale, samples, bands):
+        """The alias bands: G is smooth there, so it is evaluated on a coarse grid of bins
+        (checked) and summed as S_p = sum_m G(s_m) s_m^p, p = -2..2, pair by pair until a
+        pair adds nothing (`remainder`); then sum_m s_m^q G(s_m) B(s_m) = S_(q+1)
+        (P_A - D0 u0) + S_q P_B + S_(q+2) M v0 (`_AliasGrid.combine`). Knots between the
+        samples are not periodic over the bands: their part goes into `spectrum` band by
+        band, here. Returns the grid, the sums (5, n, n, grid), the pairs' sizes and their
+        number."""
+        off = self.coefficients[2]
+        n, bins = self.model.M.shape[0], omega.size
+        omega_s = 2 * np.pi / self.dt
+        grid = self.model.alias_grid(sigma, period, bins, omega_s)
+        sums = np.zeros((5, n, n) + grid.omega.shape, dtype=complex)
+        sizes = [np.zeros(3)]
+        count = 0
+        for count in range(1, (MAX_BANDS if bands is None else bands) + 1):
             pair = np.zeros_like(sums)
             for m in (count, -count):
                 s_m = sigma + 1j * (grid.omega + m * omega_s)
                 G_m = self.model.transfer(s_m)
                 for p in range(-2, 3):
                     pair[p + 2] += G_m * s_m**p
-                if off is not None:  # not periodic over the bands: this band's own part
+                if off is not None:
                     s_full = sigma + 1j * (omega + m * omega_s)
                     G_full = grid.interpolate(G_m)[..., :bins]
                     extra = _apply(G_full, self.model.off_grid_force(s_full, off)[:, None])[0]
@@ -380,23 +409,7 @@ class _Window:
             sizes.append(first * np.array([ratio[q : q + 3].max() for q in range(3)]))
             if bands is None and count >= 2 and np.all(sizes[-1][:2] <= BAND_TOLERANCE * scale[:2]):
                 break
-        # band 0 exactly (it holds the resonances), and the alias bands' sums applied to the
-        # load, in blocks of bins that stay in the cache (whole segments of the alias grid)
-        for start in range(0, bins, BLOCK):
-            block = slice(start, min(start + BLOCK, bins))
-            s = sigma + 1j * omega[block]
-            G = self.model.transfer(s)
-            B = self.model.load(s, [x[..., block] for x in spectra], off, self.u0, self.v0)
-            term = _apply(G, B)  # R(s) (batch, n, block)
-            for q in range(3):  # r, r', r''
-                spectrum[q, ..., block] += term * s**q
-            if grid is not None:
-                first_segment = start // grid.stride
-                segments = slice(first_segment, first_segment + -(-term.shape[-1] // grid.stride))
-                alias = grid.combine(sums, parts, segments=segments)
-                target = spectrum[..., start : start + alias.shape[-2] * grid.stride]
-                target.reshape(alias.shape)[...] += alias  # a view: whole segments
-        return samples(spectrum), _decay(sizes), count
+        return grid, sums, sizes, count
 
 
 def _decay(sizes):
