@@ -64,8 +64,9 @@ CHECK_PAD = 1.5
 #: CHECK_SAFETY times the extrapolated difference plus the round-off (measured against the
 #: exact rational path on 400 random systems whose general terms are two Maxwell branches
 #: each: u's estimate never below the true error and at most 7.3 times the larger of it and
-#: the round-off part, median 1.7; on 200 with a dashpot and three branches in one g, time
-#: steps 0.003-0.06 s and 16-2000 samples: never below, above 10 times in 3, at most 15).
+#: the round-off part, median 2.2; on 200 with a dashpot and three branches in one g, time
+#: steps 0.003-0.06 s and 16-2000 samples: never below, above 10 times in 5, at most 15,
+#: all of them summing 32 pairs of bands: modes far above the Nyquist frequency).
 CHECK_EXTRA_BANDS = 2
 
 
@@ -79,7 +80,7 @@ CHECK_SAFETY = 2.2
 #: The estimate's round-off part: ROUNDOFF_GROWTH eps |u| grown by exp(sigma t) to the end,
 #: plus ROUNDOFF_FLOOR |u| (the remainder's own round-off, seen up to 1e-11 of u on short
 #: records, and the sum of many alias bands).
-ROUNDOFF_GROWTH = 4.0
+ROUNDOFF_GROWTH = 2.0
 ROUNDOFF_FLOOR = 1e-11
 #: A RuntimeWarning when u's estimate is more than this fraction of u's size.
 WARN_RTOL = 1e-6
