@@ -6,10 +6,12 @@ of ``U(s) = D(s)^-1 [F(s) + M v0 - D(0) u0 / s] + u0 / s``; D(i w) built by hand
 """
 
 import pickle
+import warnings
 
 import mpmath as mp
 import numpy as np
 import pytest
+import scipy.fft
 
 import specdyn as sd
 from reference import expm_maxwell_piecewise_linear, lsim_maxwell
@@ -534,8 +536,57 @@ def test_property_general_path_equals_rational_path(case, interpolation, n_t):
     error = np.abs(res.u - exact.u).max()
     peak = np.abs(exact.u).max()
     estimate = res.info["error_estimate"]
-    # the estimate bounds the error (round-off apart); the error itself is that of the alias
-    # bands left out (at most MAX_BANDS pairs: slow for a stiff, undamped mode above the
-    # Nyquist frequency)
-    assert error <= estimate + 1e-10 * peak
+    # the estimate bounds the error, and is within 10 times the larger of it and the
+    # window's round-off (`ROUNDOFF_GROWTH` eps |u| grown by exp(sigma t), ROUNDOFF_FLOOR)
+    assert error <= estimate
+    from specdyn.sam import window
+
+    n_pad = scipy.fft.next_fast_len(
+        max(int(np.ceil(window.PAD_FACTOR * n_t)), window.MIN_PERIOD), real=True
+    )
+    sigma_t = np.log(1.0 / window.SPECTRUM_ACCURACY) * (n_t - 1) / (n_pad + n_t)
+    floor = window.ROUNDOFF_GROWTH * np.finfo(float).eps * np.exp(sigma_t)
+    floor = (floor + window.ROUNDOFF_FLOOR) * np.abs(res.u).max()
+    assert estimate <= 10 * max(error, floor)
+    # the error itself is that of the alias bands left out (at most MAX_BANDS pairs: slow for
+    # a stiff, undamped mode above the Nyquist frequency)
     assert error <= 1e-4 * peak
+
+
+@given(
+    memory_systems(),
+    st.floats(-2.5, -1.2),
+    st.integers(16, 600),
+    st.floats(0.0, 0.05),
+    st.sampled_from(["foh", "zoh"]),
+)
+def test_property_general_law_with_a_dashpot_and_three_branches(
+    case, log_dt, n_t, dashpot, reading
+):
+    """A harder general g: a dashpot and three Maxwell branches of spread tau in one law,
+    time steps from 0.003 to 0.06 s (modes far above the Nyquist frequency among them),
+    against the same law as a dashpot and Maxwell terms on the rational path: the estimate
+    at least half the error (hypothesis found it 22 % low once, on 22 samples at 0.042 s:
+    1.6e-10 of the peak against 1.2e-10), and the error within 1e-4 of the peak."""
+    mass, damping, stiffness, terms, seed = case
+    rng = np.random.default_rng(seed + 5)
+    n = mass.shape[0]
+    pattern = terms[0][0]
+    taus, weights = 10.0 ** rng.uniform(-3, 1, 3), rng.uniform(0.2, 1.0, 3)
+
+    def g(s):
+        return dashpot * s + sum(w * s * x / (1 + s * x) for w, x in zip(weights, taus))
+
+    branches = [sd.Maxwell(w * pattern, x) for w, x in zip(weights, taus)]
+    rational = sd.System(mass, damping + dashpot * pattern, stiffness, memory=branches)
+    general = sd.System(mass, damping, stiffness, memory=[sd.FrequencyDependent(pattern, g, 0.0)])
+    t = 10.0**log_dt * np.arange(n_t)
+    f = rng.standard_normal((n, n_t)) * 10.0
+    u0, v0 = rng.standard_normal(n) * 0.01, rng.standard_normal(n) * 0.1
+    exact = sd.solve(rational, t, f, u0, v0, interpolation=reading)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a large estimate is said; see below
+        res = sd.solve(general, t, f, u0, v0, interpolation=reading)
+    error = np.abs(res.u - exact.u).max()
+    assert error <= 2 * res.info["error_estimate"]
+    assert error <= 1e-4 * np.abs(exact.u).max()
