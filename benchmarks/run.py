@@ -665,7 +665,7 @@ def dask_case(quick: bool) -> dict:
     """Records per second on dask: 20,000 x 3 x 4096 random records generated lazily on a
     2-worker LocalCluster (peaks of u only, never the batch in one process), against a
     local solve of the same records chunk by chunk; and 4000 records already on the workers,
-    1 and 2 workers against the in-process numpy batch."""
+    1 and 2 workers against the in-process numpy batch (timed in turn with the 2 workers)."""
     import dask.array as da
     from distributed import Client, LocalCluster
 
@@ -726,9 +726,13 @@ def dask_case(quick: bool) -> dict:
         + " MiB"
     )
     say()
-    # records already on the workers
+    # records already on the workers; the numpy batch is timed in turn with the 2-worker run
+    # (while its cluster is up and idle), so that both see the same phase of this machine
     f_local = lazy_records(on_workers).compute()
-    numpy_time = median_time(lambda: sd.solve(system, t, f_local, interpolation="foh"), repeats=3)
+
+    def numpy_batch():
+        sd.solve(system, t, f_local, interpolation="foh")
+
     timings = {}
     for workers in (1, 2):
         with (
@@ -744,7 +748,10 @@ def dask_case(quick: bool) -> dict:
             def run():
                 sd.solve(system, t, persisted, interpolation="foh").u.sum().compute()
 
-            timings[workers] = median_time(run, repeats=3)
+            if workers == 1:
+                timings[workers] = median_time(run, repeats=3)
+            else:
+                timings[workers], numpy_time = paired_times(run, numpy_batch, repeats=5)
     say(f"{on_workers} records already on the workers (solve, u reduced on the workers):")
     say()
     say("| run | time (s) | records/s |")
