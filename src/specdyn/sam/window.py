@@ -565,15 +565,18 @@ def _natural_frequencies(system: System, base: System):
 
 
 def _resonant_bands(resonances, omega_s):
-    """The alias bands m (band m covers w_n + m w_s, 0 <= w_n <= w_s / 2) on which the
-    alias grid is checked: +1 and -1, and each band that holds one of `resonances` (as
-    +w or -w) or is next to one, up to MAX_BANDS."""
+    """The alias bands m on which the alias grid is checked: +1 and -1, and every band
+    (m w_s + w_n, 0 <= w_n <= w_s / 2) that comes within w_s / 4 of one of `resonances`
+    (as +w or -w, where G peaks), up to MAX_BANDS pairs."""
     bands = {1, -1}
-    for frequency in resonances:
-        middle = int(np.floor(frequency / omega_s))  # band +middle or -(middle + 1)
-        for m in range(middle - 1, middle + 3):
-            if 1 <= m <= MAX_BANDS:
-                bands |= {m, -m}
+    half = 0.5 * omega_s  # a band's width
+    for frequency in np.abs(resonances):
+        for m in range(1, MAX_BANDS + 1):
+            for band in (m, -m):
+                low = band * omega_s
+                for peak in (frequency, -frequency):
+                    if low - 0.5 * half <= peak <= low + 1.5 * half:
+                        bands.add(band)
     return sorted(bands, key=lambda m: (abs(m), -m))
 
 
