@@ -78,10 +78,10 @@ def _extra(bands):
 
 CHECK_SAFETY = 2.2
 #: The estimate's round-off part: ROUNDOFF_GROWTH eps |u| grown by exp(sigma t) to the end,
-#: plus ROUNDOFF_FLOOR |u| (the remainder's own round-off, seen up to 1e-11 of u on short
-#: records, and the sum of many alias bands).
+#: plus ROUNDOFF_FLOOR |u| (the remainder's own round-off and that of many alias bands: up
+#: to 1.5e-10 of u was seen on records of 16 samples that the rest of the estimate missed).
 ROUNDOFF_GROWTH = 2.0
-ROUNDOFF_FLOOR = 1e-11
+ROUNDOFF_FLOOR = 1e-10
 #: A RuntimeWarning when u's estimate is more than this fraction of u's size.
 WARN_RTOL = 1e-6
 
