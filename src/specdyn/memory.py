@@ -213,8 +213,7 @@ class Hysteretic(MemoryTerm):
             raise ValueError(f"`{self.kind}`: the loss-factor fit is off by {self.fit_error:.3g}")
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
-        st = np.asarray(s, dtype=complex)[..., None] * self.taus
-        return (self.weights * st / (1.0 + st)).sum(axis=-1)
+        return maxwell_sum(s, self.weights, self.taus)
 
     def branches(self) -> list[tuple[float, float]]:
         return [(float(w), float(tau)) for w, tau in zip(self.weights, self.taus) if w > 0]
@@ -339,8 +338,9 @@ class PronyFit:
         -------
         ndarray of complex, the shape of `omega`
         """
-        st = 1j * np.asarray(omega, dtype=float)[..., None] * self.taus
-        return self.static + (self.weights * st / (1.0 + st)).sum(axis=-1)
+        return self.static + maxwell_sum(
+            1j * np.asarray(omega, dtype=float), self.weights, self.taus
+        )
 
     def terms(self, stiffness: ArrayLike) -> list[Maxwell]:
         """The Maxwell terms ``weights_i stiffness`` (add ``static * stiffness`` to K for the
@@ -453,6 +453,12 @@ def checked_terms(memory, n_dof: int) -> tuple[MemoryTerm, ...]:
                 f"expected ({n_dof}, {n_dof}) from M"
             )
     return terms
+
+
+def maxwell_sum(s: ArrayLike, weights, taus) -> NDArray[np.complex128]:
+    """``sum_b weights_b s taus_b / (1 + s taus_b)`` at each s: Maxwell branches' g."""
+    st = np.asarray(s, dtype=complex)[..., None] * np.asarray(taus)
+    return (np.asarray(weights) * st / (1.0 + st)).sum(axis=-1)
 
 
 def evaluate_terms(terms, s: NDArray[np.complex128]) -> list[NDArray[np.complex128]]:

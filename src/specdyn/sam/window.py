@@ -43,7 +43,7 @@ import scipy.optimize
 
 from specdyn._blas import matmul_new
 from specdyn.loads import PiecewiseLinear, held_piecewise_linear
-from specdyn.memory import MemoryTerm, evaluate_terms
+from specdyn.memory import MemoryTerm, evaluate_terms, maxwell_sum
 from specdyn.sam.plans import PLANS
 from specdyn.system import System
 
@@ -131,8 +131,7 @@ class _Branches(MemoryTerm):
         self.taus = np.array([tau for _, tau in branches])
 
     def g(self, s):
-        st = np.asarray(s, dtype=complex)[..., None] * self.taus
-        return (self.weights * st / (1.0 + st)).sum(axis=-1)
+        return maxwell_sum(s, self.weights, self.taus)
 
     def branches(self) -> list[tuple[float, float]]:
         return list(zip(self.weights.tolist(), self.taus.tolist()))
@@ -346,16 +345,17 @@ class _Window:
             alias = self._alias_sums(sigma, period, omega, spectrum, parts, scale, samples, bands)
         # band 0 exactly (it holds the resonances), and the alias bands' sums applied to the
         # load, in blocks of bins that stay in the cache (whole segments of the alias grid)
+        loads, velocity = parts
+        grid, sums = alias[:2] if alias is not None else (None, None)
         for start in range(0, bins, BLOCK):
             block = slice(start, min(start + BLOCK, bins))
             s = sigma + 1j * omega[block]
             G = self.model.transfer(s)
-            B = self.model.load(s, [x[..., block] for x in spectra], off, self.u0, self.v0)
+            B = self.model.load(s, (loads[..., block], velocity), off)
             term = _apply(G, B)  # R(s) (batch, n, block)
             for q in range(3):  # r, r', r''
                 spectrum[q, ..., block] += term * s**q
-            if alias is not None:
-                grid, sums = alias[:2]
+            if grid is not None:
                 first_segment = start // grid.stride
                 segments = slice(first_segment, first_segment + -(-term.shape[-1] // grid.stride))
                 part = grid.combine(sums, parts, segments=segments)
@@ -456,9 +456,10 @@ class _Model:
             [np.stack([x.ravel() for x in exact], 1), np.stack([x.ravel() for x in approximate], 1)]
         ).reshape(2 * n * n, -1)
 
-    def load(self, s, spectra, off, u0, v0):
-        """B(s) = F(s) + M v0 - D(0) u0 / s on band 0: (n, batch, bins)."""
-        (jump, slope), velocity = self.load_parts(spectra, u0, v0)
+    def load(self, s, parts, off):
+        """B(s) = F(s) + M v0 - D(0) u0 / s on band 0 at the bins s from the load's parts
+        there (`load_parts`): (n, batch, bins)."""
+        (jump, slope), velocity = parts
         inverse = 1.0 / s
         rhs = slope * inverse
         rhs += jump
@@ -487,8 +488,8 @@ class _Model:
         """The coarse grid on which G of the alias bands is evaluated: every stride-th bin,
         the stride (a power of two) halved from INTERPOLATION_STRIDE until cubic
         interpolation matches G halfway through every segment to INTERPOLATION_RTOL of its
-        size, on bands +1 and -1 and on every band that holds a natural frequency of D or
-        D_s or is next to one (a mode above the Nyquist frequency)."""
+        size, on the bands of `_resonant_bands` (+1, -1 and those near a natural frequency
+        of D or D_s: a mode above the Nyquist frequency)."""
         # at least 16 coarse points on a band (a short record has few bins)
         stride = 1 << max(min(INTERPOLATION_STRIDE, bins // 16), 1).bit_length() - 1
         bands = _resonant_bands(self.resonances, omega_s)
@@ -588,7 +589,7 @@ class _AliasGrid:
     ``x = j / stride``, and takes the grid's values at k - 1 .. k + 2 with `weights`."""
 
     def __init__(self, stride: int, bins: int, period: float) -> None:
-        self.stride, self.bins = stride, bins
+        self.stride = stride
         self.segments = -(-bins // stride)
         self.omega = 2 * np.pi * stride * np.arange(-1, self.segments + 2) / period
         x = np.arange(stride) / stride
@@ -612,13 +613,6 @@ class _AliasGrid:
         inner = values[..., 1 : end + 1] + values[..., 2 : end + 2]
         outer = values[..., 0:end] + values[..., 3 : end + 3]
         return (9.0 * inner - outer) / 16.0
-
-    def segmented(self, spectrum):
-        """A view (..., segments, stride) of the bins of `spectrum` (..., bins after
-        padding) that the segments cover."""
-        return spectrum[..., : self.segments * self.stride].reshape(
-            spectrum.shape[:-1] + (self.segments, self.stride)
-        )
 
     def joined(self, values):
         """values (..., segments, stride) as (..., segments * stride)."""
@@ -653,7 +647,7 @@ class _AliasGrid:
         out = side @ weighted.reshape(end, 8 * n, batch * stride)
         out = out.reshape(end, orders, n, batch, stride).transpose(1, 3, 2, 0, 4)
         steady = np.einsum("qijk,jb->qbik", near[2 : 2 + orders], velocity)  # (q, batch, n, grid)
-        out += _AliasGrid._interpolated(steady, self.weights, end).reshape(out.shape)
+        out += self._interpolated(steady, self.weights, end).reshape(out.shape)
         return out
 
     @staticmethod
