@@ -31,6 +31,12 @@ CHUNK_BYTES = 2**20
 ROOT_TOLERANCE = 1e-6
 #: At most this many safeguarded Newton steps on the exact derivative.
 MAX_NEWTON_STEPS = 40
+#: The bound that says where |a_abs| may be near its largest is lowered by this fraction of
+#: the values it is made of (a_abs is rounded; its rounding is a few eps of them).
+SAFETY_MARGIN = 1e-12
+#: A block's rows whose screen keeps more than this fraction of the nodes for a quantity
+#: are screened piece by piece (`_local_screen`).
+LOOSE_FRACTION = 1 / 16
 
 
 def pieces_per_step(omega, dt):
@@ -76,7 +82,7 @@ class PeakSearch:
     def finish(self) -> NDArray[np.float64]:
         """The peaks (3, m)."""
         pieces = _Pieces.join(self.searched)
-        for part, values in _interior_extrema(pieces, self.peaks[pieces.which, pieces.osc]):
+        for part, values in _interior_extrema(pieces):
             np.maximum.at(self.peaks, (part.which, part.osc), np.abs(values))
         self.searched = []
         return self.peaks
@@ -117,43 +123,116 @@ def _sample_peaks(u, v, g, h, omega, c, ramp):
     hold a larger interior extremum (`_Pieces`).
 
     Within a piece, y differs from the straight line through its ends by at most
-    (h^2 / 8) max|y''|, and y'' obeys the oscillator's free equation (the force is linear
-    there), so that with omega h <= 1 it is at most `_turning_factor` times its larger end;
-    the ends are bounded from the largest samples (a = g - (c v + omega^2 u), and so on).
-    So a piece can hold a value larger than the largest sample only if an end is within
-    that allowance of it: only those pieces are searched.
+    (h^2 / 8) max|y''| (`_allowance`), so a piece can hold a value larger than the largest
+    sample only if an end is within that allowance of it: only those pieces are searched.
+
+    |a_abs| = |c v + omega^2 u| is not made at every node: it is at most c max|v| +
+    omega^2 |u|, so that it can come within the allowance of its largest value only where
+    |u| is at least (A - allowance - c max|v|) / omega^2, A its value where |u| is largest
+    (a lower bound of its largest). Those nodes are found with u's own, and a_abs is made
+    only there.
     """
     slope = np.diff(g) / h if ramp else np.zeros(g.size - 1)
-    # |u|, |v| and |a_abs| = |c v + omega^2 u| at the nodes, each made once and then only
-    # read (for the largest, then for the screen)
-    sizes = np.empty((3,) + u.shape)
-    np.multiply(v, c[:, None], out=sizes[2])
-    np.multiply(u, (omega**2)[:, None], out=sizes[0])
-    sizes[2] += sizes[0]
-    np.abs(sizes[2], out=sizes[2])
-    np.abs(u, out=sizes[0])
-    np.abs(v, out=sizes[1])
-    peaks = sizes.max(axis=2)
-    # bounds of |y''| at the ends of every piece, per oscillator: y'' = a, a' and a_abs''
+    m, p = u.shape
+    rows = np.arange(m)
+    size_u, size_v = np.abs(u), np.abs(v)
+    top = size_u.argmax(axis=1)
+    peak_u, peak_v = size_u[rows, top], size_v.max(axis=1)
     w2 = omega**2
-    force, rate = np.abs(g).max(), np.abs(slope).max(initial=0.0)
-    accel = force + peaks[2]  # |a| = |g - (c v + w^2 u)|
-    jerk = rate + c * accel + w2 * peaks[1]  # |a'| = |g' - c a - w^2 v|
-    curvature = np.stack([accel, jerk, w2 * accel + c * jerk])
-    allowance = (h * h / 8) * _turning_factor(omega, c, h) * curvature  # (3, m)
-    which, osc, piece = _screened_pieces(sizes, peaks - allowance)
-    pieces = _Pieces.make(
-        osc, which, omega, c, u[osc, piece], v[osc, piece], g[piece], slope[piece], h
+    bounds = (np.abs(g).max(), np.abs(slope).max(initial=0.0), _turning_factor(omega, c, h))
+    # a_abs at u's largest (a lower bound of its largest) and an upper bound of its largest
+    low_a = np.abs(v[rows, top] * c + u[rows, top] * w2)
+    allowance = _allowance(peak_v, w2 * peak_u + c * peak_v, h, w2, c, bounds)
+    reach = (low_a - allowance[2] - c * peak_v) / w2
+    reach -= SAFETY_MARGIN * (peak_u + c * peak_v / w2)  # for the rounding of a_abs
+    candidates = np.flatnonzero(size_u >= np.minimum(peak_u - allowance[0], reach)[:, None])
+    row, node = np.divmod(candidates, p)
+    size_a = np.abs(v[row, node] * c[row] + u[row, node] * w2[row])
+    # every row holds a candidate (its largest |u|), and the candidates come row by row
+    peak_a = np.maximum.reduceat(size_a, np.searchsorted(row, rows))
+    peaks = np.stack([peak_u, peak_v, peak_a])
+    threshold = peaks - _allowance(peak_v, peak_a, h, w2, c, bounds)
+    hot = (
+        candidates[size_u.ravel()[candidates] >= threshold[0, row]],
+        m * p + np.flatnonzero(size_v >= threshold[1][:, None]),
+        2 * m * p + candidates[size_a >= threshold[2, row]],
     )
-    return peaks, pieces
+    hot = np.concatenate(hot)
+    # rows whose screen keeps many nodes (heavily damped: the bounds over the whole record
+    # are loose for them) are screened piece by piece, by the bound below, instead
+    counts = np.bincount(hot // p, minlength=3 * m).reshape(3, m)
+    loose = np.flatnonzero(counts.max(axis=0) > LOOSE_FRACTION * p)
+    if loose.size:
+        is_loose = np.zeros(m, dtype=bool)
+        is_loose[loose] = True
+        hot = hot[~is_loose[(hot // p) % m]]
+    which, osc, piece = _screened_pieces(hot, m, p)
+    if loose.size:
+        turning = bounds[2][loose]
+        states = (u[loose], v[loose], g, slope, h, omega[loose], c[loose], turning)
+        which_l, row, piece_l = _local_screen(*states, peaks[:, loose])
+        which = np.concatenate([which, which_l])
+        osc = np.concatenate([osc, loose[row]])
+        piece = np.concatenate([piece, piece_l])
+    ends = (u[osc, piece], v[osc, piece], u[osc, piece + 1], v[osc, piece + 1])
+    pieces = _Pieces.make(osc, which, omega, c, ends, g[piece], slope[piece], h)
+    # y'' is a free response of the oscillator in a piece (the force is linear there), so
+    # |y| <= the larger end + (h^2 / 8) turning factor max(|y''| at the ends): a piece that
+    # cannot exceed the largest sample needs no search
+    start, end = pieces.ends()
+    curvature = np.maximum(np.abs(start[2]), np.abs(end[2]))
+    bound = np.maximum(np.abs(start[0]), np.abs(end[0]))
+    bound += (h * h / 8) * bounds[2][osc] * curvature
+    return peaks, pieces.select(bound > peaks[which, osc])
 
 
-def _screened_pieces(sizes, threshold):
-    """(quantity, oscillator, piece) of the pieces with an end where `sizes` (|u|, |v|,
-    |a_abs| at the nodes, (3, m, p)) is at least `threshold` (3, m) (the largest less the
-    allowance of a piece), each piece once; all three quantities in one pass."""
-    _, m, p = sizes.shape
-    hot = np.flatnonzero(sizes >= threshold[:, :, None])  # few: near the peaks
+def _local_screen(u, v, g, slope, h, omega, c, turning, best):
+    """(quantity, row, piece) of the pieces of states u, v (k, p) (oscillators omega, c,
+    turning factors `turning`) that may hold a value of |u|, |v| or |a_abs| above `best`
+    (3, k): |y| at the larger end + (h^2 / 8) turning max(|y''| at the ends), the bound of
+    `_sample_peaks` made for every piece from its ends."""
+    w2, cc = (omega**2)[:, None], c[:, None]
+    ends = []
+    end_force = g[:-1] + slope * h
+    for uu, vv, force in ((u[:, :-1], v[:, :-1], g[:-1]), (u[:, 1:], v[:, 1:], end_force)):
+        a, jerk, _ = _state_derivatives(uu, vv, force, slope, w2, cc)
+        ends.append(((uu, a), (vv, jerk), (cc * vv + w2 * uu, cc * jerk + w2 * a)))
+    factor = (h * h / 8) * turning[:, None]
+    found = []
+    for q in range(3):
+        (y0, curvature0), (y1, curvature1) = ends[0][q], ends[1][q]
+        bound = np.maximum(np.abs(y0), np.abs(y1))
+        bound += factor * np.maximum(np.abs(curvature0), np.abs(curvature1))
+        row, piece = np.nonzero(bound > best[q][:, None])
+        found.append((np.full(row.size, q), row, piece))
+    which, row, piece = (np.concatenate(x) for x in zip(*found))
+    return which, row, piece
+
+
+def _state_derivatives(u, v, g, slope, w2, c):
+    """a, a' and a'' of oscillators (omega^2 = w2, c) in the state u, v under the force g,
+    linear at the rate `slope` (then a''' = -c a'' - omega^2 a')."""
+    a = g - c * v - w2 * u
+    jerk = slope - c * a - w2 * v
+    return a, jerk, -c * jerk - w2 * a
+
+
+def _allowance(peak_v, peak_a, h, w2, c, bounds):
+    """How much |u|, |v| and |a_abs| (3, m) can exceed the larger end of a piece: (h^2 / 8)
+    max|y''| over the piece, with y'' = a, a' and a_abs'' bounded from the largest |v| and
+    |a_abs| at the nodes, and from the `bounds` (largest |force|, largest |slope|, the
+    turning factor: y'' is a free response of the oscillator in the piece, so that it is
+    at most `_turning_factor` times its larger end). Grows with `peak_v` and `peak_a`."""
+    force, rate, turning = bounds
+    accel = force + peak_a  # |a| = |g - (c v + w^2 u)|
+    jerk = rate + c * accel + w2 * peak_v  # |a'| = |g' - c a - w^2 v|
+    curvature = np.stack([accel, jerk, w2 * accel + c * jerk])
+    return (h * h / 8) * turning * curvature
+
+
+def _screened_pieces(hot, m, p):
+    """(quantity, oscillator, piece) of the pieces next to the `hot` nodes (ascending flat
+    indices into (3, m, p): quantity, oscillator, node), each piece once."""
     node = hot % p
     after = hot[node < p - 1]  # the pieces after and before each such node, each once
     before = hot[(node > 0) & (np.diff(hot, prepend=-2) != 1)] - 1
@@ -182,8 +261,9 @@ def _turning_factor(omega, c, h):
 @dataclass(frozen=True)
 class _Pieces:
     """Pieces searched for an interior extremum, pair by pair: the oscillator (`osc`,
-    omega, c), the quantity (`which`: 0 u, 1 v, 2 a_abs) as y = e0 u + e1 v, the state
-    (u0, v0) and force (g0, slope) at the start of the piece, and its length h."""
+    omega, c), the quantity (`which`: 0 u, 1 v, 2 a_abs) as y = e0 u + e1 v, the states
+    (u0, v0) and (u1, v1) at the start and end of the piece, the force (g0, slope) at its
+    start, and its length h."""
 
     osc: NDArray[np.intp]
     which: NDArray[np.intp]
@@ -193,18 +273,20 @@ class _Pieces:
     e1: NDArray[np.float64]
     u0: NDArray[np.float64]
     v0: NDArray[np.float64]
+    u1: NDArray[np.float64]
+    v1: NDArray[np.float64]
     g0: NDArray[np.float64]
     slope: NDArray[np.float64]
     h: NDArray[np.float64]
 
     @staticmethod
-    def make(osc, which, omega, c, u0, v0, g0, slope, h) -> _Pieces:
-        """Pieces of oscillators `osc` (of omega, c), quantities `which`, starting from
-        states u0, v0 and forces g0 (slope), all of length h."""
+    def make(osc, which, omega, c, ends, g0, slope, h) -> _Pieces:
+        """Pieces of oscillators `osc` (of omega, c), quantities `which`, between the
+        states `ends` (u0, v0, u1, v1), under forces g0 + slope s, all of length h."""
         w, cc = omega[osc], c[osc]
         e0 = np.choose(which, [np.ones(osc.size), np.zeros(osc.size), w**2])
         e1 = np.choose(which, [np.zeros(osc.size), np.ones(osc.size), cc])
-        return _Pieces(osc, which, w, cc, e0, e1, u0, v0, g0, slope, np.full(osc.size, h))
+        return _Pieces(osc, which, w, cc, e0, e1, *ends, g0, slope, np.full(osc.size, h))
 
     def select(self, keep) -> _Pieces:
         return _Pieces(*(getattr(self, name)[keep] for name in self.__dataclass_fields__))
@@ -219,23 +301,27 @@ class _Pieces:
         return _Pieces(*(np.concatenate([getattr(p, name) for p in parts]) for name in names))
 
     def at(self, s):
-        """y and its first three derivatives at s into each piece (within a piece the force
-        is linear, so that a''' = -c a'' - omega^2 a')."""
+        """y and its first three derivatives at s into each piece."""
         (p11, p12, p21, p22), (r0u, r0v), (r1u, r1v) = step_response(self.omega, self.c, s, self.h)
         ramp = self.slope * self.h
         u = p11 * self.u0 + p12 * self.v0 + r0u * self.g0 + r1u * ramp
         v = p21 * self.u0 + p22 * self.v0 + r0v * self.g0 + r1v * ramp
-        w2 = self.omega**2
-        a = self.g0 + self.slope * s - self.c * v - w2 * u
-        jerk = self.slope - self.c * a - w2 * v
-        snap = -self.c * jerk - w2 * a
+        return self._derivatives(u, v, self.g0 + self.slope * s)
+
+    def ends(self):
+        """`at` the start and at the end of each piece, from the states there."""
+        start = self._derivatives(self.u0, self.v0, self.g0)
+        return start, self._derivatives(self.u1, self.v1, self.g0 + self.slope * self.h)
+
+    def _derivatives(self, u, v, g):
+        """y and its first three derivatives from the state u, v under the force g."""
+        a, jerk, snap = _state_derivatives(u, v, g, self.slope, self.omega**2, self.c)
         e0, e1 = self.e0, self.e1
         return e0 * u + e1 * v, e0 * v + e1 * a, e0 * a + e1 * jerk, e0 * jerk + e1 * snap
 
 
-def _interior_extrema(pieces: _Pieces, best) -> list[tuple[_Pieces, NDArray[np.float64]]]:
-    """The values of y at its extrema inside the pieces that may exceed `best` (the largest
-    |y| known of each piece's oscillator and quantity), as (pieces, values) parts.
+def _interior_extrema(pieces: _Pieces) -> list[tuple[_Pieces, NDArray[np.float64]]]:
+    """The values of y at its extrema inside the pieces, as (pieces, values) parts.
 
     Within a piece y' is a damped sinusoid of the oscillator plus a constant (it obeys the
     oscillator's equation with a constant force: the force is linear there), and with
@@ -244,18 +330,7 @@ def _interior_extrema(pieces: _Pieces, best) -> list[tuple[_Pieces, NDArray[np.f
     where it does not but y'' does and y' at the root of y'' has the other sign.
     """
     zero, h = np.zeros(pieces.h.size), pieces.h
-    start, end = list(pieces.at(zero)), list(pieces.at(h))
-    # y'' is a free response of the oscillator in the piece (the force is linear there), so
-    # |y| <= the larger end + (h^2 / 8) turning factor max(|y''| at the ends): a piece that
-    # cannot exceed `best` needs no search
-    curvature = np.maximum(np.abs(start[2]), np.abs(end[2]))
-    turning = _turning_factor(pieces.omega, pieces.c, h)
-    bound = np.maximum(np.abs(start[0]), np.abs(end[0])) + (h * h / 8) * turning * curvature
-    keep = bound > best
-    if not keep.all():
-        pieces = pieces.select(keep)
-        zero, h = zero[keep], h[keep]
-        start, end = [x[keep] for x in start], [x[keep] for x in end]
+    start, end = (list(x) for x in pieces.ends())
     # where y' is 0 at an end (from rest, at t0), the way it leaves: the sign of y'' there
     tiny = np.finfo(float).tiny
     start[1] = np.where(start[1] == 0, tiny * np.sign(start[2]), start[1])
