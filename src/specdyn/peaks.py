@@ -152,12 +152,13 @@ def _sample_peaks(u, v, g, h, omega, c, ramp):
     peak_a = np.maximum.reduceat(size_a, np.searchsorted(row, rows))
     peaks = np.stack([peak_u, peak_v, peak_a])
     threshold = peaks - _allowance(peak_v, peak_a, h, w2, c, bounds)
-    hot = (
-        candidates[size_u.ravel()[candidates] >= threshold[0, row]],
-        m * p + np.flatnonzero(size_v >= threshold[1][:, None]),
-        2 * m * p + candidates[size_a >= threshold[2, row]],
+    hot = np.concatenate(
+        [
+            candidates[size_u.ravel()[candidates] >= threshold[0, row]],
+            m * p + np.flatnonzero(size_v >= threshold[1][:, None]),
+            2 * m * p + candidates[size_a >= threshold[2, row]],
+        ]
     )
-    hot = np.concatenate(hot)
     # rows whose screen keeps many nodes (heavily damped: the bounds over the whole record
     # are loose for them) are screened piece by piece, by the bound below, instead
     counts = np.bincount(hot // p, minlength=3 * m).reshape(3, m)
@@ -286,7 +287,8 @@ class _Pieces:
         w, cc = omega[osc], c[osc]
         e0 = np.choose(which, [np.ones(osc.size), np.zeros(osc.size), w**2])
         e1 = np.choose(which, [np.zeros(osc.size), np.ones(osc.size), cc])
-        return _Pieces(osc, which, w, cc, e0, e1, *ends, g0, slope, np.full(osc.size, h))
+        u0, v0, u1, v1 = ends
+        return _Pieces(osc, which, w, cc, e0, e1, u0, v0, u1, v1, g0, slope, np.full(osc.size, h))
 
     def select(self, keep) -> _Pieces:
         return _Pieces(*(getattr(self, name)[keep] for name in self.__dataclass_fields__))
