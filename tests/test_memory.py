@@ -281,14 +281,17 @@ def test_fractional_two_dof_u_v_a_against_talbot():
 
 
 def test_invert_batched_against_numpy():
-    from specdyn.sam.window import invert_batched
+    from specdyn.sam.window import invert_batched, invert_symmetric
 
     rng = np.random.default_rng(2)
     for n in (1, 2, 3, 4):
         A = rng.standard_normal((n, n, 50)) + 1j * rng.standard_normal((n, n, 50))
-        cases = [(A, False), (A + A.transpose(1, 0, 2), True)]
-        for matrices, symmetric in cases:
-            ours = invert_batched(matrices, symmetric)
+        symmetric = A + A.transpose(1, 0, 2)
+        rows, columns = np.triu_indices(n)  # the upper triangle, row by row
+        for matrices, ours in (
+            (A, invert_batched(A)),
+            (symmetric, invert_symmetric(symmetric[rows, columns])),
+        ):
             ref = np.linalg.inv(np.moveaxis(matrices, -1, 0))
             assert np.allclose(np.moveaxis(ours, -1, 0), ref, rtol=1e-12, atol=0.0)
 

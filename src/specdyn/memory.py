@@ -457,8 +457,14 @@ def checked_terms(memory, n_dof: int) -> tuple[MemoryTerm, ...]:
 
 def maxwell_sum(s: ArrayLike, weights, taus) -> NDArray[np.complex128]:
     """``sum_b weights_b s taus_b / (1 + s taus_b)`` at each s: Maxwell branches' g."""
-    st = np.asarray(s, dtype=complex)[..., None] * np.asarray(taus)
-    return (np.asarray(weights) * st / (1.0 + st)).sum(axis=-1)
+    s = np.asarray(s, dtype=complex)
+    total = np.zeros(s.shape, dtype=complex)
+    for weight, tau in zip(np.ravel(weights), np.ravel(taus)):
+        st = s * tau
+        st /= 1.0 + st
+        st *= weight
+        total += st
+    return total
 
 
 def evaluate_terms(terms, s: NDArray[np.complex128]) -> list[NDArray[np.complex128]]:

@@ -23,7 +23,7 @@ F(s) is the exact transform of the force as it is read (zero- or first-order hol
 or an exact piecewise-linear load; after the record the last value holds), at complex s.
 
 ``info["error_estimate"]`` (in u's units; ``info["error_estimates"]`` for u, v and a) comes
-from a second evaluation with another sigma, a longer period and more alias bands: their
+from a second evaluation with a smaller sigma, a finer alias grid and more alias bands: their
 difference, extrapolated over the bands left out (from how fast the last ones fell off), times
 a safety factor, plus the window's own round-off (eps |u| grown by exp(sigma t) to the end).
 
@@ -57,9 +57,11 @@ SPECTRUM_ACCURACY = 1e-15
 #: Alias bands are added until one changes the spectrum by less than this (relative).
 BAND_TOLERANCE = 1e-8
 MAX_BANDS = 32
-#: The second evaluation (the error estimate): sigma and the period changed by these factors.
-CHECK_SIGMA = 1.05
-CHECK_PAD = 1.5
+#: The second evaluation (the error estimate): the same period, sigma times CHECK_SIGMA (a
+#: larger wrap-around, a smaller round-off), the alias grid's stride divided by
+#: CHECK_STRIDE_DIVISOR (its interpolation error far below the first's) and more bands.
+CHECK_SIGMA = 0.95
+CHECK_STRIDE_DIVISOR = 2
 #: The check sums at least this many more pairs of alias bands (`_extra`); the estimate is
 #: CHECK_SAFETY times the extrapolated difference plus the round-off (measured against the
 #: exact rational path on 400 random systems whose general terms are two Maxwell branches
@@ -209,18 +211,22 @@ def solve_window(
     window = _Window(system, base, coefficients, u0, v0, n_out, dt, workers)
     n_pad = scipy.fft.next_fast_len(max(int(np.ceil(PAD_FACTOR * n_out)), MIN_PERIOD), real=True)
     sigma = np.log(1.0 / SPECTRUM_ACCURACY) / ((n_pad + n_out) * dt)
-    remainder, decay, bands = window.remainder(sigma, n_pad, scale)
-    # the check: a longer period, another sigma and more alias bands
-    longer = scipy.fft.next_fast_len(int(np.ceil(CHECK_PAD * n_pad)), real=True)
-    check, *_ = window.remainder(CHECK_SIGMA * sigma, longer, scale, bands=bands + _extra(bands))
+    remainder, decay, bands, stride = window.remainder(sigma, n_pad, scale)
+    # the check: another sigma, a finer alias grid and more alias bands
+    finer = max(1, stride // CHECK_STRIDE_DIVISOR)
+    check, *_ = window.remainder(
+        CHECK_SIGMA * sigma, n_pad, scale, bands=bands + _extra(bands), stride=finer
+    )
     out = slice(None) if dofs is None else np.asarray(dofs)
     u, v, a = (
         x.reshape((-1,) + x.shape[-2:])[:, out] + r[:, out]
         for x, r in zip((response.u, response.v, response.a), remainder)
     )
     sigma_error = np.abs(remainder[:, :, out] - check[:, :, out]).max(axis=(1, 2, 3), initial=0.0)
-    # The check has a longer period and `_extra` more pairs of bands: the difference
-    # is the first one's window error plus the bands between; the bands beyond fall off as
+    # The check's wrap-around is larger (exp(-CHECK_SIGMA sigma T), about three times the
+    # first's), its alias grid finer and it sums `_extra` more pairs of bands: the
+    # difference is at least the first one's window error, plus its interpolation error and
+    # the bands between; the bands beyond fall off as
     # m^-p (p from the last pairs), so the whole tail is the difference over
     # 1 - (B / (B + extra))^(p - 1) (Richardson's extrapolation)
     exponent = np.clip(decay - 1.0, 0.5, 8.0)
@@ -318,10 +324,11 @@ class _Window:
         self.coefficients, self.u0, self.v0 = coefficients, u0, v0
         self.n_out, self.dt, self.workers = n_out, dt, workers
 
-    def remainder(self, sigma, n_pad, scale, bands=None):
+    def remainder(self, sigma, n_pad, scale, bands=None, stride=None):
         """(r, r', r'') stacked (3, batch, n, n_out); the exponents p of the pairs' fall-off
-        m^-p (3,); the pairs of bands summed: `bands`, or until the next pair changes u and v
-        by less than BAND_TOLERANCE of `scale` (the sizes of u, v, a)."""
+        m^-p (3,); the pairs of bands summed: `bands` (on an alias grid of this `stride`),
+        or until the next pair changes u and v by less than BAND_TOLERANCE of `scale` (the
+        sizes of u, v, a; on a grid chosen and checked here); the grid's stride."""
         on_grid_a, on_grid_b, off = self.coefficients
         n_out, dt = self.n_out, self.dt
         period = n_pad * dt
@@ -342,7 +349,9 @@ class _Window:
         last = MAX_BANDS if bands is None else bands
         alias = None
         if last > 0:
-            alias = self._alias_sums(sigma, period, omega, spectrum, parts, scale, samples, bands)
+            alias = self._alias_sums(
+                sigma, period, omega, spectrum, parts, scale, samples, bands, stride
+            )
         # band 0 exactly (it holds the resonances), and the alias bands' sums applied to the
         # load, in blocks of bins that stay in the cache (whole segments of the alias grid)
         loads, velocity = parts
@@ -362,55 +371,71 @@ class _Window:
                 target = spectrum[..., start : start + part.shape[-2] * grid.stride]
                 target.reshape(part.shape)[...] += part  # a view: whole segments
         if alias is None:
-            return samples(spectrum), np.zeros(3), 0
-        *_, sizes, count = alias
-        return samples(spectrum), _decay(sizes), count
+            return samples(spectrum), np.zeros(3), 0, INTERPOLATION_STRIDE
+        chosen, _, sizes, count = alias
+        return samples(spectrum), _decay(sizes), count, chosen.stride
 
-    def _alias_sums(self, sigma, period, omega, spectrum, parts, scale, samples, bands):
+    def _alias_sums(self, sigma, period, omega, spectrum, parts, scale, samples, bands, stride):
         """The alias bands: G is smooth there, so it is evaluated on a coarse grid of bins
         (checked) and summed as S_p = sum_m G(s_m) s_m^p, p = -2..2, pair by pair until a
-        pair adds nothing (`remainder`); then sum_m s_m^q G(s_m) B(s_m) = S_(q+1)
-        (P_A - D0 u0) + S_q P_B + S_(q+2) M v0 (`_AliasGrid.combine`). Knots between the
-        samples are not periodic over the bands: their part goes into `spectrum` band by
-        band, here. Returns the grid, the sums (5, n, n, grid), the pairs' sizes and their
-        number."""
-        off = self.coefficients[2]
+        pair adds nothing (`remainder`), or all `bands` pairs at once; then
+        sum_m s_m^q G(s_m) B(s_m) = S_(q+1) (P_A - D0 u0) + S_q P_B + S_(q+2) M v0
+        (`_AliasGrid.combine`). Knots between the samples are not periodic over the bands:
+        their part goes into `spectrum` band by band, here. Returns the grid, the sums
+        (5, n, n, grid), the pairs' sizes (when the pairs are not given) and their number."""
         n, bins = self.model.M.shape[0], omega.size
         omega_s = 2 * np.pi / self.dt
-        grid = self.model.alias_grid(sigma, period, bins, omega_s)
+        if bands is None:
+            grid = self.model.alias_grid(sigma, period, bins, omega_s)
+        else:  # the check: a grid finer than the first's (checked), every pair at once
+            grid = _AliasGrid(stride, bins, period)
         sums = np.zeros((5, n, n) + grid.omega.shape, dtype=complex)
+        if bands is not None:
+            sums += self._bands(sigma, grid, range(1, bands + 1), omega, spectrum)
+            return grid, sums, [np.zeros(3)], bands
         sizes = [np.zeros(3)]
         count = 0
-        for count in range(1, (MAX_BANDS if bands is None else bands) + 1):
-            pair = np.zeros_like(sums)
-            for m in (count, -count):
-                s_m = sigma + 1j * (grid.omega + m * omega_s)
-                G_m = self.model.transfer(s_m)
-                for p in range(-2, 3):
-                    pair[p + 2] += G_m * s_m**p
-                if off is not None:
-                    s_full = sigma + 1j * (omega + m * omega_s)
-                    G_full = grid.interpolate(G_m)[..., :bins]
-                    extra = _apply(G_full, self.model.off_grid_force(s_full, off)[:, None])[0]
-                    for q in range(3):
-                        spectrum[q, ..., :bins] += extra * s_full**q
+        for count in range(1, MAX_BANDS + 1):
+            pair = self._bands(sigma, grid, [count], omega, spectrum)
             sums += pair
             # the pair's size in time: the first pair's u and v, measured, times how much
             # smaller this pair's sums are (for each of r, r', r'': the S_p that it uses);
-            # the size of r'' counts only as a ratio (its fall-off), so it is not measured;
-            # nor are the sizes when the number of pairs is given (the check)
+            # the size of r'' counts only as a ratio (its fall-off), so it is not measured
             change = np.abs(pair).reshape(5, -1).max(axis=1)
             if count == 1:
                 first_change = np.maximum(change, np.finfo(float).tiny)
                 first = np.ones(3)
-                if bands is None:
-                    alias = grid.joined(grid.combine(pair, parts, orders=2))
-                    first[:2] = np.abs(samples(alias)).max(axis=(1, 2, 3), initial=0.0)
+                alias = grid.joined(grid.combine(pair, parts, orders=2))
+                first[:2] = np.abs(samples(alias)).max(axis=(1, 2, 3), initial=0.0)
             ratio = change / first_change
             sizes.append(first * np.array([ratio[q : q + 3].max() for q in range(3)]))
-            if bands is None and count >= 2 and np.all(sizes[-1][:2] <= BAND_TOLERANCE * scale[:2]):
+            if count >= 2 and np.all(sizes[-1][:2] <= BAND_TOLERANCE * scale[:2]):
                 break
         return grid, sums, sizes, count
+
+    def _bands(self, sigma, grid, pairs, omega, spectrum):
+        """S_p (5, n, n, grid), p = -2..2, summed over the pairs of bands m = +-k, k in
+        `pairs`, G evaluated on all of them at once; the part of the knots between samples
+        (if any) added to `spectrum` band by band."""
+        n, bins = self.model.M.shape[0], omega.size
+        omega_s = 2 * np.pi / self.dt
+        shifts = np.array([m for k in pairs for m in (k, -k)], dtype=float)
+        s_m = sigma + 1j * (grid.omega[None, :] + omega_s * shifts[:, None])  # (bands, grid)
+        G = self.model.transfer(s_m.ravel()).reshape(n, n, shifts.size, -1)
+        inverse = 1.0 / s_m
+        powers = (inverse * inverse, inverse, None, s_m, s_m * s_m)  # s^-2 .. s^2
+        out = np.empty((5, n, n, grid.omega.size), dtype=complex)
+        for p, power in enumerate(powers):
+            out[p] = G.sum(axis=2) if power is None else (G * power).sum(axis=2)
+        off = self.coefficients[2]
+        if off is not None:
+            for b, m in enumerate(shifts):
+                s_full = sigma + 1j * (omega + m * omega_s)
+                G_full = grid.interpolate(G[:, :, b])[..., :bins]
+                extra = _apply(G_full, self.model.off_grid_force(s_full, off)[:, None])[0]
+                for q in range(3):
+                    spectrum[q, ..., :bins] += extra * s_full**q
+        return out
 
 
 def _decay(sizes):
@@ -448,13 +473,18 @@ class _Model:
         exact = [M, C, K] + [term.stiffness for term in self.terms] + [zero] * len(self.added)
         shared = [term.stiffness if term.rational else zero for term in self.terms]
         approximate = [M, C_s, K_s] + shared + [term.stiffness for term in self.added]
-        #: D and D_s exactly symmetric (M, C, K and every term's matrix): their inverses too
+        #: D and D_s exactly symmetric (M, C, K and every term's matrix): their inverses too,
+        #: and only their upper triangles are made
         self.symmetric = all(np.array_equal(x, x.T) for x in exact + approximate)
         self.resonances = _natural_frequencies(system, base)
-        # rows (D's n^2 entries, then D_s's), columns the functions phi
+        # rows (D's entries, then D_s's), columns the functions phi
+        rows, columns = np.triu_indices(n) if self.symmetric else np.indices((n, n))
         self.coefficients = np.stack(
-            [np.stack([x.ravel() for x in exact], 1), np.stack([x.ravel() for x in approximate], 1)]
-        ).reshape(2 * n * n, -1)
+            [
+                np.stack([x[rows, columns].ravel() for x in matrices], 1)
+                for matrices in (exact, approximate)
+            ]
+        ).reshape(-1, len(exact))
 
     def load(self, s, parts, off):
         """B(s) = F(s) + M v0 - D(0) u0 / s on band 0 at the bins s from the load's parts
@@ -516,13 +546,14 @@ class _Model:
         return _AliasGrid(1, bins, period)
 
     def stiffnesses(self, s):
-        """D(s) and D_s(s), (2, n, n, bins) with the bins last."""
+        """D(s) and D_s(s), (2, n, n, bins) with the bins last; for symmetric ones their
+        upper triangles, row by row (2, n (n + 1) / 2, bins)."""
         phi = np.empty((self.coefficients.shape[1], s.size), dtype=complex)
         phi[0], phi[1], phi[2] = s * s, s, 1.0
         phi[3:] = evaluate_terms(self.terms, s) + [term.g(s) for term in self.added]
         out = matmul_new(self.coefficients, phi, complex)
         n = self.M.shape[0]
-        return out.reshape(2, n, n, s.size)
+        return out.reshape((2, -1, s.size) if self.symmetric else (2, n, n, s.size))
 
     def transfer(self, s):
         """G(s) = D(s)^-1 - D_s(s)^-1, (n, n, bins) with the bins last."""
@@ -533,8 +564,10 @@ class _Model:
         exact, approximate = self.stiffnesses(s)
         # D^-1 - D_s^-1 directly: its round-off is eps |D^-1|, small against the response
         # (which is what the remainder is added to) even where D and D_s are close
-        compliance = invert_batched(approximate, self.symmetric)
-        transfer = invert_batched(exact, self.symmetric)
+        if self.symmetric:
+            compliance, transfer = (invert_symmetric(x) for x in (approximate, exact))
+        else:
+            compliance, transfer = (invert_batched(x) for x in (approximate, exact))
         transfer -= compliance
         return transfer, compliance
 
@@ -569,16 +602,13 @@ def _resonant_bands(resonances, omega_s):
     """The alias bands m on which the alias grid is checked: +1 and -1, and every band
     (m w_s + w_n, 0 <= w_n <= w_s / 2) that comes within w_s / 4 of one of `resonances`
     (as +w or -w, where G peaks), up to MAX_BANDS pairs."""
-    bands = {1, -1}
     half = 0.5 * omega_s  # a band's width
-    for frequency in np.abs(resonances):
-        for m in range(1, MAX_BANDS + 1):
-            for band in (m, -m):
-                low = band * omega_s
-                for peak in (frequency, -frequency):
-                    if low - 0.5 * half <= peak <= low + 1.5 * half:
-                        bands.add(band)
-    return sorted(bands, key=lambda m: (abs(m), -m))
+    bands = np.array([m for k in range(1, MAX_BANDS + 1) for m in (k, -k)])
+    low = bands[:, None] * omega_s
+    peaks = np.concatenate([np.abs(resonances), -np.abs(resonances)])[None, :]
+    near = ((low - 0.5 * half <= peaks) & (peaks <= low + 1.5 * half)).any(axis=1)
+    found = {1, -1} | {int(m) for m in bands[near]}
+    return sorted(found, key=lambda m: (abs(m), -m))
 
 
 class _AliasGrid:
@@ -601,6 +631,12 @@ class _AliasGrid:
                 (x + 1) * x * (x - 1) / 6,
             ]
         )
+        #: the weights for interleaved (re, im) pairs: row 2 p + r takes part r of point p
+        #: into part r of each bin
+        self.pair_weights = np.zeros((8, 2 * stride))
+        for point in range(4):
+            for part in range(2):
+                self.pair_weights[2 * point + part, part::2] = self.weights[point]
 
     @property
     def middle(self):
@@ -628,8 +664,9 @@ class _AliasGrid:
         (5, n, n, grid) at the grid and the load's parts (`_Model.load_parts`):
         S_(q+1) (P_A - D0 u0) + S_q P_B + S_(q+2) M v0, on the `segments` (a slice; all by
         default), segment by segment: one product of the four grid points' sums side by
-        side with the segment's load times each point's weight, stacked. A view
-        (orders, batch, n, segments, stride)."""
+        side with the segment's load times each point's weight, stacked; the steady part
+        S_(q+2) M v0 by one product of its values at the grid points with the weights. A
+        view (orders, batch, n, segments, stride)."""
         loads, velocity = parts  # (2, batch, n, bins after padding), (n, batch)
         _, batch, n, _ = loads.shape
         stride = self.stride
@@ -640,15 +677,24 @@ class _AliasGrid:
         matrices = np.concatenate([near[1 : orders + 1], near[0:orders]], axis=2)
         matrices = matrices.reshape(orders * n, 2 * n, -1).transpose(2, 0, 1)  # (grid, qn, 2n)
         side = np.concatenate([matrices[point : point + end] for point in range(4)], axis=2)
+        # the segment's load (segments, (part, j), (batch, bin)), then times each weight:
+        # real products on the (re, im) pairs, with each weight twice
         columns = loads[..., first * stride : stop * stride].reshape(2, batch, n, end, stride)
-        weighted = np.empty((end, 4, 2, n, batch, stride), dtype=complex)
-        for point in range(4):  # (segments, (point, part, j), (batch, bin))
-            np.multiply(columns.transpose(3, 0, 2, 1, 4), self.weights[point], weighted[:, point])
+        columns = columns.transpose(3, 0, 2, 1, 4).reshape(end, 1, 2 * n, batch, stride)
+        weighted = np.empty((end, 4, 2 * n, batch, stride), dtype=complex)
+        np.multiply(
+            columns.view(float),
+            np.repeat(self.weights, 2, axis=1)[:, None, None],
+            weighted.view(float),
+        )
         out = side @ weighted.reshape(end, 8 * n, batch * stride)
-        out = out.reshape(end, orders, n, batch, stride).transpose(1, 3, 2, 0, 4)
-        steady = np.einsum("qijk,jb->qbik", near[2 : 2 + orders], velocity)  # (q, batch, n, grid)
-        out += self._interpolated(steady, self.weights, end).reshape(out.shape)
-        return out
+        out = out.reshape(end, orders, n, batch, stride)
+        # the steady part at the grid points (grid, (q, i, batch)), interpolated
+        steady = np.einsum("qijk,jb->kqib", near[2 : 2 + orders], velocity).reshape(end + 3, -1)
+        windows = np.stack([steady[point : point + end] for point in range(4)], axis=-1)
+        pairs = windows.reshape(-1, 4).view(float)  # (re, im) of the four points, in turn
+        out += matmul_new(pairs, self.pair_weights, float).view(complex).reshape(out.shape)
+        return out.transpose(1, 3, 2, 0, 4)
 
     @staticmethod
     def _interpolated(values, weights, end):
@@ -685,17 +731,46 @@ BLOCK = 2048
 ROUNDOFF = 1e-13
 
 
-def invert_batched(A, symmetric=False):
-    """Inverses of matrices A (n, n, k), k of them: closed forms (cofactors) for n <= 3
-    (written into one output array; for a `symmetric` A from its upper triangle only),
-    else LAPACK."""
+def invert_batched(A):
+    """Inverses of matrices A (n, n, k), k of them: closed forms (cofactors) for n <= 3,
+    written into one output array; else LAPACK."""
     n = A.shape[0]
     if n == 1:
         return 1.0 / A
     if n > 3:
         return np.moveaxis(np.linalg.inv(np.moveaxis(A, -1, 0)), 0, -1)
-    out = np.empty_like(A)
-    work = np.empty_like(A[0, 0])
+    return _cofactor_inverse(A, n, symmetric=False)
+
+
+def invert_symmetric(upper):
+    """Inverses (n, n, k) of k symmetric matrices given by their upper triangles, row by
+    row (n (n + 1) / 2, k): closed forms (cofactors) for n <= 3, each cofactor made once;
+    else LAPACK."""
+    n = int(round((np.sqrt(8 * upper.shape[0] + 1) - 1) / 2))
+    rows, columns = np.triu_indices(n)
+    if n == 1:
+        return 1.0 / upper[None]
+    entries = [[upper[_packed(i, j, n)] for j in range(n)] for i in range(n)]
+    if n > 3:
+        full = np.empty((n, n) + upper.shape[1:], dtype=upper.dtype)
+        full[rows, columns] = upper
+        full[columns, rows] = upper
+        return invert_batched(full)
+    return _cofactor_inverse(entries, n, symmetric=True, like=upper[0])
+
+
+def _packed(i, j, n):
+    """The row of entry (i, j) in an upper triangle stored row by row."""
+    i, j = min(i, j), max(i, j)
+    return i * n - i * (i - 1) // 2 + (j - i)
+
+
+def _cofactor_inverse(A, n, symmetric, like=None):
+    """The inverses of 2 x 2 or 3 x 3 matrices A (n rows of n arrays of k entries) by
+    cofactors; for `symmetric` ones the lower cofactors are copies of the upper."""
+    like = A[0][0] if like is None else like
+    out = np.empty((n, n) + like.shape, dtype=like.dtype)
+    work = np.empty_like(like)
 
     def cofactor(target, p, q, r, t):  # target = p q - r t
         np.multiply(p, q, out=target)
@@ -712,25 +787,26 @@ def invert_batched(A, symmetric=False):
         det -= work
     else:
         (a, b, c), (d, e, f), (g, h, i) = A
-        if symmetric:  # d = b, g = c, h = f
-            d, g, h = b, c, f
         cofactor(out[0, 0], e, i, f, h)
         cofactor(out[0, 1], c, h, b, i)
         cofactor(out[0, 2], b, f, c, e)
         cofactor(out[1, 1], a, i, c, g)
         cofactor(out[1, 2], c, d, a, f)
         cofactor(out[2, 2], a, e, b, d)
-        if symmetric:
-            out[1, 0], out[2, 0], out[2, 1] = out[0, 1], out[0, 2], out[1, 2]
-        else:
+        if not symmetric:
             cofactor(out[1, 0], f, g, d, i)
             cofactor(out[2, 0], d, h, e, g)
             cofactor(out[2, 1], b, g, a, h)
         det = a * out[0, 0]
-        np.multiply(b, out[1, 0], out=work)
+        np.multiply(b, out[0, 1] if symmetric else out[1, 0], out=work)
         det += work
-        np.multiply(c, out[2, 0], out=work)
+        np.multiply(c, out[0, 2] if symmetric else out[2, 0], out=work)
         det += work
     np.reciprocal(det, out=det)
-    out *= det
+    if symmetric and n == 3:
+        for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)):
+            out[i, j] *= det
+        out[1, 0], out[2, 0], out[2, 1] = out[0, 1], out[0, 2], out[1, 2]
+    else:
+        out *= det
     return out
