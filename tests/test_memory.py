@@ -150,6 +150,40 @@ def _undamped_far_above_nyquist():
     return general, t, f, exact
 
 
+def test_general_path_short_record_with_a_dashpot_is_bounded():
+    """The case hypothesis found (16 samples at 0.056 s, a dashpot and three Maxwell
+    branches in one g): with 9 pairs of alias bands the error was 9e-10 of the peak and the
+    estimate 2.8 times lower; a short record sums its bands to SHORT_BAND_TOLERANCE."""
+    rng = np.random.default_rng(9)
+    mass = np.diag([4.74375248, 2.80097399, 4.89309668, 0.86376211])
+    pattern = np.array(
+        [
+            [657.28098805, 351.4374663, -271.08373126, 354.1699152],
+            [351.4374663, 949.03891447, -465.44360902, 165.75807789],
+            [-271.08373126, -465.44360902, 406.73295356, -82.44958095],
+            [354.1699152, 165.75807789, -82.44958095, 304.36996801],
+        ]
+    )
+    stiffness = 100.0 * np.eye(4)
+    taus, weights = 10.0 ** rng.uniform(-3, 1, 3), rng.uniform(0.2, 1.0, 3)
+    dashpot = 0.03125
+
+    def g(s):
+        return dashpot * s + sum(w * s * x / (1 + s * x) for w, x in zip(weights, taus))
+
+    branches = [sd.Maxwell(w * pattern, x) for w, x in zip(weights, taus)]
+    rational = sd.System(mass, dashpot * pattern, stiffness, memory=branches)
+    general = sd.System(mass, 0 * mass, stiffness, memory=[sd.FrequencyDependent(pattern, g, 0.0)])
+    t = 10.0**-1.25 * np.arange(16)
+    f = rng.standard_normal((4, 16)) * 10.0
+    u0, v0 = rng.standard_normal(4) * 0.01, rng.standard_normal(4) * 0.1
+    exact = sd.solve(rational, t, f, u0, v0, interpolation="foh", method="statespace")
+    res = sd.solve(general, t, f, u0, v0, interpolation="foh")
+    error = np.abs(res.u - exact.u).max()
+    assert error <= res.info["error_estimate"] <= 20 * max(error, 1e-10 * np.abs(res.u).max())
+    assert error <= 1e-9 * np.abs(exact.u).max()
+
+
 def test_general_path_undamped_mode_far_above_nyquist():
     """The resonance sits on an alias band, which the alias grid must resolve (once 3400 %
     off with no sign but info): within 1e-6 of the exact rational path and within its
@@ -571,7 +605,9 @@ def test_property_general_law_with_a_dashpot_and_three_branches(
     time steps from 0.003 to 0.06 s (modes far above the Nyquist frequency among them),
     against the same law as a dashpot and Maxwell terms on the rational path: the estimate
     at least half the error (hypothesis found it 22 % low once, on 22 samples at 0.042 s:
-    1.6e-10 of the peak against 1.2e-10), and the error within 1e-4 of the peak."""
+    1.6e-10 of the peak against 1.2e-10, and 2.8 times low on 16 samples at 0.056 s with a
+    dashpot, before short records summed their bands to SHORT_BAND_TOLERANCE), and the
+    error within 1e-4 of the peak."""
     mass, damping, stiffness, terms, seed = case
     rng = np.random.default_rng(seed + 5)
     n = mass.shape[0]

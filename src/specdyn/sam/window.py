@@ -54,8 +54,13 @@ MIN_PERIOD = 128
 #: sigma is chosen so that exp(-sigma T) equals the round-off growth exp(sigma t_end) times
 #: this relative accuracy of the remainder's spectrum.
 SPECTRUM_ACCURACY = 1e-15
-#: Alias bands are added until one changes the spectrum by less than this (relative).
+#: Alias bands are added until one changes the spectrum by less than this (relative); for
+#: a short record (at most SHORT_BINS bins: its bands cost little) until less than
+#: SHORT_BAND_TOLERANCE (the pairs of such a record can fall off unevenly: on 16 samples
+#: with a dashpot in g, 9 pairs left 9e-10 of u that 18 did not show).
 BAND_TOLERANCE = 1e-8
+SHORT_BINS = 512
+SHORT_BAND_TOLERANCE = 1e-12
 MAX_BANDS = 32
 #: The second evaluation (the error estimate): the same period, sigma times CHECK_SIGMA (a
 #: larger wrap-around, a smaller round-off), the alias grid's stride divided by
@@ -327,7 +332,8 @@ class _Window:
     def remainder(self, sigma, n_pad, scale, bands=None, stride=None):
         """(r, r', r'') stacked (3, batch, n, n_out); the exponents p of the pairs' fall-off
         m^-p (3,); the pairs of bands summed: `bands` (on an alias grid of this `stride`),
-        or until the next pair changes u and v by less than BAND_TOLERANCE of `scale` (the
+        or until the next pair changes u and v by less than BAND_TOLERANCE (or
+        SHORT_BAND_TOLERANCE) of `scale` (the
         sizes of u, v, a; on a grid chosen and checked here); the grid's stride."""
         on_grid_a, on_grid_b, off = self.coefficients
         n_out, dt = self.n_out, self.dt
@@ -362,8 +368,10 @@ class _Window:
             G = self.model.transfer(s)
             B = self.model.load(s, (loads[..., block], velocity), off)
             term = _apply(G, B)  # R(s) (batch, n, block)
-            for q in range(3):  # r, r', r''
-                spectrum[q, ..., block] += term * s**q
+            for q in range(3):  # r, r', r'': s^q R(s)
+                if q:
+                    term *= s
+                spectrum[q, ..., block] += term
             if grid is not None:
                 first_segment = start // grid.stride
                 segments = slice(first_segment, first_segment + -(-term.shape[-1] // grid.stride))
@@ -409,7 +417,8 @@ class _Window:
                 first[:2] = np.abs(samples(alias)).max(axis=(1, 2, 3), initial=0.0)
             ratio = change / first_change
             sizes.append(first * np.array([ratio[q : q + 3].max() for q in range(3)]))
-            if count >= 2 and np.all(sizes[-1][:2] <= BAND_TOLERANCE * scale[:2]):
+            tolerance = SHORT_BAND_TOLERANCE if bins <= SHORT_BINS else BAND_TOLERANCE
+            if count >= 2 and np.all(sizes[-1][:2] <= tolerance * scale[:2]):
                 break
         return grid, sums, sizes, count
 
