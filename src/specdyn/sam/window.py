@@ -333,8 +333,8 @@ class _Window:
         """(r, r', r'') stacked (3, batch, n, n_out); the exponents p of the pairs' fall-off
         m^-p (3,); the pairs of bands summed: `bands` (on an alias grid of this `stride`),
         or until the next pair changes u and v by less than BAND_TOLERANCE (or
-        SHORT_BAND_TOLERANCE) of `scale` (the
-        sizes of u, v, a; on a grid chosen and checked here); the grid's stride."""
+        SHORT_BAND_TOLERANCE) of `scale` (the sizes of u, v, a; on a grid chosen and
+        checked here); the grid's stride."""
         on_grid_a, on_grid_b, off = self.coefficients
         n_out, dt = self.n_out, self.dt
         period = n_pad * dt
@@ -756,15 +756,15 @@ def invert_symmetric(upper):
     row (n (n + 1) / 2, k): closed forms (cofactors) for n <= 3, each cofactor made once;
     else LAPACK."""
     n = int(round((np.sqrt(8 * upper.shape[0] + 1) - 1) / 2))
-    rows, columns = np.triu_indices(n)
     if n == 1:
         return 1.0 / upper[None]
-    entries = [[upper[_packed(i, j, n)] for j in range(n)] for i in range(n)]
     if n > 3:
+        rows, columns = np.triu_indices(n)
         full = np.empty((n, n) + upper.shape[1:], dtype=upper.dtype)
         full[rows, columns] = upper
         full[columns, rows] = upper
         return invert_batched(full)
+    entries = [[upper[_packed(i, j, n)] for j in range(n)] for i in range(n)]
     return _cofactor_inverse(entries, n, symmetric=True, like=upper[0])
 
 
