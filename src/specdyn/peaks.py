@@ -68,13 +68,12 @@ class PeakSearch:
         counts, starts = np.unique(pieces_per_step(omega, dt), return_index=True)
         for count, first, stop in zip(counts, starts, list(starts[1:]) + [omega.size]):
             rows = max(1, CHUNK_BYTES // (8 * count * n))
+            force = _Force(states.force, count, dt, states.ramp)
             for start in range(first, stop, rows):
                 block = slice(start, min(start + rows, stop))
                 w, cc = omega[block], c[block]
-                u, v, g = _refined(
-                    states.u[block], states.v[block], states.force, dt, w, cc, count, states.ramp
-                )
-                found, pieces = _sample_peaks(u, v, g, dt / count, w, cc, states.ramp)
+                u, v = _refined(states.u[block], states.v[block], force, dt, w, cc, count)
+                found, pieces = _sample_peaks(u, v, force, dt / count, w, cc)
                 index = states.index[block]
                 self.peaks[:, index] = found
                 self.searched.append(pieces.renumbered(index))
@@ -88,17 +87,39 @@ class PeakSearch:
         return self.peaks
 
 
-def _refined(u, v, force, dt, omega, c, count, ramp):
+class _Force:
+    """The force of a record on a grid of `count` pieces per step, read as the record is
+    read (straight lines between samples, `ramp`, or held samples), made once for every
+    block of oscillators on that grid: its values `g` and `slope` at the grid's nodes and
+    pieces, their largest sizes, and the rows (f_r, f_r+1 - f_r) of the coarse steps."""
+
+    def __init__(self, force, count, dt, ramp) -> None:
+        n = force.size
+        size = count * (n - 1) + 1
+        if count == 1:
+            self.g = force
+        elif ramp:
+            self.g = np.interp(np.arange(size) / count, np.arange(n), force)
+        else:
+            self.g = np.concatenate([np.repeat(force[:-1], count), force[-1:]])
+        h = dt / count
+        self.slope = np.diff(self.g) / h if ramp else np.zeros(size - 1)
+        self.largest = np.abs(self.g).max()
+        self.fastest = np.abs(self.slope).max(initial=0.0)
+        self.steps = np.stack([force[:-1], np.diff(force) if ramp else np.zeros(n - 1)])
+
+
+def _refined(u, v, force: _Force, dt, omega, c, count):
     """The exact states u, v (m, K (n - 1) + 1) on a grid of K = `count` pieces per step,
-    and the force there, read as the record is read (K (n - 1) + 1,)."""
+    under the record's `force`."""
     m, n = u.shape
     if count == 1:
-        return u, v, force
+        return u, v
     size = count * (n - 1) + 1
     fine_u, fine_v = np.empty((m, size)), np.empty((m, size))
     fine_u[:, ::count], fine_v[:, ::count] = u, v
     # the force's part of the state: one product with the shared rows (f_r, f_r+1 - f_r)
-    shared = np.stack([force[:-1], np.diff(force) if ramp else np.zeros(n - 1)])
+    shared = force.steps
     u0, v0 = u[:, :-1], v[:, :-1]
     for j in range(1, count):
         (p11, p12, p21, p22), r0, r1 = step_response(omega, c, np.full(m, j * dt / count), dt)
@@ -110,17 +131,13 @@ def _refined(u, v, force, dt, omega, c, count, ramp):
             state += row_u[:, None] * u0
             state += row_v[:, None] * v0
             fine[:, j::count] = state
-    if ramp:
-        g = np.interp(np.arange(size) / count, np.arange(n), force)
-    else:
-        g = np.concatenate([np.repeat(force[:-1], count), force[-1:]])
-    return fine_u, fine_v, g
+    return fine_u, fine_v
 
 
-def _sample_peaks(u, v, g, h, omega, c, ramp):
+def _sample_peaks(u, v, force: _Force, h, omega, c):
     """The largest |u|, |v|, |a_abs| at the nodes (3, m) of states u, v (m, p) on a grid of
-    step h, the force g (p,) linear (ramp) or held between nodes; and the pieces that may
-    hold a larger interior extremum (`_Pieces`).
+    step h, under the `force` on that grid; and the pieces that may hold a larger interior
+    extremum (`_Pieces`).
 
     Within a piece, y differs from the straight line through its ends by at most
     (h^2 / 8) max|y''| (`_allowance`), so a piece can hold a value larger than the largest
@@ -132,14 +149,14 @@ def _sample_peaks(u, v, g, h, omega, c, ramp):
     (a lower bound of its largest). Those nodes are found with u's own, and a_abs is made
     only there.
     """
-    slope = np.diff(g) / h if ramp else np.zeros(g.size - 1)
+    g, slope = force.g, force.slope
     m, p = u.shape
     rows = np.arange(m)
     size_u, size_v = np.abs(u), np.abs(v)
     top = size_u.argmax(axis=1)
     peak_u, peak_v = size_u[rows, top], size_v.max(axis=1)
     w2 = omega**2
-    bounds = (np.abs(g).max(), np.abs(slope).max(initial=0.0), _turning_factor(omega, c, h))
+    bounds = (force.largest, force.fastest, _turning_factor(omega, c, h))
     # a_abs at u's largest (a lower bound of its largest) and an upper bound of its largest
     low_a = np.abs(v[rows, top] * c + u[rows, top] * w2)
     allowance = _allowance(peak_v, w2 * peak_u + c * peak_v, h, w2, c, bounds)
