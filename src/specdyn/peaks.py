@@ -198,9 +198,7 @@ def _sample_peaks(u, v, force: _Force, h, omega, c):
     # |y| <= the larger end + (h^2 / 8) turning factor max(|y''| at the ends): a piece that
     # cannot exceed the largest sample needs no search
     start, end = pieces.ends()
-    curvature = np.maximum(np.abs(start[2]), np.abs(end[2]))
-    bound = np.maximum(np.abs(start[0]), np.abs(end[0]))
-    bound += (h * h / 8) * bounds[2][osc] * curvature
+    bound = _piece_bound(start[0], end[0], start[2], end[2], (h * h / 8) * bounds[2][osc])
     return peaks, pieces.select(bound > peaks[which, osc])
 
 
@@ -219,12 +217,19 @@ def _local_screen(u, v, g, slope, h, omega, c, turning, best):
     found = []
     for q in range(3):
         (y0, curvature0), (y1, curvature1) = ends[0][q], ends[1][q]
-        bound = np.maximum(np.abs(y0), np.abs(y1))
-        bound += factor * np.maximum(np.abs(curvature0), np.abs(curvature1))
+        bound = _piece_bound(y0, y1, curvature0, curvature1, factor)
         row, piece = np.nonzero(bound > best[q][:, None])
         found.append((np.full(row.size, q), row, piece))
     which, row, piece = (np.concatenate(x) for x in zip(*found))
     return which, row, piece
+
+
+def _piece_bound(y0, y1, curvature0, curvature1, factor):
+    """The largest |y| a piece can hold: the larger of |y| at its ends plus `factor`
+    ((h^2 / 8) times the turning factor) times the larger |y''| at its ends."""
+    bound = np.maximum(np.abs(y0), np.abs(y1))
+    bound += factor * np.maximum(np.abs(curvature0), np.abs(curvature1))
+    return bound
 
 
 def _state_derivatives(u, v, g, slope, w2, c):
