@@ -330,12 +330,14 @@ def test_invert_batched_against_numpy():
             assert np.allclose(np.moveaxis(ours, -1, 0), ref, rtol=1e-12, atol=0.0)
 
 
+@pytest.mark.parametrize("steady_jump", [False, True])
 @pytest.mark.parametrize("stride, bins", [(1, 40), (4, 37), (8, 129), (128, 1000)])
-def test_alias_grid_combine_against_entrywise_interpolation(stride, bins):
+def test_alias_grid_combine_against_entrywise_interpolation(stride, bins, steady_jump):
     """The segment-by-segment combination equals the sums interpolated entry by entry (at
     each bin the cubic through the four nearest grid points, by np.polyfit) and applied bin
-    by bin; the grid's interpolation reproduces a cubic exactly."""
-    from specdyn.sam.window import _AliasGrid
+    by bin, with the jumps' part varying over the bins or the same at every bin (a jump at
+    t0 only); the grid's interpolation reproduces a cubic exactly."""
+    from specdyn.sam.window import _AliasGrid, _LoadParts
 
     rng = np.random.default_rng(stride)
     n, batch = 2, 3
@@ -346,8 +348,14 @@ def test_alias_grid_combine_against_entrywise_interpolation(stride, bins):
     loads = rng.standard_normal((2, batch, n, size + 5)) + 1j * rng.standard_normal(
         (2, batch, n, size + 5)
     )
+    if steady_jump:
+        loads[0] = loads[0, :, :, :1]
     velocity = rng.standard_normal((n, batch))
-    ours = grid.joined(grid.combine(sums, (loads, velocity)))
+    parts = _LoadParts(batch, n)
+    parts.add(1, loads[0, :, :, 0].T if steady_jump else loads[0])
+    parts.add(0, loads[1])
+    parts.add(2, velocity)
+    ours = grid.joined(grid.combine(sums, parts))
     omega = 2 * np.pi * np.arange(size) / 2.0
     segment = np.arange(size) // stride  # grid points segment .. segment + 3 around each bin
 
@@ -371,10 +379,11 @@ def test_alias_grid_combine_against_entrywise_interpolation(stride, bins):
             )
             assert np.allclose(ours[q, b], ref, rtol=1e-9, atol=1e-9)
     # a part of the segments, and r, r' only: the same as the whole
-    whole = grid.combine(sums, (loads, velocity))
+    whole = grid.combine(sums, parts)
     part = slice(grid.segments // 3, grid.segments - grid.segments // 4)
-    assert np.allclose(grid.combine(sums, (loads, velocity), segments=part), whole[..., part, :])
-    assert np.allclose(grid.combine(sums, (loads, velocity), orders=2), whole[:2])
+    assert np.allclose(grid.combine(sums, parts, segments=part), whole[..., part, :])
+    assert np.allclose(grid.combine(sums, parts, orders=2), whole[:2])
+    assert np.allclose(grid.combined(sums, parts, orders=3, run=3), ours)
     cubic = 1.0 + grid.omega * (0.5 - 0.1j) - 0.2 * grid.omega**3
     assert np.allclose(grid.interpolate(cubic), 1.0 + omega * (0.5 - 0.1j) - 0.2 * omega**3)
 
@@ -630,3 +639,68 @@ def test_property_general_law_with_a_dashpot_and_three_branches(
     error = np.abs(res.u - exact.u).max()
     assert error <= 2 * res.info["error_estimate"]
     assert error <= 1e-4 * np.abs(exact.u).max()
+
+
+def _two_branch(weight, tau):
+    """g of two Maxwell branches (tau and 10 tau) on one matrix: a law that the general
+    path's surrogate does not fit exactly, so that the remainder is not round-off."""
+    return lambda s: weight * (s * tau / (1 + s * tau) + s * 10 * tau / (1 + s * 10 * tau))
+
+
+@pytest.mark.parametrize("zeta", [0.2, 0.002])
+@pytest.mark.parametrize("interpolation", ["foh", "zoh"])
+def test_general_path_long_record_against_rational(monkeypatch, zeta, interpolation):
+    """A long record (4096 samples, 1 and 3 dofs), where band 0 is interpolated on the
+    alias grid wherever that is exact to round-off and evaluated bin by bin elsewhere
+    (resonances: a lightly damped one too; the branch point at s = 0): the general path
+    equals the exact rational path within its error estimate and 1e-7 of the peak, and both
+    kinds of segment were used."""
+    import specdyn.sam.window as window
+
+    used = []
+    original = window._Window._band_zero
+
+    def spy(self, sigma, grid):
+        sums, exact = original(self, sigma, grid)
+        used.append(exact)
+        return sums, exact
+
+    monkeypatch.setattr(window._Window, "_band_zero", spy)
+    t = 0.01 * np.arange(4096)
+    rng = np.random.default_rng(11)
+    for n in (1, 3):
+        mass, stiffness = M[:n, :n], K[:n, :n]
+        damping = 2 * zeta * np.sqrt(stiffness[0, 0] / mass[0, 0]) * mass
+        pattern = K1[:n, :n] if n > 1 else np.array([[800.0]])
+        f = rng.standard_normal((n, t.size)) * 50.0
+        rational = sd.System(
+            mass, damping, stiffness, memory=[sd.Maxwell(0.5 * pattern, x) for x in (0.02, 0.2)]
+        )
+        general = sd.System(
+            mass,
+            damping,
+            stiffness,
+            memory=[sd.FrequencyDependent(pattern, _two_branch(0.5, 0.02), 0.0)],
+        )
+        exact = sd.solve(rational, t, f, U0[:n], V0[:n], interpolation=interpolation)
+        used.clear()
+        res = sd.solve(general, t, f, U0[:n], V0[:n], interpolation=interpolation)
+        for q in "uv":
+            error = np.abs(getattr(res, q) - getattr(exact, q)).max()
+            assert error <= res.info["error_estimates"][q]
+            assert error <= 1e-7 * np.abs(getattr(exact, q)).max()
+        assert any(x.any() for x in used) and any((~x).any() for x in used)
+
+
+def test_general_path_dashpot_long_record_round_off_pairs():
+    """A dashpot given as a general g leaves a remainder of round-off only (its alias pairs
+    are not measured, band 0 is interpolated nearly everywhere): over 4096 samples it equals
+    the viscous system with the dashpot added, u, v and a."""
+    C2 = 30.0 * np.array([[1.0, -1.0, 0.0], [-1.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
+    t, f = record(n=4096)
+    viscous = sd.solve(sd.System(M, C + C2, K), t, f, U0, V0, interpolation="foh")
+    system = sd.System(M, C, K, memory=[sd.FrequencyDependent(C2, lambda s: s, 0.0)])
+    general = sd.solve(system, t, f, U0, V0, interpolation="foh")
+    assert general.info["bands"] == 2
+    for q in "uva":
+        assert relative(getattr(general, q), getattr(viscous, q)) <= 1e-9

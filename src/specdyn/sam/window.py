@@ -27,9 +27,13 @@ from a second evaluation with a smaller sigma, a finer alias grid and more alias
 difference, extrapolated over the bands left out (from how fast the last ones fell off), times
 a safety factor, plus the window's own round-off (eps |u| grown by exp(sigma t) to the end).
 
-Band 0 is evaluated in blocks of bins that stay in the cache; the alias bands' sums, smooth
-there, on a coarse grid of bins, and applied to the load segment by segment of that grid
-(`_AliasGrid`), never interpolated to every bin as matrices.
+The alias bands' sums, smooth there, are evaluated on a coarse grid of bins and applied to
+the load segment by segment of that grid (`_AliasGrid`), never interpolated to every bin as
+matrices. Band 0 joins them on the segments where its interpolation is exact to round-off
+(where D_s already matches D, or G is that smooth: `_Window._band_zero`) and is evaluated
+bin by bin on the others (its resonances, the branch point of a fractional g at s = 0), in
+blocks of bins that stay in the cache. Parts of the load that are the same at every bin (M v0,
+the jump at t0 of a first-order hold) are applied at the grid points only (`_LoadParts`).
 """
 
 from __future__ import annotations
@@ -342,7 +346,7 @@ class _Window:
         bins = n_pad // 2 + 1
         # P_A, P_B at s_n = sigma + i w_n (the same at every alias band: e^{-i m w_s tau_k} = 1),
         # with zero bins after the last up to a whole number of the alias grid's segments
-        spectra = [_padded_rfft(x * damp, n_pad, self.workers) for x in (on_grid_a, on_grid_b)]
+        spectra = [_padded_rfft(x, damp, n_pad, self.workers) for x in (on_grid_a, on_grid_b)]
         omega = 2 * np.pi * np.arange(bins) / period
         grow = np.exp(sigma * dt * np.arange(n_out)) / dt
 
@@ -350,38 +354,69 @@ class _Window:
             x = scipy.fft.irfft(spectrum[..., :bins], n=n_pad, axis=-1, workers=self.workers)
             return x[..., :n_out] * grow
 
-        spectrum = np.zeros((3,) + spectra[0].shape, dtype=complex)
+        size = -(-bins // INTERPOLATION_STRIDE) * INTERPOLATION_STRIDE
         parts = self.model.load_parts(spectra, self.u0, self.v0)
-        last = MAX_BANDS if bands is None else bands
-        alias = None
-        if last > 0:
-            alias = self._alias_sums(
-                sigma, period, omega, spectrum, parts, scale, samples, bands, stride
-            )
-        # band 0 exactly (it holds the resonances), and the alias bands' sums applied to the
-        # load, in blocks of bins that stay in the cache (whole segments of the alias grid)
-        loads, velocity = parts
-        grid, sums = alias[:2] if alias is not None else (None, None)
-        for start in range(0, bins, BLOCK):
-            block = slice(start, min(start + BLOCK, bins))
+        spectrum = np.zeros((3, parts.batch, parts.n, size), dtype=complex)
+        grid, sums, sizes, count = self._alias_sums(
+            sigma, period, omega, spectrum, parts, scale, samples, bands, stride
+        )
+        # band 0 on the same grid where cubic interpolation holds (`_band_zero`), exactly on
+        # the segments where it does not (resonances, the branch point of g at s = 0); the
+        # whole is applied to the load in runs of segments that stay in the cache
+        zero, exact = self._band_zero(sigma, grid)
+        total = sums if zero is None else sums + zero
+        off = self.coefficients[2]
+        for first, stop, direct in _runs(exact, max(1, BLOCK // grid.stride)):
+            segments = slice(first, stop)
+            start, end = first * grid.stride, stop * grid.stride
+            part = grid.combine(sums if direct else total, parts, segments=segments)
+            spectrum[..., start:end].reshape(part.shape)[...] += part  # a view: whole segments
+            block = slice(start, min(end, bins))
+            if block.start >= block.stop:
+                continue
             s = sigma + 1j * omega[block]
-            G = self.model.transfer(s)
-            B = self.model.load(s, (loads[..., block], velocity), off)
-            term = _apply(G, B)  # R(s) (batch, n, block)
+            if direct:
+                G = self.model.transfer(s)
+                term = _apply(G, self.model.load(s, parts, block, off))
+            elif off is not None:  # knots between the samples: G of band 0 interpolated
+                G = grid.interpolate(zero[2], segments)[..., : block.stop - block.start]
+                term = _apply(G, self.model.off_grid_force(s, off)[:, None])
+            else:
+                continue
             for q in range(3):  # r, r', r'': s^q R(s)
                 if q:
                     term *= s
                 spectrum[q, ..., block] += term
-            if grid is not None:
-                first_segment = start // grid.stride
-                segments = slice(first_segment, first_segment + -(-term.shape[-1] // grid.stride))
-                part = grid.combine(sums, parts, segments=segments)
-                target = spectrum[..., start : start + part.shape[-2] * grid.stride]
-                target.reshape(part.shape)[...] += part  # a view: whole segments
-        if alias is None:
-            return samples(spectrum), np.zeros(3), 0, INTERPOLATION_STRIDE
-        chosen, _, sizes, count = alias
-        return samples(spectrum), _decay(sizes), count, chosen.stride
+        return samples(spectrum), _decay(sizes), count, grid.stride
+
+    def _band_zero(self, sigma, grid):
+        """Band 0's sums S_p = G(s) s^p, p = -2..2, at the grid's points (5, n, n, grid;
+        None if no segment takes them), and the segments (bool, segments) on which band 0 is
+        evaluated exactly instead: where cubic interpolation of an S_p misses its value
+        halfway through by more than INTERPOLATION_RTOL of its largest on the band over the
+        growth exp(sigma t_end) (an error in band 0, where the remainder is, reaches the
+        last samples grown by that much) plus G's round-off there (ROUNDOFF |D_s^-1| |s|^p:
+        where D and D_s agree, G is that round-off), and the segments next to those (a
+        narrow peak between two middles)."""
+        s, s_mid = sigma + 1j * grid.omega, sigma + 1j * grid.middle
+        G_mid, compliance = self.model.transfer_and_compliance(s_mid)
+        G = self.model.transfer(s)
+        noise = ROUNDOFF * np.abs(compliance).max(axis=(0, 1))
+        growth = np.exp(sigma * self.dt * (self.n_out - 1))
+        sums = np.empty((5,) + G.shape, dtype=complex)
+        exact = np.zeros(grid.segments, dtype=bool)
+        for power in (-2, 2, -1, 1, 0):  # the extremes first: most often the first to fail
+            sums[power + 2] = G * s**power
+            error = np.abs(grid.at_middle(sums[power + 2]) - G_mid * s_mid**power)
+            size = np.abs(sums[power + 2]).max(initial=0.0)
+            exact |= error.max(axis=(0, 1)) > (
+                INTERPOLATION_RTOL * size / growth + noise * np.abs(s_mid) ** power
+            )
+            if exact.all():
+                return None, exact
+        exact[1:] |= exact[:-1].copy()
+        exact[:-1] |= exact[1:].copy()
+        return sums, exact
 
     def _alias_sums(self, sigma, period, omega, spectrum, parts, scale, samples, bands, stride):
         """The alias bands: G is smooth there, so it is evaluated on a coarse grid of bins
@@ -399,38 +434,48 @@ class _Window:
             grid = _AliasGrid(stride, bins, period)
         sums = np.zeros((5, n, n) + grid.omega.shape, dtype=complex)
         if bands is not None:
-            sums += self._bands(sigma, grid, range(1, bands + 1), omega, spectrum)
+            sums += self._bands(sigma, grid, range(1, bands + 1), omega, spectrum)[0]
             return grid, sums, [np.zeros(3)], bands
         sizes = [np.zeros(3)]
-        count = 0
+        count, first = 0, None
+        tolerance = SHORT_BAND_TOLERANCE if bins <= SHORT_BINS else BAND_TOLERANCE
         for count in range(1, MAX_BANDS + 1):
-            pair = self._bands(sigma, grid, [count], omega, spectrum)
+            pair, rounding = self._bands(sigma, grid, [count], omega, spectrum, first is None)
             sums += pair
-            # the pair's size in time: the first pair's u and v, measured, times how much
-            # smaller this pair's sums are (for each of r, r', r'': the S_p that it uses);
-            # the size of r'' counts only as a ratio (its fall-off), so it is not measured
+            if rounding:  # G within its round-off on all the pair's grid: nothing to measure
+                sizes.append(np.zeros(3))
+                if count >= 2:
+                    break
+                continue
+            # the pair's size in time: the first such pair's u and v, measured, times how
+            # much smaller this pair's sums are (for each of r, r', r'': the S_p that it
+            # uses); the size of r'' counts only as a ratio (its fall-off): not measured
             change = np.abs(pair).reshape(5, -1).max(axis=1)
-            if count == 1:
+            if first is None:
                 first_change = np.maximum(change, np.finfo(float).tiny)
                 first = np.ones(3)
-                alias = grid.joined(grid.combine(pair, parts, orders=2))
+                alias = grid.combined(pair, parts, orders=2, run=max(1, BLOCK // grid.stride))
                 first[:2] = np.abs(samples(alias)).max(axis=(1, 2, 3), initial=0.0)
             ratio = change / first_change
             sizes.append(first * np.array([ratio[q : q + 3].max() for q in range(3)]))
-            tolerance = SHORT_BAND_TOLERANCE if bins <= SHORT_BINS else BAND_TOLERANCE
             if count >= 2 and np.all(sizes[-1][:2] <= tolerance * scale[:2]):
                 break
         return grid, sums, sizes, count
 
-    def _bands(self, sigma, grid, pairs, omega, spectrum):
+    def _bands(self, sigma, grid, pairs, omega, spectrum, rounding=False):
         """S_p (5, n, n, grid), p = -2..2, summed over the pairs of bands m = +-k, k in
-        `pairs`, G evaluated on all of them at once; the part of the knots between samples
-        (if any) added to `spectrum` band by band."""
+        `pairs`, G evaluated on all of them at once, and (if `rounding` is asked) whether G
+        is within its round-off (ROUNDOFF |D_s^-1|) at every point; the part of the knots
+        between samples (if any) added to `spectrum` band by band."""
         n, bins = self.model.M.shape[0], omega.size
         omega_s = 2 * np.pi / self.dt
         shifts = np.array([m for k in pairs for m in (k, -k)], dtype=float)
         s_m = sigma + 1j * (grid.omega[None, :] + omega_s * shifts[:, None])  # (bands, grid)
-        G = self.model.transfer(s_m.ravel()).reshape(n, n, shifts.size, -1)
+        G, compliance = self.model.transfer_and_compliance(s_m.ravel())
+        if rounding:
+            noise = ROUNDOFF * np.abs(compliance).max(axis=(0, 1))
+            rounding = bool(np.all(np.abs(G).max(axis=(0, 1)) <= noise))
+        G = G.reshape(n, n, shifts.size, -1)
         inverse = 1.0 / s_m
         powers = (inverse * inverse, inverse, None, s_m, s_m * s_m)  # s^-2 .. s^2
         out = np.empty((5, n, n, grid.omega.size), dtype=complex)
@@ -444,7 +489,16 @@ class _Window:
                 extra = _apply(G_full, self.model.off_grid_force(s_full, off)[:, None])[0]
                 for q in range(3):
                     spectrum[q, ..., :bins] += extra * s_full**q
-        return out
+        return out, rounding
+
+
+def _runs(flags, limit):
+    """(first, stop, flag): the runs of equal `flags` (bool array), at most `limit` long."""
+    edges = np.flatnonzero(np.diff(flags.astype(np.int8))) + 1
+    bounds = np.concatenate([[0], edges, [flags.size]])
+    for first, stop in zip(bounds[:-1], bounds[1:]):
+        for start in range(int(first), int(stop), limit):
+            yield start, min(start + limit, int(stop)), bool(flags[first])
 
 
 def _decay(sizes):
@@ -463,6 +517,28 @@ def _apply(G, B):
     for j in range(1, G.shape[1]):
         out += G[:, j, None, :] * B[j][None]
     return out.transpose(1, 0, 2)
+
+
+class _LoadParts:
+    """B(s) = sum over its parts of X_o(s) s^(o - 2), each with the sums S_(q + o) for r^(q):
+    (P_A - D0 u0) (o = 1), P_B (o = 0) and M v0 (o = 2). A part that varies over the bins
+    is kept as (batch, n, bins) in `varying`; one that is the same at every bin (M v0, a
+    jump at t0 only, as in a first-order hold) as (n, batch) in `steady`, which costs one
+    product per grid point instead of one per bin; parts that are zero are left out."""
+
+    def __init__(self, batch: int, n: int) -> None:
+        self.batch, self.n = batch, n
+        self.varying: list[tuple[int, np.ndarray]] = []
+        self.steady: list[tuple[int, np.ndarray]] = []
+
+    def add(self, order: int, value: np.ndarray) -> None:
+        """The part X_o = `value`: (batch, n, bins) or (n, batch), either batch 1 or all."""
+        if not value.any():
+            return
+        if value.ndim == 3:
+            self.varying.append((order, np.broadcast_to(value, (self.batch,) + value.shape[1:])))
+        else:
+            self.steady.append((order, np.broadcast_to(value, (self.n, self.batch))))
 
 
 class _Model:
@@ -495,26 +571,34 @@ class _Model:
             ]
         ).reshape(-1, len(exact))
 
-    def load(self, s, parts, off):
-        """B(s) = F(s) + M v0 - D(0) u0 / s on band 0 at the bins s from the load's parts
-        there (`load_parts`): (n, batch, bins)."""
-        (jump, slope), velocity = parts
+    def load(self, s, parts, block, off):
+        """B(s) = F(s) + M v0 - D(0) u0 / s on band 0 at the bins s (`block` of them) from
+        the load's parts (`load_parts`): (n, batch, bins)."""
         inverse = 1.0 / s
-        rhs = slope * inverse
-        rhs += jump
-        rhs *= inverse
-        rhs = rhs.transpose(1, 0, 2) + velocity[:, :, None]
+        rhs = np.zeros((parts.n, parts.batch, s.size), dtype=complex)
+        for order, value in parts.varying:  # X s^(order - 2)
+            rhs += (value[..., block] * inverse ** (2 - order)).transpose(1, 0, 2)
+        for order, value in parts.steady:
+            rhs += value[:, :, None] * inverse ** (2 - order)
         if off is not None:
             rhs = rhs + self.off_grid_force(s, off)[:, None]
         return rhs
 
-    def load_parts(self, spectra, u0, v0):
+    def load_parts(self, spectra, u0, v0) -> _LoadParts:
         """The parts of B(s) = (P_A - D0 u0) / s + P_B / s^2 + M v0 (+ knots between
-        samples) that are the same on every alias band: (P_A - D0 u0, P_B) stacked
-        (2, batch, n, bins) and M v0 (n, batch)."""
+        samples) that are the same on every alias band (`_LoadParts`), from the spectra
+        P_A, P_B (each (batch, n, bins), or (batch, n) when the same at every bin)."""
         p_a, p_b = spectra
-        jump = p_a - (self.static @ u0.T).T[:, :, None]
-        return np.stack([jump, np.broadcast_to(p_b, jump.shape)]), self.M @ v0.T
+        static = (self.static @ u0.T).T  # (batch, n)
+        batch = max(p_a.shape[0], p_b.shape[0], u0.shape[0], v0.shape[0])
+        parts = _LoadParts(batch=batch, n=self.M.shape[0])
+        if p_a.ndim == 2:
+            parts.add(1, (p_a - static).T)
+        else:
+            parts.add(1, p_a - static[:, :, None])
+        parts.add(0, p_b if p_b.ndim == 3 else p_b.T)
+        parts.add(2, self.M @ v0.T)
+        return parts
 
     @staticmethod
     def off_grid_force(s, off):
@@ -663,47 +747,64 @@ class _AliasGrid:
         """values (..., segments, stride) as (..., segments * stride)."""
         return values.reshape(values.shape[:-2] + (-1,))
 
-    def interpolate(self, values):
-        """values (..., grid) interpolated to every bin of the segments
-        (..., segments * stride)."""
-        return self.joined(self._interpolated(values, self.weights, self.segments))
+    def interpolate(self, values, segments=None):
+        """values (..., grid) interpolated to every bin of the `segments` (a slice; all by
+        default): (..., segments * stride)."""
+        first, stop, _ = (segments or slice(0, self.segments)).indices(self.segments)
+        near = values[..., first : stop + 3]
+        return self.joined(self._interpolated(near, self.weights, stop - first))
 
     def combine(self, sums, parts, orders=3, segments=None):
         """sum_m s_m^q G(s_m) B(s_m) for q < `orders` (of r, r', r''), from the sums S_p
-        (5, n, n, grid) at the grid and the load's parts (`_Model.load_parts`):
-        S_(q+1) (P_A - D0 u0) + S_q P_B + S_(q+2) M v0, on the `segments` (a slice; all by
-        default), segment by segment: one product of the four grid points' sums side by
-        side with the segment's load times each point's weight, stacked; the steady part
-        S_(q+2) M v0 by one product of its values at the grid points with the weights. A
-        view (orders, batch, n, segments, stride)."""
-        loads, velocity = parts  # (2, batch, n, bins after padding), (n, batch)
-        _, batch, n, _ = loads.shape
-        stride = self.stride
+        (5, n, n, grid) at the grid and the load's parts (`_LoadParts`): sum over the parts
+        of S_(q+o) X_o, on the `segments` (a slice; all by default), segment by segment:
+        for the parts that vary over the bins, one product of the four grid points' sums
+        side by side with the segment's load times each point's weight, stacked; for the
+        steady ones, their products with the sums at the grid points, interpolated by one
+        product with the weights. A view (orders, batch, n, segments, stride)."""
+        batch, n, stride = parts.batch, parts.n, self.stride
         first, stop, _ = (segments or slice(0, self.segments)).indices(self.segments)
         end = stop - first
-        # at each grid point, rows (q, i) and columns (part, j): [S_(q+1) | S_q]
         near = sums[..., first : stop + 3]
-        matrices = np.concatenate([near[1 : orders + 1], near[0:orders]], axis=2)
-        matrices = matrices.reshape(orders * n, 2 * n, -1).transpose(2, 0, 1)  # (grid, qn, 2n)
-        side = np.concatenate([matrices[point : point + end] for point in range(4)], axis=2)
-        # the segment's load (segments, (part, j), (batch, bin)), then times each weight:
-        # real products on the (re, im) pairs, with each weight twice
-        columns = loads[..., first * stride : stop * stride].reshape(2, batch, n, end, stride)
-        columns = columns.transpose(3, 0, 2, 1, 4).reshape(end, 1, 2 * n, batch, stride)
-        weighted = np.empty((end, 4, 2 * n, batch, stride), dtype=complex)
-        np.multiply(
-            columns.view(float),
-            np.repeat(self.weights, 2, axis=1)[:, None, None],
-            weighted.view(float),
-        )
-        out = side @ weighted.reshape(end, 8 * n, batch * stride)
-        out = out.reshape(end, orders, n, batch, stride)
-        # the steady part at the grid points (grid, (q, i, batch)), interpolated
-        steady = np.einsum("qijk,jb->kqib", near[2 : 2 + orders], velocity).reshape(end + 3, -1)
-        windows = np.stack([steady[point : point + end] for point in range(4)], axis=-1)
-        pairs = windows.reshape(-1, 4).view(float)  # (re, im) of the four points, in turn
-        out += matmul_new(pairs, self.pair_weights, float).view(complex).reshape(out.shape)
+        out = np.zeros((end, orders, n, batch, stride), dtype=complex)
+        if parts.varying:
+            # at each grid point, rows (q, i) and columns (part, j): [S_(q+o) for each part]
+            k = len(parts.varying)
+            matrices = np.concatenate([near[o : o + orders] for o, _ in parts.varying], axis=2)
+            matrices = matrices.reshape(orders * n, k * n, -1).transpose(2, 0, 1)
+            side = np.concatenate([matrices[point : point + end] for point in range(4)], axis=2)
+            # the segment's load (segments, (part, j), (batch, bin)), then times each weight:
+            # real products on the (re, im) pairs, with each weight twice
+            columns = np.stack([x[..., first * stride : stop * stride] for _, x in parts.varying])
+            columns = columns.reshape(k, batch, n, end, stride)
+            columns = columns.transpose(3, 0, 2, 1, 4).reshape(end, 1, k * n, batch, stride)
+            weighted = np.empty((end, 4, k * n, batch, stride), dtype=complex)
+            np.multiply(
+                columns.view(float),
+                np.repeat(self.weights, 2, axis=1)[:, None, None],
+                weighted.view(float),
+            )
+            out += (side @ weighted.reshape(end, 4 * k * n, batch * stride)).reshape(out.shape)
+        if parts.steady:
+            # the steady parts at the grid points (grid, (q, i, batch)), interpolated
+            steady = sum(
+                np.einsum("qijk,jb->kqib", near[o : o + orders], x) for o, x in parts.steady
+            ).reshape(end + 3, -1)
+            windows = np.stack([steady[point : point + end] for point in range(4)], axis=-1)
+            pairs = windows.reshape(-1, 4).view(float)  # (re, im) of the four points, in turn
+            out += matmul_new(pairs, self.pair_weights, float).view(complex).reshape(out.shape)
         return out.transpose(1, 3, 2, 0, 4)
+
+    def combined(self, sums, parts, orders, run):
+        """`combine` on every segment, `run` segments at a time (their temporaries stay in
+        the cache): (orders, batch, n, segments * stride)."""
+        shape = (orders, parts.batch, parts.n, self.segments * self.stride)
+        out = np.empty(shape, dtype=complex)
+        for first in range(0, self.segments, run):
+            stop = min(first + run, self.segments)
+            part = self.combine(sums, parts, orders, segments=slice(first, stop))
+            out[..., first * self.stride : stop * self.stride].reshape(part.shape)[...] = part
+        return out
 
     @staticmethod
     def _interpolated(values, weights, end):
@@ -715,18 +816,17 @@ class _AliasGrid:
         return full
 
 
-def _padded_rfft(x, n_pad, workers):
-    """The rfft of x (..., n) zero-padded to n_pad, with zero bins after its last up to a
-    multiple of INTERPOLATION_STRIDE (so a whole number of any alias grid's segments); no
-    transform where x is zero after its first sample (a jump at t0 only: the same at
-    every bin)."""
+def _padded_rfft(x, damp, n_pad, workers):
+    """The rfft of x (batch, n, n_t) times `damp` zero-padded to n_pad, with zero bins after
+    its last up to a multiple of INTERPOLATION_STRIDE (so a whole number of any alias
+    grid's segments); where x is zero after its first sample (a jump at t0 only) its value
+    there (batch, n), the same at every bin, with no transform."""
+    if not x[..., 1:].any():
+        return x[..., 0] * damp[0]
     bins = n_pad // 2 + 1
     size = -(-bins // INTERPOLATION_STRIDE) * INTERPOLATION_STRIDE
     out = np.zeros(x.shape[:-1] + (size,), dtype=complex)
-    if x[..., 1:].any():
-        out[..., :bins] = scipy.fft.rfft(x, n=n_pad, axis=-1, workers=workers)
-    else:
-        out[..., :bins] = x[..., :1]
+    out[..., :bins] = scipy.fft.rfft(x * damp, n=n_pad, axis=-1, workers=workers)
     return out
 
 
