@@ -330,17 +330,18 @@ def test_invert_batched_against_numpy():
             assert np.allclose(np.moveaxis(ours, -1, 0), ref, rtol=1e-12, atol=0.0)
 
 
+@pytest.mark.parametrize("batch", [1, 3])
 @pytest.mark.parametrize("steady_jump", [False, True])
 @pytest.mark.parametrize("stride, bins", [(1, 40), (4, 37), (8, 129), (128, 1000)])
-def test_alias_grid_combine_against_entrywise_interpolation(stride, bins, steady_jump):
+def test_alias_grid_combine_against_entrywise_interpolation(stride, bins, steady_jump, batch):
     """The segment-by-segment combination equals the sums interpolated entry by entry (at
     each bin the cubic through the four nearest grid points, by np.polyfit) and applied bin
     by bin, with the jumps' part varying over the bins or the same at every bin (a jump at
-    t0 only); the grid's interpolation reproduces a cubic exactly."""
+    t0 only), for one case and several; the grid's interpolation reproduces a cubic."""
     from specdyn.sam.window import _AliasGrid, _LoadParts
 
     rng = np.random.default_rng(stride)
-    n, batch = 2, 3
+    n = 2
     grid = _AliasGrid(stride, bins, period=2.0)
     size = grid.segments * stride
     sums = rng.standard_normal((5, n, n, grid.omega.size)) * (1 + 1j)

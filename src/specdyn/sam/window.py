@@ -154,9 +154,10 @@ def _high_frequency_terms(term, dt):
     w in [1/2, 16] w_s (w_s = 2 pi / dt), if they fit g - g(0) there within FIT_RTOL (else
     none).
 
-    Two non-negative least-squares fits of g - g(0), the nearer kept: a dashpot and one
-    Maxwell term, its tau scanned over 10^-3..10^3 dt and refined (a Maxwell term given as
-    a general g is fitted exactly, and then the remainder vanishes), and a dashpot and
+    Non-negative least-squares fits of g - g(0), the nearest kept: a dashpot and one
+    Maxwell term, its tau scanned over 10^-3..10^3 dt and refined, or found from the
+    linearised fit (a Maxwell term given as a general g is fitted to round-off, and then
+    the remainder is round-off only), and a dashpot and
     Maxwell terms on FIT_TERMS fixed tau over the bands (a smooth g such as a fractional
     power: the smaller the remainder on the bands, the fewer bands it needs). A term that
     tends to a spring or a dashpot keeps the surrogate's instantaneous response, so that
@@ -185,7 +186,17 @@ def _high_frequency_terms(term, dt):
         method="bounded",
     )
     several = fit(1.0 / (omega_s * np.geomspace(1 / 8, 64, FIT_TERMS)))
-    residual, c, branches = min(scan[best], single(refined.x), several, key=lambda r: r[0])
+    candidates = [scan[best], single(refined.x), several]
+    # tau from (g - g0)(1 + s tau) = (c + k tau) s + c tau s^2, linear in (c + k tau, c tau,
+    # tau): exact (to round-off, where the scan above is not) for a dashpot and one
+    # Maxwell term
+    columns = [s, s * s, -s * target]
+    design = np.column_stack([np.concatenate([x.real, x.imag]) for x in columns])
+    norms = np.maximum(np.linalg.norm(design, axis=0), np.finfo(float).tiny)
+    tau = np.linalg.lstsq(design / norms, rhs, rcond=None)[0][2] / norms[2]
+    if np.isfinite(tau) and tau > 0:
+        candidates.append(single(np.log(tau)))
+    residual, c, branches = min(candidates, key=lambda r: r[0])
     if residual > FIT_RTOL * np.linalg.norm(rhs):
         return 0.0, []  # no such form there: g(0) alone
     return float(c), [(float(k), float(tau)) for k, tau in branches]
@@ -758,38 +769,46 @@ class _AliasGrid:
         """sum_m s_m^q G(s_m) B(s_m) for q < `orders` (of r, r', r''), from the sums S_p
         (5, n, n, grid) at the grid and the load's parts (`_LoadParts`): sum over the parts
         of S_(q+o) X_o, on the `segments` (a slice; all by default), segment by segment:
-        for the parts that vary over the bins, one product of the four grid points' sums
-        side by side with the segment's load times each point's weight, stacked; for the
-        steady ones, their products with the sums at the grid points, interpolated by one
-        product with the weights. A view (orders, batch, n, segments, stride)."""
+        one product of the four grid points' sums side by side with the segment's load
+        times each point's weight, stacked. The steady parts' products with the sums at the
+        grid points are columns of that product too (their loads: the weights), for one
+        case; for several, they are interpolated by a product of their own. A view
+        (orders, batch, n, segments, stride)."""
         batch, n, stride = parts.batch, parts.n, self.stride
         first, stop, _ = (segments or slice(0, self.segments)).indices(self.segments)
         end = stop - first
         near = sums[..., first : stop + 3]
-        out = np.zeros((end, orders, n, batch, stride), dtype=complex)
-        if parts.varying:
-            # at each grid point, rows (q, i) and columns (part, j): [S_(q+o) for each part]
-            k = len(parts.varying)
-            matrices = np.concatenate([near[o : o + orders] for o, _ in parts.varying], axis=2)
-            matrices = matrices.reshape(orders * n, k * n, -1).transpose(2, 0, 1)
-            side = np.concatenate([matrices[point : point + end] for point in range(4)], axis=2)
-            # the segment's load (segments, (part, j), (batch, bin)), then times each weight:
-            # real products on the (re, im) pairs, with each weight twice
-            columns = np.stack([x[..., first * stride : stop * stride] for _, x in parts.varying])
-            columns = columns.reshape(k, batch, n, end, stride)
-            columns = columns.transpose(3, 0, 2, 1, 4).reshape(end, 1, k * n, batch, stride)
-            weighted = np.empty((end, 4, k * n, batch, stride), dtype=complex)
-            np.multiply(
-                columns.view(float),
-                np.repeat(self.weights, 2, axis=1)[:, None, None],
-                weighted.view(float),
-            )
-            out += (side @ weighted.reshape(end, 4 * k * n, batch * stride)).reshape(out.shape)
-        if parts.steady:
-            # the steady parts at the grid points (grid, (q, i, batch)), interpolated
+        # at each grid point, rows (q, i) and columns (part, j): [S_(q+o) for each part]
+        blocks = [near[o : o + orders] for o, _ in parts.varying]
+        steady = None
+        if parts.steady:  # (q, i, batch, grid)
             steady = sum(
-                np.einsum("qijk,jb->kqib", near[o : o + orders], x) for o, x in parts.steady
-            ).reshape(end + 3, -1)
+                np.einsum("qijk,jb->qibk", near[o : o + orders], x) for o, x in parts.steady
+            )
+            if batch == 1:
+                blocks.append(steady)
+        k = len(parts.varying)
+        width = sum(block.shape[2] for block in blocks)
+        out = np.zeros((end, orders, n, batch, stride), dtype=complex)
+        if width:
+            matrices = np.concatenate(blocks, axis=2).reshape(orders * n, width, -1)
+            matrices = matrices.transpose(2, 0, 1)  # (grid, qn, width)
+            side = np.concatenate([matrices[point : point + end] for point in range(4)], axis=2)
+            # the segment's load (segments, (part, j), (batch, bin)) times each weight
+            weighted = np.empty((end, 4, width, batch, stride), dtype=complex)
+            if k:
+                columns = np.stack(
+                    [x[..., first * stride : stop * stride] for _, x in parts.varying]
+                )
+                columns = columns.reshape(k, batch, n, end, stride)
+                columns = columns.transpose(3, 0, 2, 1, 4).reshape(end, 1, k * n, batch, stride)
+                np.multiply(columns, self.weights[:, None, None], out=weighted[:, :, : k * n])
+            if width > k * n:  # the steady parts' column: the weights themselves
+                weighted[:, :, k * n :] = self.weights[:, None, None]
+            out += (side @ weighted.reshape(end, 4 * width, batch * stride)).reshape(out.shape)
+        if steady is not None and batch > 1:
+            # the steady parts at the grid points (grid, (q, i, batch)), interpolated
+            steady = steady.transpose(3, 0, 1, 2).reshape(end + 3, -1)
             windows = np.stack([steady[point : point + end] for point in range(4)], axis=-1)
             pairs = windows.reshape(-1, 4).view(float)  # (re, im) of the four points, in turn
             out += matmul_new(pairs, self.pair_weights, float).view(complex).reshape(out.shape)
