@@ -649,11 +649,12 @@ def _two_branch(weight, tau):
 
 
 @pytest.mark.parametrize("zeta", [0.2, 0.002])
-@pytest.mark.parametrize("interpolation", ["foh", "zoh"])
+@pytest.mark.parametrize("interpolation", ["foh", "zoh", "exact"])
 def test_general_path_long_record_against_rational(monkeypatch, zeta, interpolation):
     """A long record (4096 samples, 1 and 3 dofs), where band 0 is interpolated on the
     alias grid wherever that is exact to round-off and evaluated bin by bin elsewhere
-    (resonances: a lightly damped one too; the branch point at s = 0): the general path
+    (resonances: a lightly damped one too; the branch point at s = 0), under held samples
+    and an exact piecewise-linear load with knots between the samples: the general path
     equals the exact rational path within its error estimate and 1e-7 of the peak, and both
     kinds of segment were used."""
     import specdyn.sam.window as window
@@ -674,6 +675,10 @@ def test_general_path_long_record_against_rational(monkeypatch, zeta, interpolat
         damping = 2 * zeta * np.sqrt(stiffness[0, 0] / mass[0, 0]) * mass
         pattern = K1[:n, :n] if n > 1 else np.array([[800.0]])
         f = rng.standard_normal((n, t.size)) * 50.0
+        if interpolation == "exact":  # knots between the samples, and a jump
+            knots = np.sort(rng.uniform(0.0, t[-1], 40))
+            values = rng.standard_normal((n, knots.size)) * 50.0
+            f = sd.PiecewiseLinear(np.insert(knots, 20, knots[20]), np.insert(values, 20, 0.0, 1))
         rational = sd.System(
             mass, damping, stiffness, memory=[sd.Maxwell(0.5 * pattern, x) for x in (0.02, 0.2)]
         )
