@@ -710,3 +710,52 @@ def test_general_path_dashpot_long_record_round_off_pairs():
     assert general.info["bands"] == 2
     for q in "uva":
         assert relative(getattr(general, q), getattr(viscous, q)) <= 1e-9
+
+
+@given(
+    memory_systems(),
+    st.integers(1024, 6000),
+    st.floats(-2.5, -1.5),
+    st.sampled_from(["foh", "zoh"]),
+)
+def test_property_general_path_long_records(case, n_t, log_dt, interpolation):
+    """Long records (band 0 partly on the alias grid): the general path on two Maxwell
+    branches in one g against the exact rational path: the estimate at least the error and
+    within 20 times the larger of it and the round-off part, the error within 1e-6 of the
+    peak unless a RuntimeWarning said otherwise."""
+    mass, damping, stiffness, terms, seed = case
+    n = mass.shape[0]
+    rng = np.random.default_rng(seed + 3)
+    dt = 10.0**log_dt
+    t = dt * np.arange(n_t)
+    f = rng.standard_normal((n, n_t)) * 10.0
+    u0, v0 = rng.standard_normal(n) * 0.01, rng.standard_normal(n) * 0.1
+    rational = sd.System(
+        mass,
+        damping,
+        stiffness,
+        memory=[sd.Maxwell(0.5 * P, x) for P, tau in terms for x in (tau, 10 * tau)],
+    )
+    general = sd.System(
+        mass,
+        damping,
+        stiffness,
+        memory=[sd.FrequencyDependent(P, _two_branch(0.5, tau), 0.0) for P, tau in terms],
+    )
+    exact = sd.solve(rational, t, f, u0, v0, interpolation=interpolation)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = sd.solve(general, t, f, u0, v0, interpolation=interpolation)
+    error = np.abs(res.u - exact.u).max()
+    estimate = res.info["error_estimate"]
+    from specdyn.sam import window
+
+    n_pad = scipy.fft.next_fast_len(
+        max(int(np.ceil(window.PAD_FACTOR * n_t)), window.MIN_PERIOD), real=True
+    )
+    sigma_t = np.log(1.0 / window.SPECTRUM_ACCURACY) * (n_t - 1) / (n_pad + n_t)
+    floor = window.ROUNDOFF_GROWTH * np.finfo(float).eps * np.exp(sigma_t)
+    floor = (floor + window.ROUNDOFF_FLOOR) * np.abs(res.u).max()
+    assert error <= estimate <= 20 * max(error, floor)
+    if not any(issubclass(w.category, RuntimeWarning) for w in caught):
+        assert error <= 1e-6 * np.abs(exact.u).max()

@@ -228,7 +228,7 @@ def solve_window(
     coefficients = _force_coefficients(load, f, t, dt, interpolation)
     scale = np.array([np.abs(x).max(initial=0.0) for x in (response.u, response.v, response.a)])
     scale = np.maximum(scale, np.finfo(float).tiny)
-    window = _Window(system, base, coefficients, u0, v0, n_out, dt, workers)
+    window = _Window(system, base, coefficients, u0, v0, n_out, dt, workers, interpolation)
     n_pad = scipy.fft.next_fast_len(max(int(np.ceil(PAD_FACTOR * n_out)), MIN_PERIOD), real=True)
     sigma = np.log(1.0 / SPECTRUM_ACCURACY) / ((n_pad + n_out) * dt)
     remainder, decay, bands, stride = window.remainder(sigma, n_pad, scale)
@@ -280,24 +280,44 @@ def solve_window(
 def _force_coefficients(load, f, t, dt, interpolation):
     """The force as ``F(s) = P_A(s) / s + P_B(s) / s^2``, ``P_X(s) = sum_k X_k e^{-s tau_k}``:
     jumps (A, with the value at t0 as a jump from 0) and slope changes (B) at the knots
-    tau_k after t0. Knots on the samples are (batch, n, n_t) arrays (summed by FFT); an
-    exact load's knots between samples are kept apart (summed directly)."""
-    batch, n, n_t = f.shape
-    on_grid_a = np.zeros((batch, n, n_t))
-    on_grid_b = np.zeros((batch, n, n_t))
-    if interpolation == "zoh":
-        on_grid_a[..., 0] = f[..., 0]
-        on_grid_a[..., 1:] = np.diff(f, axis=-1)
-        return on_grid_a, on_grid_b, None
-    if interpolation == "foh":
-        slopes = np.zeros((batch, n, n_t))
-        slopes[..., :-1] = np.diff(f, axis=-1) / dt  # held after the last sample: slope 0
-        on_grid_a[..., 0] = f[..., 0]
-        on_grid_b[..., 0] = slopes[..., 0]
-        on_grid_b[..., 1:] = np.diff(slopes, axis=-1)
-        return on_grid_a, on_grid_b, None
+    tau_k after t0, and the knots between samples (None if there are none). For held
+    samples (zoh, foh) their samples f (batch, n, n_t), whose P_A, P_B come from the
+    transform of the samples themselves (`_held_spectra`); for an exact load the knots on
+    the samples as (1, n, n_t) arrays (summed by FFT), and those between kept apart
+    (summed directly)."""
+    if interpolation in ("zoh", "foh"):
+        return f, None, None
+    n_t = f.shape[-1]
     linear, _ = held_piecewise_linear(load, t, "exact")
-    return _exact_coefficients(linear, t, dt, on_grid_a[0], on_grid_b[0])
+    return _exact_coefficients(
+        linear, t, dt, np.zeros((f.shape[1], n_t)), np.zeros((f.shape[1], n_t))
+    )
+
+
+def _held_spectra(f, interpolation, damp, s, dt, n_pad, workers):
+    """P_A, P_B of held samples f (batch, n, n_t) at s = sigma + i w_n (the bins), from
+    F0(s) = sum_k f_k z^k, z = e^{-s dt}, the rfft of the damped samples, so that no
+    difference of samples is transformed (their transform, small where |s| dt is, would
+    carry the round-off of the large terms it is made of, and 1 / s^2 would grow it):
+    zoh: P_A = (1 - z) F0 + f_(n-1) z^n; foh: P_A = f_0 and
+    P_B = [(z^-1 - 2 + z) F0 + f_0 (1 - z^-1) + f_(n-1) z^(n-1) (1 - z)] / dt (the slopes
+    of the straight lines between samples, 0 before the first and after the last)."""
+    batch, n, n_t = f.shape
+    bins = n_pad // 2 + 1
+    size = -(-bins // INTERPOLATION_STRIDE) * INTERPOLATION_STRIDE
+    F0 = scipy.fft.rfft(f * damp, n=n_pad, axis=-1, workers=workers)
+    omega = s.imag
+    last = f[..., -1:] * (damp[-1] * np.exp(-1j * omega * (n_t - 1) * dt))  # f_(n-1) z^(n-1)
+    down = -np.expm1(-s * dt)  # 1 - z
+    p_a = np.zeros((batch, n, size), dtype=complex)
+    p_b = np.zeros((batch, n, size), dtype=complex)
+    if interpolation == "zoh":
+        p_a[..., :bins] = down * F0 + last * (1 - down)
+        return p_a, f[..., 0] * 0.0
+    second = 4.0 * np.sinh(0.5 * s * dt) ** 2  # z^-1 - 2 + z
+    p_b[..., :bins] = second * F0 - f[..., :1] * np.expm1(s * dt) + last * down
+    p_b /= dt
+    return f[..., 0].copy(), p_b
 
 
 def _exact_coefficients(linear: PiecewiseLinear, t, dt, on_grid_a, on_grid_b):
@@ -339,8 +359,11 @@ def _slope(linear: PiecewiseLinear, times, side):
 class _Window:
     """The remainder r, r', r'' by the exponential window (see the module)."""
 
-    def __init__(self, system, base, coefficients, u0, v0, n_out, dt, workers) -> None:
+    def __init__(
+        self, system, base, coefficients, u0, v0, n_out, dt, workers, interpolation
+    ) -> None:
         self.model = _Model(system, base)
+        self.interpolation = interpolation
         self.coefficients, self.u0, self.v0 = coefficients, u0, v0
         self.n_out, self.dt, self.workers = n_out, dt, workers
 
@@ -355,10 +378,15 @@ class _Window:
         period = n_pad * dt
         damp = np.exp(-sigma * dt * np.arange(n_out))
         bins = n_pad // 2 + 1
+        omega = 2 * np.pi * np.arange(bins) / period
         # P_A, P_B at s_n = sigma + i w_n (the same at every alias band: e^{-i m w_s tau_k} = 1),
         # with zero bins after the last up to a whole number of the alias grid's segments
-        spectra = [_padded_rfft(x, damp, n_pad, self.workers) for x in (on_grid_a, on_grid_b)]
-        omega = 2 * np.pi * np.arange(bins) / period
+        if on_grid_b is None:  # held samples
+            spectra = _held_spectra(
+                on_grid_a, self.interpolation, damp, sigma + 1j * omega, dt, n_pad, self.workers
+            )
+        else:
+            spectra = [_padded_rfft(x, damp, n_pad, self.workers) for x in (on_grid_a, on_grid_b)]
         grow = np.exp(sigma * dt * np.arange(n_out)) / dt
 
         def samples(spectrum):
