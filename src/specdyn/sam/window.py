@@ -305,19 +305,20 @@ def _held_spectra(f, interpolation, damp, s, dt, n_pad, workers):
     batch, n, n_t = f.shape
     bins = n_pad // 2 + 1
     size = -(-bins // INTERPOLATION_STRIDE) * INTERPOLATION_STRIDE
-    F0 = scipy.fft.rfft(f * damp, n=n_pad, axis=-1, workers=workers)
-    omega = s.imag
-    last = f[..., -1:] * (damp[-1] * np.exp(-1j * omega * (n_t - 1) * dt))  # f_(n-1) z^(n-1)
-    down = -np.expm1(-s * dt)  # 1 - z
-    p_a = np.zeros((batch, n, size), dtype=complex)
-    p_b = np.zeros((batch, n, size), dtype=complex)
-    if interpolation == "zoh":
-        p_a[..., :bins] = down * F0 + last * (1 - down)
-        return p_a, f[..., 0] * 0.0
-    second = 4.0 * np.sinh(0.5 * s * dt) ** 2  # z^-1 - 2 + z
-    p_b[..., :bins] = second * F0 - f[..., :1] * np.expm1(s * dt) + last * down
-    p_b /= dt
-    return f[..., 0].copy(), p_b
+    out = np.zeros((batch, n, size), dtype=complex)
+    out[..., :bins] = scipy.fft.rfft(f * damp, n=n_pad, axis=-1, workers=workers)
+    up = np.expm1(s * dt)  # z^-1 - 1
+    down = up / (1.0 + up)  # 1 - z
+    last = damp[-1] * np.exp(-1j * s.imag * (n_t - 1) * dt)  # z^(n-1) / f_(n-1)
+    if interpolation == "zoh":  # (1 - z) F0 + f_(n-1) z^(n-1) z
+        out[..., :bins] *= down
+        out[..., :bins] += f[..., -1:] * (last * (1.0 - down))
+        return out, np.zeros((batch, n))
+    # (z^-1 - 2 + z) = (z^-1 - 1)(1 - z); f_0 (1 - z^-1); f_(n-1) z^(n-1) (1 - z); over dt
+    out[..., :bins] *= up * down / dt
+    out[..., :bins] -= f[..., :1] * (up / dt)
+    out[..., :bins] += f[..., -1:] * (last * down / dt)
+    return f[..., 0].copy(), out
 
 
 def _exact_coefficients(linear: PiecewiseLinear, t, dt, on_grid_a, on_grid_b):
