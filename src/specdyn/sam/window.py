@@ -294,7 +294,7 @@ def _force_coefficients(load, f, t, dt, interpolation):
     )
 
 
-def _held_spectra(f, interpolation, damp, s, dt, n_pad, workers):
+def _held_spectra(f, interpolation, damp, s, dt, n_pad, workers, phases):
     """P_A, P_B of held samples f (batch, n, n_t) at s = sigma + i w_n (the bins), from
     F0(s) = sum_k f_k z^k, z = e^{-s dt}, the rfft of the damped samples, so that no
     difference of samples is transformed (their transform, small where |s| dt is, would
@@ -307,9 +307,12 @@ def _held_spectra(f, interpolation, damp, s, dt, n_pad, workers):
     size = -(-bins // INTERPOLATION_STRIDE) * INTERPOLATION_STRIDE
     out = np.zeros((batch, n, size), dtype=complex)
     out[..., :bins] = scipy.fft.rfft(f * damp, n=n_pad, axis=-1, workers=workers)
-    up = np.expm1(s * dt)  # z^-1 - 1
-    down = up / (1.0 + up)  # 1 - z
-    last = damp[-1] * np.exp(-1j * s.imag * (n_t - 1) * dt)  # z^(n-1) / f_(n-1)
+    # z = e^{-x - iy}, x = sigma dt, y = w_n dt: `phases` (`_phases`) holds what is real in y
+    x = s[0].real * dt
+    cos, sin, half, turn = phases
+    up = np.expm1(x) * cos - half + 1j * np.exp(x) * sin  # z^-1 - 1
+    down = -np.expm1(-x) * cos + half + 1j * np.exp(-x) * sin  # 1 - z
+    last = damp[-1] * turn  # z^(n-1)
     if interpolation == "zoh":  # (1 - z) F0 + f_(n-1) z^(n-1) z
         out[..., :bins] *= down
         out[..., :bins] += f[..., -1:] * (last * (1.0 - down))
@@ -319,6 +322,15 @@ def _held_spectra(f, interpolation, damp, s, dt, n_pad, workers):
     out[..., :bins] -= f[..., :1] * (up / dt)
     out[..., :bins] += f[..., -1:] * (last * down / dt)
     return f[..., 0].copy(), out
+
+
+def _phases(n_pad, n_t):
+    """cos y, sin y, 1 - cos y and e^{-i (n_t - 1) y} at y = w_n dt = 2 pi n / n_pad, the
+    bins n of a period of n_pad samples (the same for every sigma)."""
+    turns = np.arange(n_pad // 2 + 1)
+    y = 2 * np.pi * turns / n_pad
+    last = 2 * np.pi * (turns * (n_t - 1) % n_pad) / n_pad
+    return np.cos(y), np.sin(y), 2 * np.sin(0.5 * y) ** 2, np.cos(last) - 1j * np.sin(last)
 
 
 def _exact_coefficients(linear: PiecewiseLinear, t, dt, on_grid_a, on_grid_b):
@@ -365,6 +377,7 @@ class _Window:
     ) -> None:
         self.model = _Model(system, base)
         self.interpolation = interpolation
+        self.phases: tuple | None = None  # `_phases` of the period, made once
         self.coefficients, self.u0, self.v0 = coefficients, u0, v0
         self.n_out, self.dt, self.workers = n_out, dt, workers
 
@@ -383,8 +396,17 @@ class _Window:
         # P_A, P_B at s_n = sigma + i w_n (the same at every alias band: e^{-i m w_s tau_k} = 1),
         # with zero bins after the last up to a whole number of the alias grid's segments
         if on_grid_b is None:  # held samples
+            if self.phases is None or self.phases[0].size != bins:
+                self.phases = _phases(n_pad, n_out)
             spectra = _held_spectra(
-                on_grid_a, self.interpolation, damp, sigma + 1j * omega, dt, n_pad, self.workers
+                on_grid_a,
+                self.interpolation,
+                damp,
+                sigma + 1j * omega,
+                dt,
+                n_pad,
+                self.workers,
+                self.phases,
             )
         else:
             spectra = [_padded_rfft(x, damp, n_pad, self.workers) for x in (on_grid_a, on_grid_b)]
