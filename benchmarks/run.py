@@ -604,6 +604,26 @@ def memory_case(quick: bool) -> dict:
             for Kj, tau in terms
         ],
     )
+    # two Maxwell branches (tau, 10 tau) in one g: a law that the surrogate does not fit
+    # exactly (a Maxwell term given as g is fitted to round-off, and leaves no remainder)
+    two_branches = sd.System(
+        M,
+        C,
+        K,
+        memory=[
+            sd.FrequencyDependent(
+                Kj,
+                lambda s, tau=tau: (
+                    0.5 * s * tau / (1 + s * tau) + 0.5 * s * 10 * tau / (1 + s * 10 * tau)
+                ),
+                0.0,
+            )
+            for Kj, tau in terms
+        ],
+    )
+    two_exact = sd.System(
+        M, C, K, memory=[sd.Maxwell(0.5 * Kj, x) for Kj, tau in terms for x in (tau, 10 * tau)]
+    )
     fractional = sd.System(M, C, K, memory=[sd.Fractional(0.3 * K, 0.05, 0.5)])
     t = dt * np.arange(n)
     f = np.random.default_rng(5).standard_normal((3, n)) * 50.0
@@ -617,12 +637,15 @@ def memory_case(quick: bool) -> dict:
         run(rational),
         run(rational, "statespace"),
         run(general),
+        run(two_branches),
         run(fractional),
-        repeats=3 if quick else 5,
+        repeats=3 if quick else 9,
     )
     exact = run(rational, "statespace")()
     sam = run(rational)()
     gen = run(general)()
+    two = run(two_branches)()
+    two_reference = run(two_exact)()
     frac = run(fractional)()
     say(f"## Frequency-dependent systems: 3 dof, N = {n}, foh, non-zero relaxed ICs")
     say()
@@ -643,15 +666,27 @@ def memory_case(quick: bool) -> dict:
             f"{gen.info['error_estimate'] / np.abs(exact.u).max():.1e}, {gen.info['bands']} bands)",
         ),
         (
-            "Fractional (alpha 0.5): sam (general path)",
+            "two Maxwell branches in one g: sam (general path)",
             times[4],
+            f"{error(two.u, two_reference.u):.1e} vs rational sam (estimate "
+            f"{two.info['error_estimate'] / np.abs(two_reference.u).max():.1e}, "
+            f"{two.info['bands']} bands)",
+        ),
+        (
+            "Fractional (alpha 0.5): sam (general path)",
+            times[5],
             f"estimate {frac.info['error_estimate'] / np.abs(frac.u).max():.1e}",
         ),
     ]
     for name, value, accuracy in rows:
         say(f"| {name} | {1e3 * value:.1f} | {value / times[0]:.1f} | {accuracy} |")
     say()
-    return {"general": times[3] / times[0], "rational": times[1] / times[0]}
+    return {
+        "general": times[3] / times[0],
+        "rational": times[1] / times[0],
+        "two branches": times[4] / times[0],
+        "fractional": times[5] / times[0],
+    }
 
 
 def _rss_peak_mb() -> float:
@@ -804,8 +839,14 @@ def only_case(name: str, quick: bool) -> str:
         )
     if name == "memory":
         memory = memory_case(quick)
-        general = memory["general"]
-        return f"target: general path / viscous sam <= 10: {general:.1f} ({yes(general <= 10)})"
+        return "target: general path / viscous sam <= 10: " + ", ".join(
+            f"{name} {memory[key]:.1f} ({yes(memory[key] <= 10)})"
+            for name, key in (
+                ("Maxwell as g", "general"),
+                ("two branches in one g", "two branches"),
+                ("fractional", "fractional"),
+            )
+        )
     spectra = spectrum_case(quick)
     ratio = spectra["ours"] / spectra["recursion"]
     return (
@@ -884,7 +925,19 @@ def main() -> int:
             "<=",
             1.0,
         ),
-        ("memory: general path / viscous sam, 3 dof <= 10", memory["general"], "<=", 10.0),
+        (
+            "memory: general path (Maxwell as g) / viscous sam, 3 dof <= 10",
+            memory["general"],
+            "<=",
+            10.0,
+        ),
+        (
+            "memory: general path (two branches in one g) / viscous sam <= 10",
+            memory["two branches"],
+            "<=",
+            10.0,
+        ),
+        ("memory: general path (fractional) / viscous sam <= 10", memory["fractional"], "<=", 10.0),
     ]
     say("| target | measured | met |")
     say("|---|---|---|")
