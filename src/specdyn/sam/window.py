@@ -20,7 +20,11 @@ A system with terms that have no finite state space is solved in two parts:
    ``r_k e^{-sigma t_k}`` is ``(1/dt) sum_m R(s_n + i m w_s)``) until a band adds nothing.
 
 F(s) is the exact transform of the force as it is read (zero- or first-order hold,
-or an exact piecewise-linear load; after the record the last value holds), at complex s.
+or an exact piecewise-linear load; after the record the last value holds), at complex s;
+for held samples it is made from the damped samples themselves, not from their differences
+(`_held_spectra`: the transform of a record's slope changes is small at low frequencies and
+would carry the round-off of the large terms it is made of, grown by 1 / s^2 and then by
+exp(sigma t), the same in both evaluations and so unseen by the estimate).
 
 ``info["error_estimate"]`` (in u's units; ``info["error_estimates"]`` for u, v and a) comes
 from a second evaluation with a smaller sigma, a finer alias grid and more alias bands: their
