@@ -649,12 +649,13 @@ def _two_branch(weight, tau):
 
 
 @pytest.mark.parametrize("zeta", [0.2, 0.002])
-@pytest.mark.parametrize("interpolation", ["foh", "zoh", "exact"])
+@pytest.mark.parametrize("interpolation", ["foh", "zoh", "exact", "exact on the samples"])
 def test_general_path_long_record_against_rational(monkeypatch, zeta, interpolation):
     """A long record (4096 samples, 1 and 3 dofs), where band 0 is interpolated on the
     alias grid wherever that is exact to round-off and evaluated bin by bin elsewhere
     (resonances: a lightly damped one too; the branch point at s = 0), under held samples
-    and an exact piecewise-linear load with knots between the samples: the general path
+    and exact piecewise-linear loads (knots between the samples; a knot at every sample,
+    which reads as a first-order hold of its samples): the general path
     equals the exact rational path within its error estimate and 1e-7 of the peak, and both
     kinds of segment were used."""
     import specdyn.sam.window as window
@@ -675,10 +676,13 @@ def test_general_path_long_record_against_rational(monkeypatch, zeta, interpolat
         damping = 2 * zeta * np.sqrt(stiffness[0, 0] / mass[0, 0]) * mass
         pattern = K1[:n, :n] if n > 1 else np.array([[800.0]])
         f = rng.standard_normal((n, t.size)) * 50.0
+        reading = "exact" if interpolation.startswith("exact") else interpolation
         if interpolation == "exact":  # knots between the samples, and a jump
             knots = np.sort(rng.uniform(0.0, t[-1], 40))
             values = rng.standard_normal((n, knots.size)) * 50.0
             f = sd.PiecewiseLinear(np.insert(knots, 20, knots[20]), np.insert(values, 20, 0.0, 1))
+        elif interpolation == "exact on the samples":  # a knot at every sample
+            f = sd.PiecewiseLinear(t, f)
         rational = sd.System(
             mass, damping, stiffness, memory=[sd.Maxwell(0.5 * pattern, x) for x in (0.02, 0.2)]
         )
@@ -688,14 +692,17 @@ def test_general_path_long_record_against_rational(monkeypatch, zeta, interpolat
             stiffness,
             memory=[sd.FrequencyDependent(pattern, _two_branch(0.5, 0.02), 0.0)],
         )
-        exact = sd.solve(rational, t, f, U0[:n], V0[:n], interpolation=interpolation)
+        exact = sd.solve(rational, t, f, U0[:n], V0[:n], interpolation=reading)
         used.clear()
-        res = sd.solve(general, t, f, U0[:n], V0[:n], interpolation=interpolation)
+        res = sd.solve(general, t, f, U0[:n], V0[:n], interpolation=reading)
         for q in "uv":
             error = np.abs(getattr(res, q) - getattr(exact, q)).max()
             assert error <= res.info["error_estimates"][q]
             assert error <= 1e-7 * np.abs(getattr(exact, q)).max()
         assert any(x.any() for x in used) and any((~x).any() for x in used)
+        if interpolation == "exact on the samples":  # the same function as their foh
+            held = sd.solve(general, t, f.values, U0[:n], V0[:n], interpolation="foh")
+            assert relative(res.u, held.u) <= 1e-12
 
 
 def test_general_path_dashpot_long_record_round_off_pairs():

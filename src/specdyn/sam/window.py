@@ -229,10 +229,10 @@ def solve_window(
     f = load.at(t)
     f = f if f.ndim == 3 else f[np.newaxis]
     u0, v0 = np.atleast_2d(u0), np.atleast_2d(v0)
-    coefficients = _force_coefficients(load, f, t, dt, interpolation)
+    coefficients, reading = _force_coefficients(load, f, t, dt, interpolation)
     scale = np.array([np.abs(x).max(initial=0.0) for x in (response.u, response.v, response.a)])
     scale = np.maximum(scale, np.finfo(float).tiny)
-    window = _Window(system, base, coefficients, u0, v0, n_out, dt, workers, interpolation)
+    window = _Window(system, base, coefficients, u0, v0, n_out, dt, workers, reading)
     n_pad = scipy.fft.next_fast_len(max(int(np.ceil(PAD_FACTOR * n_out)), MIN_PERIOD), real=True)
     sigma = np.log(1.0 / SPECTRUM_ACCURACY) / ((n_pad + n_out) * dt)
     remainder, decay, bands, stride = window.remainder(sigma, n_pad, scale)
@@ -284,18 +284,23 @@ def solve_window(
 def _force_coefficients(load, f, t, dt, interpolation):
     """The force as ``F(s) = P_A(s) / s + P_B(s) / s^2``, ``P_X(s) = sum_k X_k e^{-s tau_k}``:
     jumps (A, with the value at t0 as a jump from 0) and slope changes (B) at the knots
-    tau_k after t0, and the knots between samples (None if there are none). For held
-    samples (zoh, foh) their samples f (batch, n, n_t), whose P_A, P_B come from the
-    transform of the samples themselves (`_held_spectra`); for an exact load the knots on
-    the samples as (1, n, n_t) arrays (summed by FFT), and those between kept apart
-    (summed directly)."""
+    tau_k after t0, and the knots between samples (None if there are none), with the
+    reading they stand for. For held samples (zoh, foh) their samples f (batch, n, n_t),
+    whose P_A, P_B come from the transform of the samples themselves (`_held_spectra`), as
+    for an exact load that is continuous with all its knots on the samples (the first-order
+    hold of its samples); for another exact load the knots on the samples as (1, n, n_t)
+    arrays (summed by FFT), and those between kept apart (summed directly)."""
     if interpolation in ("zoh", "foh"):
-        return f, None, None
+        return (f, None, None), interpolation
     n_t = f.shape[-1]
     linear, _ = held_piecewise_linear(load, t, "exact")
-    return _exact_coefficients(
+    jumps, turns, off = _exact_coefficients(
         linear, t, dt, np.zeros((f.shape[1], n_t)), np.zeros((f.shape[1], n_t))
     )
+    if off is None and not jumps[..., 1:].any():
+        # continuous, its knots on the samples: the straight lines between its samples
+        return (f, None, None), "foh"
+    return (jumps, turns, off), interpolation
 
 
 def _held_spectra(f, interpolation, damp, s, dt, n_pad, workers, phases):
