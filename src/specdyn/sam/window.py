@@ -303,7 +303,7 @@ def _force_coefficients(load, f, t, dt, interpolation):
     return (jumps, turns, off), interpolation
 
 
-def _held_spectra(f, interpolation, damp, s, dt, n_pad, workers, phases):
+def _held_spectra(f, interpolation, damp, sigma, dt, n_pad, workers, phases):
     """P_A, P_B of held samples f (batch, n, n_t) at s = sigma + i w_n (the bins), from
     F0(s) = sum_k f_k z^k, z = e^{-s dt}, the rfft of the damped samples, so that no
     difference of samples is transformed (their transform, small where |s| dt is, would
@@ -313,11 +313,11 @@ def _held_spectra(f, interpolation, damp, s, dt, n_pad, workers, phases):
     of the straight lines between samples, 0 before the first and after the last)."""
     batch, n, n_t = f.shape
     bins = n_pad // 2 + 1
-    size = -(-bins // INTERPOLATION_STRIDE) * INTERPOLATION_STRIDE
+    size = _padded_bins(bins)
     out = np.zeros((batch, n, size), dtype=complex)
     out[..., :bins] = scipy.fft.rfft(f * damp, n=n_pad, axis=-1, workers=workers)
     # z = e^{-x - iy}, x = sigma dt, y = w_n dt: `phases` (`_phases`) holds what is real in y
-    x = s[0].real * dt
+    x = sigma * dt
     cos, sin, half, turn = phases
     up = np.expm1(x) * cos - half + 1j * np.exp(x) * sin  # z^-1 - 1
     down = -np.expm1(-x) * cos + half + 1j * np.exp(-x) * sin  # 1 - z
@@ -411,7 +411,7 @@ class _Window:
                 on_grid_a,
                 self.interpolation,
                 damp,
-                sigma + 1j * omega,
+                sigma,
                 dt,
                 n_pad,
                 self.workers,
@@ -425,7 +425,7 @@ class _Window:
             x = scipy.fft.irfft(spectrum[..., :bins], n=n_pad, axis=-1, workers=self.workers)
             return x[..., :n_out] * grow
 
-        size = -(-bins // INTERPOLATION_STRIDE) * INTERPOLATION_STRIDE
+        size = _padded_bins(bins)
         parts = self.model.load_parts(spectra, self.u0, self.v0)
         spectrum = np.zeros((3, parts.batch, parts.n, size), dtype=complex)
         grid, sums, sizes, count = self._alias_sums(
@@ -511,7 +511,7 @@ class _Window:
         count, first = 0, None
         tolerance = SHORT_BAND_TOLERANCE if bins <= SHORT_BINS else BAND_TOLERANCE
         for count in range(1, MAX_BANDS + 1):
-            pair, rounding = self._bands(sigma, grid, [count], omega, spectrum, first is None)
+            pair, rounding = self._bands(sigma, grid, [count], omega, spectrum, ask=first is None)
             sums += pair
             if rounding:  # G within its round-off on all the pair's grid: nothing to measure
                 sizes.append(np.zeros(3))
@@ -533,9 +533,9 @@ class _Window:
                 break
         return grid, sums, sizes, count
 
-    def _bands(self, sigma, grid, pairs, omega, spectrum, rounding=False):
+    def _bands(self, sigma, grid, pairs, omega, spectrum, ask=False):
         """S_p (5, n, n, grid), p = -2..2, summed over the pairs of bands m = +-k, k in
-        `pairs`, G evaluated on all of them at once, and (if `rounding` is asked) whether G
+        `pairs`, G evaluated on all of them at once, and (if `ask`) whether G
         is within its round-off (ROUNDOFF |D_s^-1|) at every point; the part of the knots
         between samples (if any) added to `spectrum` band by band."""
         n, bins = self.model.M.shape[0], omega.size
@@ -543,7 +543,8 @@ class _Window:
         shifts = np.array([m for k in pairs for m in (k, -k)], dtype=float)
         s_m = sigma + 1j * (grid.omega[None, :] + omega_s * shifts[:, None])  # (bands, grid)
         G, compliance = self.model.transfer_and_compliance(s_m.ravel())
-        if rounding:
+        rounding = False
+        if ask:
             noise = ROUNDOFF * np.abs(compliance).max(axis=(0, 1))
             rounding = bool(np.all(np.abs(G).max(axis=(0, 1)) <= noise))
         G = G.reshape(n, n, shifts.size, -1)
@@ -895,6 +896,12 @@ class _AliasGrid:
         return full
 
 
+def _padded_bins(bins):
+    """The length of a spectrum of `bins` bins with zero bins after its last up to a multiple
+    of INTERPOLATION_STRIDE (so a whole number of any alias grid's segments)."""
+    return -(-bins // INTERPOLATION_STRIDE) * INTERPOLATION_STRIDE
+
+
 def _padded_rfft(x, damp, n_pad, workers):
     """The rfft of x (batch, n, n_t) times `damp` zero-padded to n_pad, with zero bins after
     its last up to a multiple of INTERPOLATION_STRIDE (so a whole number of any alias
@@ -903,7 +910,7 @@ def _padded_rfft(x, damp, n_pad, workers):
     if not x[..., 1:].any():
         return x[..., 0] * damp[0]
     bins = n_pad // 2 + 1
-    size = -(-bins // INTERPOLATION_STRIDE) * INTERPOLATION_STRIDE
+    size = _padded_bins(bins)
     out = np.zeros(x.shape[:-1] + (size,), dtype=complex)
     out[..., :bins] = scipy.fft.rfft(x * damp, n=n_pad, axis=-1, workers=workers)
     return out
