@@ -593,38 +593,44 @@ def memory_case(quick: bool) -> dict:
     K1 = 800.0 * np.array([[1.0, -1.0, 0.0], [-1.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
     K2 = np.diag([0.0, 0.0, 1500.0])
     terms = [(K1, 0.02), (K2, 0.15)]
-    viscous = sd.System(M, C, K)
-    rational = sd.System(M, C, K, memory=[sd.Maxwell(Kj, tau) for Kj, tau in terms])
-    general = sd.System(
-        M,
-        C,
-        K,
-        memory=[
-            sd.FrequencyDependent(Kj, lambda s, tau=tau: s * tau / (1 + s * tau), 0.0)
-            for Kj, tau in terms
-        ],
-    )
-    # two Maxwell branches (tau, 10 tau) in one g: a law that the surrogate does not fit
-    # exactly (a Maxwell term given as g is fitted to round-off, and leaves no remainder)
-    two_branches = sd.System(
-        M,
-        C,
-        K,
-        memory=[
-            sd.FrequencyDependent(
-                Kj,
-                lambda s, tau=tau: (
-                    0.5 * s * tau / (1 + s * tau) + 0.5 * s * 10 * tau / (1 + s * 10 * tau)
-                ),
-                0.0,
-            )
-            for Kj, tau in terms
-        ],
+    builders = {
+        "viscous": lambda: sd.System(M, C, K),
+        "rational": lambda: sd.System(M, C, K, memory=[sd.Maxwell(Kj, tau) for Kj, tau in terms]),
+        "general": lambda: sd.System(
+            M,
+            C,
+            K,
+            memory=[
+                sd.FrequencyDependent(Kj, lambda s, tau=tau: s * tau / (1 + s * tau), 0.0)
+                for Kj, tau in terms
+            ],
+        ),
+        # two Maxwell branches (tau, 10 tau) in one g: a law that the surrogate does not fit
+        # exactly (a Maxwell term given as g is fitted to round-off, and leaves no remainder)
+        "two branches": lambda: sd.System(
+            M,
+            C,
+            K,
+            memory=[
+                sd.FrequencyDependent(
+                    Kj,
+                    lambda s, tau=tau: (
+                        0.5 * s * tau / (1 + s * tau) + 0.5 * s * 10 * tau / (1 + s * 10 * tau)
+                    ),
+                    0.0,
+                )
+                for Kj, tau in terms
+            ],
+        ),
+        "fractional": lambda: sd.System(M, C, K, memory=[sd.Fractional(0.3 * K, 0.05, 0.5)]),
+    }
+    viscous, rational, general, two_branches, fractional = (
+        builders[name]()
+        for name in ("viscous", "rational", "general", "two branches", "fractional")
     )
     two_exact = sd.System(
         M, C, K, memory=[sd.Maxwell(0.5 * Kj, x) for Kj, tau in terms for x in (tau, 10 * tau)]
     )
-    fractional = sd.System(M, C, K, memory=[sd.Fractional(0.3 * K, 0.05, 0.5)])
     t = dt * np.arange(n)
     f = np.random.default_rng(5).standard_normal((3, n)) * 50.0
     u0, v0 = np.array([0.01, -0.02, 0.015]), np.array([0.1, 0.0, -0.2])
@@ -647,23 +653,35 @@ def memory_case(quick: bool) -> dict:
     two = run(two_branches)()
     two_reference = run(two_exact)()
     frac = run(fractional)()
+    # on a new System each time: the plans (the SAM's, the general path's window) made afresh
+    cold = {
+        name: median_time(lambda build=build: run(build())(), repeats=3)
+        for name, build in builders.items()
+    }
     say(f"## Frequency-dependent systems: 3 dof, N = {n}, foh, non-zero relaxed ICs")
     say()
-    say("| solve | time (ms) | / viscous sam | error (u, of the peak) |")
-    say("|---|---|---|---|")
+    say(
+        "Times on one System solved again (its plans kept, as for a second record on the same "
+        "model; the targets compare these), and on a new System each time (plans made afresh)."
+    )
+    say()
+    say("| solve | time (ms) | / viscous sam | error (u, of the peak) | new System (ms) |")
+    say("|---|---|---|---|---|")
     rows = [
-        ("viscous sam (no memory)", times[0], "-"),
+        ("viscous sam (no memory)", times[0], "-", cold["viscous"]),
         (
             "Maxwell x2: sam (rational, exact)",
             times[1],
             f"{error(sam.u, exact.u):.1e} vs statespace",
+            cold["rational"],
         ),
-        ("Maxwell x2: statespace", times[2], "reference"),
+        ("Maxwell x2: statespace", times[2], "reference", None),
         (
             "Maxwell x2 as FrequencyDependent: sam (general path)",
             times[3],
             f"{error(gen.u, exact.u):.1e} vs statespace (estimate "
             f"{gen.info['error_estimate'] / np.abs(exact.u).max():.1e}, {gen.info['bands']} bands)",
+            cold["general"],
         ),
         (
             "two Maxwell branches in one g: sam (general path)",
@@ -671,15 +689,18 @@ def memory_case(quick: bool) -> dict:
             f"{error(two.u, two_reference.u):.1e} vs rational sam (estimate "
             f"{two.info['error_estimate'] / np.abs(two_reference.u).max():.1e}, "
             f"{two.info['bands']} bands)",
+            cold["two branches"],
         ),
         (
             "Fractional (alpha 0.5): sam (general path)",
             times[5],
             f"estimate {frac.info['error_estimate'] / np.abs(frac.u).max():.1e}",
+            cold["fractional"],
         ),
     ]
-    for name, value, accuracy in rows:
-        say(f"| {name} | {1e3 * value:.1f} | {value / times[0]:.1f} | {accuracy} |")
+    for name, value, accuracy, fresh in rows:
+        fresh_ms = "-" if fresh is None else f"{1e3 * fresh:.1f}"
+        say(f"| {name} | {1e3 * value:.1f} | {value / times[0]:.1f} | {accuracy} | {fresh_ms} |")
     say()
     return {
         "general": times[3] / times[0],

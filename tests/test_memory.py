@@ -666,10 +666,10 @@ def test_general_path_long_record_against_rational(monkeypatch, zeta, interpolat
     used = []
     original = window._Window._band_zero
 
-    def spy(self, sigma, grid):
-        sums, exact = original(self, sigma, grid)
+    def spy(self, sigma, grid, omega, whole):
+        sums, exact, transfer = original(self, sigma, grid, omega, whole)
         used.append(exact)
-        return sums, exact
+        return sums, exact, transfer
 
     monkeypatch.setattr(window._Window, "_band_zero", spy)
     t = 0.01 * np.arange(4096)
@@ -769,3 +769,101 @@ def test_property_general_path_long_records(case, n_t, log_dt, interpolation):
     assert error <= estimate <= 20 * max(error, floor)
     if not any(issubclass(w.category, RuntimeWarning) for w in caught):
         assert error <= 1e-6 * np.abs(exact.u).max()
+
+
+def _window_cases():
+    """Records of two lengths on one model: held samples of two kinds, a load with much
+    more high-frequency content (another number of alias bands), an exact load with knots
+    between the samples (its pairs are not kept), and a batch."""
+    rng = np.random.default_rng(21)
+    cases = []
+    for n in (300, 1000):
+        t = 0.01 * np.arange(n)
+        f = rng.standard_normal((3, n)) * 50.0
+        cases += [(t, f, "foh"), (t, f, "zoh"), (t, np.cumsum(f, axis=1) * 0.1, "foh")]
+        knots = np.sort(rng.uniform(0.0, t[-1], 12))
+        load = sd.PiecewiseLinear(knots, rng.standard_normal((3, knots.size)) * 50.0)
+        cases += [(t, load, "exact"), (t, rng.standard_normal((2, 3, n)) * 50.0, "foh")]
+    return cases
+
+
+def _fractional_system():
+    return sd.System(M, C, K, memory=[sd.Fractional(0.3 * K, 0.05, 0.5)])
+
+
+def _solve_case(system, case):
+    t, f, interpolation = case
+    u0 = U0 if np.ndim(f) != 3 else np.stack([U0, -U0])
+    return sd.solve(
+        system, t, f, u0, V0 if np.ndim(f) != 3 else np.stack([V0, V0]), interpolation=interpolation
+    )
+
+
+def test_general_path_plans_kept_equal_plans_made_afresh():
+    """The window's plans (alias grid, band 0's transfer, each pair of bands' sums) are kept
+    in the plan cache with the system's: one model solved for several records in turn
+    (each after the others' plans were kept) gives what a new System gives for each record
+    alone, to round-off; the plans are read-only, and `forget` releases them."""
+    from specdyn.sam.plans import PLANS
+
+    shared = _fractional_system()
+    cases = _window_cases()
+    kept = [_solve_case(shared, case) for case in cases]
+    again = [_solve_case(shared, case) for case in reversed(cases)][::-1]
+    window_keys = [k for k in PLANS._plans if k[0] == shared.token and "window" in k]
+    assert any("pair" in k for k in window_keys) and any("band zero" in k for k in window_keys)
+    for key in window_keys:
+        plan = PLANS._plans[key][0]
+        for item in plan if isinstance(plan, tuple) else (plan,):
+            if isinstance(item, np.ndarray):
+                assert not item.flags.writeable
+    for case, first, second in zip(cases, kept, again):
+        alone = _solve_case(_fractional_system(), case)
+        for res in (first, second):
+            for q in "uva":
+                assert relative(getattr(res, q), getattr(alone, q)) <= 1e-13
+            assert res.info["bands"] == alone.info["bands"]
+            assert res.info["error_estimate"] == pytest.approx(
+                alone.info["error_estimate"], rel=1e-9
+            )
+    shared.forget()
+    assert not [k for k in PLANS._plans if k[0] == shared.token]
+
+
+def test_general_path_without_kept_plans_gives_the_same(monkeypatch):
+    """A model too large for its window's plans to be kept (here: none kept) is solved block
+    by block as before: the same answer as with kept plans, to round-off (the check sums its
+    pairs in another order: its estimate agrees to 1e-9)."""
+    import specdyn.sam.window as window
+    from specdyn.sam.plans import PLANS
+
+    cases = _window_cases()
+    kept = [_solve_case(_fractional_system(), case) for case in cases]
+    monkeypatch.setattr(window, "WINDOW_CACHE_BYTES", 0)
+    for case, reference in zip(cases, kept):
+        system = _fractional_system()
+        res = _solve_case(system, case)
+        assert not [k for k in PLANS._plans if k[0] == system.token and "window" in k]
+        for q in "uva":
+            assert relative(getattr(res, q), getattr(reference, q)) <= 1e-13
+        assert res.info["bands"] == reference.info["bands"]
+        assert res.info["error_estimate"] == pytest.approx(
+            reference.info["error_estimate"], rel=1e-9
+        )
+
+
+def test_general_path_one_model_shared_by_eight_threads():
+    """One model with a fractional term solved by eight threads at once, every record
+    several times in a mixed order while its plans are made and kept: each answer equals
+    that of a new System solved alone."""
+    import concurrent.futures
+
+    cases = _window_cases()
+    alone = [_solve_case(_fractional_system(), case) for case in cases]
+    shared = _fractional_system()
+    jobs = [k % len(cases) for k in range(3 * len(cases))]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=8) as pool:
+        results = list(pool.map(lambda k: _solve_case(shared, cases[k]), jobs))
+    for k, res in zip(jobs, results):
+        for q in "uv":
+            assert relative(getattr(res, q), getattr(alone[k], q)) <= 1e-13

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from specdyn._blas import gemm_into, matmul_new
+from specdyn._blas import matmul_new
 from specdyn._exact import phi1
 from specdyn.sam.formulas import reduced_exponent
 from specdyn.sam.modes import FirstOrderModes
@@ -60,15 +60,18 @@ def add_first_order(
                 ),
             )
     else:
-        # the modal acceleration needs q and q' themselves
-        state = matmul_new(vectors, periodic.reshape(size, -1), complex).reshape(periodic.shape)
-        transient = spectral_constants.T[:, :, None] * plan.transient[:, None, :]
-        gemm_into(state.reshape(size, -1), vectors, transient.reshape(size, -1))
+        # the modal acceleration needs q and q' themselves: of the state z = V y (periodic
+        # part and transient) only q, q' and the restoring force (of q, q' and the internal
+        # variables) are used, so only those rows of V and of R V are applied
+        periodic += spectral_constants.T[:, :, None] * plan.transient[:, None, :]
+        used = np.concatenate([vectors[: 2 * e], modes.restoring @ vectors])  # (3e, size)
+        state = matmul_new(used, periodic.reshape(size, -1), complex)
+        state = state.reshape((3 * e,) + periodic.shape[1:])
         q, q_dot = state[:e], state[e : 2 * e]
         spectrum.add_spectra("u", spectrum.project(rows, q))
         spectrum.add_spectra("v", spectrum.project(rows, q_dot))
         q_ddot = spectrum.modal_force(modes.shapes.T)
-        gemm_into(q_ddot.reshape(e, -1), modes.restoring, state.reshape(size, -1))
+        q_ddot += state[2 * e :]
         spectrum.add_spectra("a", spectrum.project(rows, q_ddot))
     if zero.any():
         # y' = lam y + g f with a constant mean drive g: y = c e^{lam t} + g t phi1(lam t)

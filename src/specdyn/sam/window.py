@@ -38,6 +38,11 @@ matrices. Band 0 joins them on the segments where its interpolation is exact to 
 bin by bin on the others (its resonances, the branch point of a fractional g at s = 0), in
 blocks of bins that stay in the cache. Parts of the load that are the same at every bin (M v0,
 the jump at t0 of a first-order hold) are applied at the grid points only (`_LoadParts`).
+
+What depends on the model only (D and D_s, the alias grid, band 0's transfer at every bin,
+each pair of alias bands' sums, the window's and the holds' factors) is kept in the plan
+cache for the record's length, step and sigma (`_WindowPlans`), read-only like the SAM's
+plans: a second record on the same model costs its load's part only.
 """
 
 from __future__ import annotations
@@ -303,34 +308,46 @@ def _force_coefficients(load, f, t, dt, interpolation):
     return (jumps, turns, off), interpolation
 
 
-def _held_spectra(f, interpolation, damp, sigma, dt, n_pad, workers, phases):
+def _held_spectra(f, interpolation, damp, factors, n_pad, workers):
     """P_A, P_B of held samples f (batch, n, n_t) at s = sigma + i w_n (the bins), from
     F0(s) = sum_k f_k z^k, z = e^{-s dt}, the rfft of the damped samples, so that no
     difference of samples is transformed (their transform, small where |s| dt is, would
     carry the round-off of the large terms it is made of, and 1 / s^2 would grow it):
     zoh: P_A = (1 - z) F0 + f_(n-1) z^n; foh: P_A = f_0 and
     P_B = [(z^-1 - 2 + z) F0 + f_0 (1 - z^-1) + f_(n-1) z^(n-1) (1 - z)] / dt (the slopes
-    of the straight lines between samples, 0 before the first and after the last)."""
+    of the straight lines between samples, 0 before the first and after the last), with
+    the `factors` of `_held_factors`."""
     batch, n, n_t = f.shape
     bins = n_pad // 2 + 1
     size = _padded_bins(bins)
     out = np.zeros((batch, n, size), dtype=complex)
     out[..., :bins] = scipy.fft.rfft(f * damp, n=n_pad, axis=-1, workers=workers)
-    # z = e^{-x - iy}, x = sigma dt, y = w_n dt: `phases` (`_phases`) holds what is real in y
-    x = sigma * dt
-    cos, sin, half, turn = phases
-    up = np.expm1(x) * cos - half + 1j * np.exp(x) * sin  # z^-1 - 1
-    down = -np.expm1(-x) * cos + half + 1j * np.exp(-x) * sin  # 1 - z
-    last = damp[-1] * turn  # z^(n-1)
     if interpolation == "zoh":  # (1 - z) F0 + f_(n-1) z^(n-1) z
+        down, end = factors
         out[..., :bins] *= down
-        out[..., :bins] += f[..., -1:] * (last * (1.0 - down))
+        out[..., :bins] += f[..., -1:] * end
         return out, np.zeros((batch, n))
     # (z^-1 - 2 + z) = (z^-1 - 1)(1 - z); f_0 (1 - z^-1); f_(n-1) z^(n-1) (1 - z); over dt
-    out[..., :bins] *= up * down / dt
-    out[..., :bins] -= f[..., :1] * (up / dt)
-    out[..., :bins] += f[..., -1:] * (last * down / dt)
+    inner, start, end = factors
+    out[..., :bins] *= inner
+    out[..., :bins] -= f[..., :1] * start
+    out[..., :bins] += f[..., -1:] * end
     return f[..., 0].copy(), out
+
+
+def _held_factors(interpolation, sigma, dt, n_pad, n_t):
+    """The factors of the samples' transform in `_held_spectra` at the bins, z = e^{-s dt}:
+    for zoh 1 - z and z^(n-1) z; for foh (z^-1 - 1)(1 - z) / dt, (z^-1 - 1) / dt and
+    z^(n-1) (1 - z) / dt."""
+    # z = e^{-x - iy}, x = sigma dt, y = w_n dt: `_phases` holds what is real in y
+    x = sigma * dt
+    cos, sin, half, turn = _phases(n_pad, n_t)
+    up = np.expm1(x) * cos - half + 1j * np.exp(x) * sin  # z^-1 - 1
+    down = -np.expm1(-x) * cos + half + 1j * np.exp(-x) * sin  # 1 - z
+    last = np.exp(-sigma * dt * (n_t - 1)) * turn  # z^(n-1)
+    if interpolation == "zoh":
+        return down, last * (1.0 - down)
+    return up * down / dt, up / dt, last * down / dt
 
 
 def _phases(n_pad, n_t):
@@ -384,9 +401,9 @@ class _Window:
     def __init__(
         self, system, base, coefficients, u0, v0, n_out, dt, workers, interpolation
     ) -> None:
-        self.model = _Model(system, base)
+        self.token = system.token
+        self.model = PLANS.get((system.token, dt, "window model"), lambda: _Model(system, base))
         self.interpolation = interpolation
-        self.phases: tuple | None = None  # `_phases` of the period, made once
         self.coefficients, self.u0, self.v0 = coefficients, u0, v0
         self.n_out, self.dt, self.workers = n_out, dt, workers
 
@@ -399,27 +416,28 @@ class _Window:
         on_grid_a, on_grid_b, off = self.coefficients
         n_out, dt = self.n_out, self.dt
         period = n_pad * dt
-        damp = np.exp(-sigma * dt * np.arange(n_out))
         bins = n_pad // 2 + 1
         omega = 2 * np.pi * np.arange(bins) / period
+        n = self.model.M.shape[0]
+        plans = _WindowPlans(self, sigma, cache=16 * n * n * bins <= WINDOW_CACHE_BYTES)
+        # the window exp(-sigma t) on the samples, and its inverse over dt
+        damp, grow = plans.get(
+            ("window",),
+            lambda: (
+                np.exp(-sigma * dt * np.arange(n_out)),
+                np.exp(sigma * dt * np.arange(n_out)) / dt,
+            ),
+        )
         # P_A, P_B at s_n = sigma + i w_n (the same at every alias band: e^{-i m w_s tau_k} = 1),
         # with zero bins after the last up to a whole number of the alias grid's segments
         if on_grid_b is None:  # held samples
-            if self.phases is None or self.phases[0].size != bins:
-                self.phases = _phases(n_pad, n_out)
-            spectra = _held_spectra(
-                on_grid_a,
-                self.interpolation,
-                damp,
-                sigma,
-                dt,
-                n_pad,
-                self.workers,
-                self.phases,
+            reading = self.interpolation
+            factors = plans.get(
+                ("held", reading), lambda: _held_factors(reading, sigma, dt, n_pad, n_out)
             )
+            spectra = _held_spectra(on_grid_a, reading, damp, factors, n_pad, self.workers)
         else:
             spectra = [_padded_rfft(x, damp, n_pad, self.workers) for x in (on_grid_a, on_grid_b)]
-        grow = np.exp(sigma * dt * np.arange(n_out)) / dt
 
         def samples(spectrum):
             x = scipy.fft.irfft(spectrum[..., :bins], n=n_pad, axis=-1, workers=self.workers)
@@ -429,25 +447,38 @@ class _Window:
         parts = self.model.load_parts(spectra, self.u0, self.v0)
         spectrum = np.zeros((3, parts.batch, parts.n, size), dtype=complex)
         grid, sums, sizes, count = self._alias_sums(
-            sigma, period, omega, spectrum, parts, scale, samples, bands, stride
+            plans, period, omega, spectrum, parts, scale, samples, bands, stride
         )
         # band 0 on the same grid where cubic interpolation holds (`_band_zero`), exactly on
         # the segments where it does not (resonances, the branch point of g at s = 0); the
         # whole is applied to the load in runs of segments that stay in the cache
-        zero, exact = self._band_zero(sigma, grid)
+        zero, exact, direct_transfer = plans.get(
+            ("band zero", grid.stride), lambda: self._band_zero(sigma, grid, omega, plans.cache)
+        )
         total = sums if zero is None else sums + zero
+        # the steady parts' products at the grid points, for the segments where band 0 is
+        # direct (the alias sums only) and where it is interpolated (with band 0's sums)
+        steady = {
+            bool(direct): grid.steady_products(sums if direct else total, parts)
+            for direct in np.unique(exact)
+        }
         off = self.coefficients[2]
         for first, stop, direct in _runs(exact, max(1, BLOCK // grid.stride)):
             segments = slice(first, stop)
             start, end = first * grid.stride, stop * grid.stride
-            part = grid.combine(sums if direct else total, parts, segments=segments)
+            chosen = sums if direct else total
+            part = grid.combine(chosen, parts, segments=segments, steady=steady[direct])
             spectrum[..., start:end].reshape(part.shape)[...] += part  # a view: whole segments
             block = slice(start, min(end, bins))
             if block.start >= block.stop:
                 continue
             s = sigma + 1j * omega[block]
             if direct:
-                G = self.model.transfer(s)
+                G = (
+                    self.model.transfer(s)
+                    if direct_transfer is None
+                    else direct_transfer[..., block]
+                )
                 term = _apply(G, self.model.load(s, parts, block, off))
             elif off is not None:  # knots between the samples: G of band 0 interpolated
                 G = grid.interpolate(zero[2], segments)[..., : block.stop - block.start]
@@ -460,11 +491,12 @@ class _Window:
                 spectrum[q, ..., block] += term
         return samples(spectrum), _decay(sizes), count, grid.stride
 
-    def _band_zero(self, sigma, grid):
+    def _band_zero(self, sigma, grid, omega, whole):
         """Band 0's sums S_p = G(s) s^p, p = -2..2, at the grid's points (5, n, n, grid;
-        None if no segment takes them), and the segments (bool, segments) on which band 0 is
-        evaluated exactly instead: where cubic interpolation of an S_p misses its value
-        halfway through by more than INTERPOLATION_RTOL of its largest on the band over the
+        None if no segment takes them), the segments (bool, segments) on which band 0 is
+        evaluated exactly instead, and (if `whole`) G at every bin `omega` of those (zero
+        elsewhere; else None: it is made block by block as it is applied). Exactly where
+        cubic interpolation of an S_p misses its value halfway through by more than INTERPOLATION_RTOL of its largest on the band over the
         growth exp(sigma t_end) (an error in band 0, where the remainder is, reaches the
         last samples grown by that much) plus G's round-off there (ROUNDOFF |D_s^-1| |s|^p:
         where D and D_s agree, G is that round-off), and the segments next to those (a
@@ -474,44 +506,65 @@ class _Window:
         G = self.model.transfer(s)
         noise = ROUNDOFF * np.abs(compliance).max(axis=(0, 1))
         growth = np.exp(sigma * self.dt * (self.n_out - 1))
-        sums = np.empty((5,) + G.shape, dtype=complex)
+        powers = np.empty((5,) + G.shape, dtype=complex)
         exact = np.zeros(grid.segments, dtype=bool)
+        sums: np.ndarray | None = None
         for power in (-2, 2, -1, 1, 0):  # the extremes first: most often the first to fail
-            sums[power + 2] = G * s**power
-            error = np.abs(grid.at_middle(sums[power + 2]) - G_mid * s_mid**power)
-            size = np.abs(sums[power + 2]).max(initial=0.0)
+            powers[power + 2] = G * s**power
+            error = np.abs(grid.at_middle(powers[power + 2]) - G_mid * s_mid**power)
+            size = np.abs(powers[power + 2]).max(initial=0.0)
             exact |= error.max(axis=(0, 1)) > (
                 INTERPOLATION_RTOL * size / growth + noise * np.abs(s_mid) ** power
             )
             if exact.all():
-                return None, exact
-        exact[1:] |= exact[:-1].copy()
-        exact[:-1] |= exact[1:].copy()
-        return sums, exact
+                break
+        else:  # some segments take the sums: those next to the exact ones are exact too
+            sums = powers
+            exact[1:] |= exact[:-1].copy()
+            exact[:-1] |= exact[1:].copy()
+        if not whole:
+            return sums, exact, None
+        bins = omega.size
+        transfer = np.zeros(G.shape[:2] + (bins,), dtype=complex)
+        for first, stop, direct in _runs(exact, max(1, BLOCK // grid.stride)):
+            block = slice(first * grid.stride, min(stop * grid.stride, bins))
+            if direct and block.start < block.stop:
+                transfer[..., block] = self.model.transfer(sigma + 1j * omega[block])
+        return sums, exact, transfer
 
-    def _alias_sums(self, sigma, period, omega, spectrum, parts, scale, samples, bands, stride):
+    def _alias_sums(self, plans, period, omega, spectrum, parts, scale, samples, bands, stride):
         """The alias bands: G is smooth there, so it is evaluated on a coarse grid of bins
         (checked) and summed as S_p = sum_m G(s_m) s_m^p, p = -2..2, pair by pair until a
         pair adds nothing (`remainder`), or all `bands` pairs at once; then
         sum_m s_m^q G(s_m) B(s_m) = S_(q+1) (P_A - D0 u0) + S_q P_B + S_(q+2) M v0
         (`_AliasGrid.combine`). Knots between the samples are not periodic over the bands:
         their part goes into `spectrum` band by band, here. Returns the grid, the sums
-        (5, n, n, grid), the pairs' sizes (when the pairs are not given) and their number."""
-        n, bins = self.model.M.shape[0], omega.size
+        (5, n, n, grid), the pairs' sizes (when the pairs are not given) and their number.
+        What depends on the system only (the grid's stride, each pair's sums) comes from
+        `plans`."""
+        n, bins, sigma = self.model.M.shape[0], omega.size, plans.sigma
         omega_s = 2 * np.pi / self.dt
-        if bands is None:
-            grid = self.model.alias_grid(sigma, period, bins, omega_s)
-        else:  # the check: a grid finer than the first's (checked), every pair at once
-            grid = _AliasGrid(stride, bins, period)
+        if bands is None:  # a grid chosen and checked here
+            stride = plans.get(
+                ("stride",), lambda: self.model.alias_grid(sigma, period, bins, omega_s).stride
+            )
+        # else the check: a grid finer than the first's (checked), every pair at once
+        grid = _AliasGrid(stride, bins, period)
         sums = np.zeros((5, n, n) + grid.omega.shape, dtype=complex)
+        off = self.coefficients[2]
         if bands is not None:
-            sums += self._bands(sigma, grid, range(1, bands + 1), omega, spectrum)[0]
+            if off is not None or not plans.cache:
+                sums += self._bands(sigma, grid, range(1, bands + 1), omega, spectrum)[0]
+            else:
+                for count in range(1, bands + 1):
+                    sums += self._pair(plans, grid, count, omega, spectrum)[0]
             return grid, sums, [np.zeros(3)], bands
         sizes = [np.zeros(3)]
         count, first = 0, None
         tolerance = SHORT_BAND_TOLERANCE if bins <= SHORT_BINS else BAND_TOLERANCE
         for count in range(1, MAX_BANDS + 1):
-            pair, rounding = self._bands(sigma, grid, [count], omega, spectrum, ask=first is None)
+            pair, rounding = self._pair(plans, grid, count, omega, spectrum)
+            rounding = rounding and first is None
             sums += pair
             if rounding:  # G within its round-off on all the pair's grid: nothing to measure
                 sizes.append(np.zeros(3))
@@ -532,6 +585,17 @@ class _Window:
             if count >= 2 and np.all(sizes[-1][:2] <= tolerance * scale[:2]):
                 break
         return grid, sums, sizes, count
+
+    def _pair(self, plans, grid, count, omega, spectrum):
+        """`_bands` for the pair of bands +-`count`, and whether G is within its round-off on
+        it: from `plans` where the knots are all on the samples (the sums depend on the
+        system only); else made here, with the knots between samples' part."""
+        if self.coefficients[2] is not None:
+            return self._bands(plans.sigma, grid, [count], omega, spectrum, ask=True)
+        return plans.get(
+            ("pair", grid.stride, count),
+            lambda: self._bands(plans.sigma, grid, [count], omega, spectrum, ask=True),
+        )
 
     def _bands(self, sigma, grid, pairs, omega, spectrum, ask=False):
         """S_p (5, n, n, grid), p = -2..2, summed over the pairs of bands m = +-k, k in
@@ -562,6 +626,34 @@ class _Window:
                 for q in range(3):
                     spectrum[q, ..., :bins] += extra * s_full**q
         return out, rounding
+
+
+class _WindowPlans:
+    """What an evaluation of the window needs that depends on the system, the record's
+    length and step and sigma only (the alias grid's stride, band 0's transfer, each pair
+    of alias bands' sums): kept in the plan cache under the system's token if `cache`
+    (their arrays frozen: shared between threads, only read), else made afresh. Like the
+    SAM's plans, they make a second record on the same model cheaper than the first."""
+
+    def __init__(self, window: _Window, sigma: float, cache: bool) -> None:
+        self.sigma, self.cache = sigma, cache
+        self.key = (window.token, "window", window.dt, window.n_out)
+
+    def get(self, key: tuple, build):
+        """build() under `key` (for this sigma)."""
+        if not self.cache:
+            return build()
+        return PLANS.get(self.key + (self.sigma,) + key, lambda: _frozen(build()))
+
+
+def _frozen(value):
+    """`value` with its arrays (also in tuples) made read-only."""
+    if isinstance(value, np.ndarray):
+        value.setflags(write=False)
+    elif isinstance(value, tuple):
+        for item in value:
+            _frozen(item)
+    return value
 
 
 def _runs(flags, limit):
@@ -614,7 +706,8 @@ class _LoadParts:
 
 
 class _Model:
-    """D(s) and the surrogate's D_s(s) at complex s, each from its own coefficients:
+    """D(s) and the surrogate's D_s(s) at complex s, each from its own coefficients (kept in
+    the plan cache for the system and time step, its arrays read-only):
     ``D(s) = sum_k A_k phi_k(s)`` over the functions phi = (s^2, s, 1, g_j(s) of the system's
     terms, then of the terms that the surrogate adds), assembled by one real product."""
 
@@ -642,6 +735,8 @@ class _Model:
                 for matrices in (exact, approximate)
             ]
         ).reshape(-1, len(exact))
+        # kept in the plan cache and shared between threads: only read
+        _frozen((self.M, self.static, self.resonances, self.coefficients))
 
     def load(self, s, parts, block, off):
         """B(s) = F(s) + M v0 - D(0) u0 / s on band 0 at the bins s (`block` of them) from
@@ -826,14 +921,27 @@ class _AliasGrid:
         near = values[..., first : stop + 3]
         return self.joined(self._interpolated(near, self.weights, stop - first))
 
-    def combine(self, sums, parts, orders=3, segments=None):
+    @staticmethod
+    def steady_products(sums, parts, orders=3):
+        """The steady parts' products with the sums at every grid point,
+        sum_j S_(q+o)[i, j] X_o[j, b]: (orders, n, batch, grid), or None without steady
+        parts (for `combine`, made once for all its segments)."""
+        if not parts.steady:
+            return None
+        return sum(
+            np.matmul(sums[o : o + orders].transpose(0, 3, 1, 2), x).transpose(0, 2, 3, 1)
+            for o, x in parts.steady
+        )
+
+    def combine(self, sums, parts, orders=3, segments=None, steady=None):
         """sum_m s_m^q G(s_m) B(s_m) for q < `orders` (of r, r', r''), from the sums S_p
         (5, n, n, grid) at the grid and the load's parts (`_LoadParts`): sum over the parts
         of S_(q+o) X_o, on the `segments` (a slice; all by default), segment by segment:
         one product of the four grid points' sums side by side with the segment's load
         times each point's weight, stacked. The steady parts' products with the sums at the
         grid points are columns of that product too (their loads: the weights), for one
-        case; for several, they are interpolated by a product of their own. A view
+        case; for several, they are interpolated by a product of their own (`steady`: those
+        products at every grid point, `steady_products`, made here if not given). A view
         (orders, batch, n, segments, stride)."""
         batch, n, stride = parts.batch, parts.n, self.stride
         first, stop, _ = (segments or slice(0, self.segments)).indices(self.segments)
@@ -841,16 +949,16 @@ class _AliasGrid:
         near = sums[..., first : stop + 3]
         # at each grid point, rows (q, i) and columns (part, j): [S_(q+o) for each part]
         blocks = [near[o : o + orders] for o, _ in parts.varying]
-        steady = None
-        if parts.steady:  # (q, i, batch, grid)
-            steady = sum(
-                np.einsum("qijk,jb->qibk", near[o : o + orders], x) for o, x in parts.steady
-            )
-            if batch == 1:
-                blocks.append(steady)
+        if steady is None:
+            steady = self.steady_products(near, parts, orders)
+        else:
+            steady = steady[..., first : stop + 3]
+        if steady is not None and batch == 1:
+            blocks.append(steady)
         k = len(parts.varying)
         width = sum(block.shape[2] for block in blocks)
-        out = np.zeros((end, orders, n, batch, stride), dtype=complex)
+        shape = (end, orders, n, batch, stride)
+        out = None
         if width:
             matrices = np.concatenate(blocks, axis=2).reshape(orders * n, width, -1)
             matrices = matrices.transpose(2, 0, 1)  # (grid, qn, width)
@@ -866,7 +974,9 @@ class _AliasGrid:
                 np.multiply(columns, self.weights[:, None, None], out=weighted[:, :, : k * n])
             if width > k * n:  # the steady parts' column: the weights themselves
                 weighted[:, :, k * n :] = self.weights[:, None, None]
-            out += (side @ weighted.reshape(end, 4 * width, batch * stride)).reshape(out.shape)
+            out = (side @ weighted.reshape(end, 4 * width, batch * stride)).reshape(shape)
+        if out is None:
+            out = np.zeros(shape, dtype=complex)
         if steady is not None and batch > 1:
             # the steady parts at the grid points (grid, (q, i, batch)), interpolated
             steady = steady.transpose(3, 0, 1, 2).reshape(end + 3, -1)
@@ -880,9 +990,10 @@ class _AliasGrid:
         the cache): (orders, batch, n, segments * stride)."""
         shape = (orders, parts.batch, parts.n, self.segments * self.stride)
         out = np.empty(shape, dtype=complex)
+        steady = self.steady_products(sums, parts, orders)
         for first in range(0, self.segments, run):
             stop = min(first + run, self.segments)
-            part = self.combine(sums, parts, orders, segments=slice(first, stop))
+            part = self.combine(sums, parts, orders, segments=slice(first, stop), steady=steady)
             out[..., first * self.stride : stop * self.stride].reshape(part.shape)[...] = part
         return out
 
@@ -922,6 +1033,9 @@ INTERPOLATION_STRIDE = 128
 INTERPOLATION_RTOL = 1e-8
 #: Band 0 is evaluated in blocks of this many bins (its temporaries stay in the cache).
 BLOCK = 2048
+#: The window's plans (`_WindowPlans`) are kept in the plan cache when band 0's transfer,
+#: the largest of them, (n, n, bins) complex, takes at most this many bytes.
+WINDOW_CACHE_BYTES = 2**25
 #: The round-off of G = D^-1 - D_s^-1, relative to |D_s^-1|.
 ROUNDOFF = 1e-13
 
