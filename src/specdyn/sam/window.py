@@ -551,21 +551,21 @@ class _Window:
         # else the check: a grid finer than the first's (checked), every pair at once
         grid = _AliasGrid(stride, bins, period)
         sums = np.zeros((5, n, n) + grid.omega.shape, dtype=complex)
-        off = self.coefficients[2]
         if bands is not None:
-            if off is not None or not plans.cache:
+            kept = self._pair(plans, grid, bands, omega, spectrum)[1] if bands else sums
+            if kept is None:  # not kept: all at once
                 sums += self._bands(sigma, grid, range(1, bands + 1), omega, spectrum)[0]
-            else:
-                for count in range(1, bands + 1):
-                    sums += self._pair(plans, grid, count, omega, spectrum)[0]
-            return grid, sums, [np.zeros(3)], bands
+            return grid, sums if kept is None else kept, [np.zeros(3)], bands
         sizes = [np.zeros(3)]
         count, first = 0, None
         tolerance = SHORT_BAND_TOLERANCE if bins <= SHORT_BINS else BAND_TOLERANCE
         for count in range(1, MAX_BANDS + 1):
-            pair, rounding = self._pair(plans, grid, count, omega, spectrum)
+            pair, kept, change, rounding = self._pair(plans, grid, count, omega, spectrum)
             rounding = rounding and first is None
-            sums += pair
+            if kept is None:
+                sums += pair
+            else:
+                sums = kept
             if rounding:  # G within its round-off on all the pair's grid: nothing to measure
                 sizes.append(np.zeros(3))
                 if count >= 2:
@@ -574,7 +574,6 @@ class _Window:
             # the pair's size in time: the first such pair's u and v, measured, times how
             # much smaller this pair's sums are (for each of r, r', r'': the S_p that it
             # uses); the size of r'' counts only as a ratio (its fall-off): not measured
-            change = np.abs(pair).reshape(5, -1).max(axis=1)
             if first is None:
                 first_change = np.maximum(change, np.finfo(float).tiny)
                 first = np.ones(3)
@@ -587,15 +586,25 @@ class _Window:
         return grid, sums, sizes, count
 
     def _pair(self, plans, grid, count, omega, spectrum):
-        """`_bands` for the pair of bands +-`count`, and whether G is within its round-off on
-        it: from `plans` where the knots are all on the samples (the sums depend on the
-        system only); else made here, with the knots between samples' part."""
-        if self.coefficients[2] is not None:
-            return self._bands(plans.sigma, grid, [count], omega, spectrum, ask=True)
-        return plans.get(
-            ("pair", grid.stride, count),
-            lambda: self._bands(plans.sigma, grid, [count], omega, spectrum, ask=True),
-        )
+        """The pair of bands +-`count`: its sums S_p (`_bands`), the sums of the pairs 1 ..
+        `count` (None if not kept), the largest |S_p| of each p (5,), and whether G is within
+        its round-off on it. Kept in `plans` where the knots are all on the samples (the
+        sums depend on the system only; a solve then reads only the sums it uses); else
+        made here, with the part of the knots between samples."""
+
+        def build(kept):
+            pair, rounding = self._bands(plans.sigma, grid, [count], omega, spectrum, ask=True)
+            change = np.abs(pair).reshape(5, -1).max(axis=1)
+            if not kept:
+                return pair, None, change, rounding
+            if count == 1:
+                return pair, pair, change, rounding
+            before = self._pair(plans, grid, count - 1, omega, spectrum)[1]
+            return pair, before + pair, change, rounding
+
+        if self.coefficients[2] is not None or not plans.cache:
+            return build(False)
+        return plans.get(("pair", grid.stride, count), lambda: build(True))
 
     def _bands(self, sigma, grid, pairs, omega, spectrum, ask=False):
         """S_p (5, n, n, grid), p = -2..2, summed over the pairs of bands m = +-k, k in
@@ -928,10 +937,11 @@ class _AliasGrid:
         parts (for `combine`, made once for all its segments)."""
         if not parts.steady:
             return None
-        return sum(
-            np.matmul(sums[o : o + orders].transpose(0, 3, 1, 2), x).transpose(0, 2, 3, 1)
-            for o, x in parts.steady
-        )
+        out = np.zeros((orders, parts.n, parts.batch, sums.shape[-1]), dtype=complex)
+        for o, x in parts.steady:
+            for j in range(parts.n):
+                out += sums[o : o + orders, :, j, None, :] * x[j, :, None]
+        return out
 
     def combine(self, sums, parts, orders=3, segments=None, steady=None):
         """sum_m s_m^q G(s_m) B(s_m) for q < `orders` (of r, r', r''), from the sums S_p
