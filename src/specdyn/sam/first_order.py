@@ -38,8 +38,10 @@ def add_first_order(
             drive += corrections[:, 0][:, None, :]
         mean_drive = drive[:, :, 0].T / n
     resonant_drive = drive.transpose(0, 2, 1)[resonant]  # (pairs, batch)
-    # the periodic part (0 at slow modes' bin 0 and at the resonant pairs: time domain)
-    periodic = drive * plan.periodic[:, None, :]
+    # the periodic part (0 at slow modes' bin 0 and at the resonant pairs: time domain), in
+    # the drive's memory (it is not needed after this)
+    periodic = drive
+    periodic *= plan.periodic[:, None, :]
     size = lam.size
     q0 = mu0 @ modes.shapes
     # the state relaxed at u0: each internal variable at its branch's share of q0
@@ -63,7 +65,8 @@ def add_first_order(
         # the modal acceleration needs q and q' themselves: of the state z = V y (periodic
         # part and transient) only q, q' and the restoring force (of q, q' and the internal
         # variables) are used, so only those rows of V and of R V are applied
-        periodic += spectral_constants.T[:, :, None] * plan.transient[:, None, :]
+        for mode in range(size):  # mode by mode: no temporary of all the modes' spectra
+            periodic[mode] += spectral_constants[:, mode, None] * plan.transient[mode]
         used = np.concatenate([vectors[: 2 * e], modes.restoring @ vectors])  # (3e, size)
         state = matmul_new(used, periodic.reshape(size, -1), complex)
         state = state.reshape((3 * e,) + periodic.shape[1:])
