@@ -463,7 +463,7 @@ class _Window:
             for direct in np.unique(exact)
         }
         off = self.coefficients[2]
-        for first, stop, direct in _runs(exact, max(1, BLOCK // grid.stride)):
+        for first, stop, direct in _runs(exact, _block_bins(parts.batch, n) // grid.stride or 1):
             segments = slice(first, stop)
             start, end = first * grid.stride, stop * grid.stride
             chosen = sums if direct else total
@@ -526,7 +526,8 @@ class _Window:
             return sums, exact, None
         bins = omega.size
         transfer = np.zeros(G.shape[:2] + (bins,), dtype=complex)
-        for first, stop, direct in _runs(exact, max(1, BLOCK // grid.stride)):
+        run = _block_bins(1, G.shape[0]) // grid.stride or 1
+        for first, stop, direct in _runs(exact, run):
             block = slice(first * grid.stride, min(stop * grid.stride, bins))
             if direct and block.start < block.stop:
                 transfer[..., block] = self.model.transfer(sigma + 1j * omega[block])
@@ -577,7 +578,8 @@ class _Window:
             if first is None:
                 first_change = np.maximum(change, np.finfo(float).tiny)
                 first = np.ones(3)
-                alias = grid.combined(pair, parts, orders=2, run=max(1, BLOCK // grid.stride))
+                run = _block_bins(parts.batch, n) // grid.stride or 1
+                alias = grid.combined(pair, parts, orders=2, run=run)
                 first[:2] = np.abs(samples(alias)).max(axis=(1, 2, 3), initial=0.0)
             ratio = change / first_change
             sizes.append(first * np.array([ratio[q : q + 3].max() for q in range(3)]))
@@ -1041,8 +1043,21 @@ def _padded_rfft(x, damp, n_pad, workers):
 #: that matches G at the segments' middles to INTERPOLATION_RTOL of its size.
 INTERPOLATION_STRIDE = 128
 INTERPOLATION_RTOL = 1e-8
-#: Band 0 is evaluated in blocks of this many bins (its temporaries stay in the cache).
+#: Band 0 is evaluated (and the alias sums applied) in blocks of BLOCK bins (their
+#: temporaries stay in the cache), or up to LARGE_BLOCK for a few dofs and cases
+#: (`_block_bins`: fewer, larger numpy operations; on 3 dofs and 2^14 samples about 9 %
+#: faster).
 BLOCK = 2048
+LARGE_BLOCK = 8192
+
+
+def _block_bins(batch: int, n: int) -> int:
+    """Bins per block for `batch` cases of `n` dofs: BLOCK, or more (up to LARGE_BLOCK)
+    while batch x n x bins stays within 3 x LARGE_BLOCK (its temporaries as small as one
+    case of three dofs in LARGE_BLOCK bins)."""
+    return max(BLOCK, min(LARGE_BLOCK, 3 * LARGE_BLOCK // (batch * n)))
+
+
 #: The window's plans (`_WindowPlans`) are kept in the plan cache when band 0's transfer,
 #: the largest of them, (n, n, bins) complex, takes at most this many bytes.
 WINDOW_CACHE_BYTES = 2**25
