@@ -867,3 +867,30 @@ def test_general_path_one_model_shared_by_eight_threads():
     for k, res in zip(jobs, results):
         for q in "uv":
             assert relative(getattr(res, q), getattr(alone[k], q)) <= 1e-13
+
+
+def test_general_path_knots_between_samples_each_pair_once(monkeypatch):
+    """With knots between the samples, each pair of alias bands adds its part of the load to
+    the spectrum band by band: in each evaluation (each sigma) every pair is summed once."""
+    import specdyn.sam.window as window
+
+    calls = []
+    original = window._Window._bands
+
+    def spy(self, sigma, grid, pairs, omega, spectrum, ask=False):
+        calls.append((sigma, tuple(pairs)))
+        return original(self, sigma, grid, pairs, omega, spectrum, ask)
+
+    monkeypatch.setattr(window._Window, "_bands", spy)
+    t = 0.01 * np.arange(1000)
+    rng = np.random.default_rng(3)
+    knots = np.sort(rng.uniform(0.0, t[-1], 12))
+    load = sd.PiecewiseLinear(knots, rng.standard_normal((3, knots.size)) * 50.0)
+    res = sd.solve(_fractional_system(), t, load, U0, V0, interpolation="exact")
+    by_sigma: dict = {}
+    for sigma, pairs in calls:
+        by_sigma.setdefault(sigma, []).extend(pairs)
+    assert len(by_sigma) == 2  # the solve and its check
+    for pairs in by_sigma.values():
+        assert sorted(pairs) == list(range(1, len(pairs) + 1))
+    assert max(len(p) for p in by_sigma.values()) > res.info["bands"]  # the check's extra

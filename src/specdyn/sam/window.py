@@ -553,10 +553,16 @@ class _Window:
         grid = _AliasGrid(stride, bins, period)
         sums = np.zeros((5, n, n) + grid.omega.shape, dtype=complex)
         if bands is not None:
-            kept = self._pair(plans, grid, bands, omega, spectrum)[1] if bands else sums
-            if kept is None:  # not kept: all at once
-                sums += self._bands(sigma, grid, range(1, bands + 1), omega, spectrum)[0]
-            return grid, sums if kept is None else kept, [np.zeros(3)], bands
+            if bands and plans.cache and self.coefficients[2] is None:  # the kept total
+                return (
+                    grid,
+                    self._pair(plans, grid, bands, omega, spectrum)[1],
+                    [np.zeros(3)],
+                    bands,
+                )
+            # not kept (or with knots between the samples: their part band by band): at once
+            sums += self._bands(sigma, grid, range(1, bands + 1), omega, spectrum)[0]
+            return grid, sums, [np.zeros(3)], bands
         sizes = [np.zeros(3)]
         count, first = 0, None
         tolerance = SHORT_BAND_TOLERANCE if bins <= SHORT_BINS else BAND_TOLERANCE
