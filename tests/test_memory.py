@@ -563,21 +563,7 @@ def test_property_general_path_equals_rational_path(case, interpolation, n_t):
     u0, v0 = rng.standard_normal(n) * 0.01, rng.standard_normal(n) * 0.1
     # each general term is two Maxwell branches (tau and 10 tau) in one g, which no single
     # Maxwell term of the surrogate fits: the remainder is not trivial
-    branches = [(0.5 * P, x) for P, tau in terms for x in (tau, 10 * tau)]
-    rational = sd.System(mass, damping, stiffness, memory=[sd.Maxwell(P, x) for P, x in branches])
-
-    def two_branches(s, tau):
-        return 0.5 * s * tau / (1 + s * tau) + 0.5 * s * 10 * tau / (1 + s * 10 * tau)
-
-    general = sd.System(
-        mass,
-        damping,
-        stiffness,
-        memory=[
-            sd.FrequencyDependent(P, lambda s, tau=tau: two_branches(s, tau), 0.0)
-            for P, tau in terms
-        ],
-    )
+    rational, general = _two_branch_systems(mass, damping, stiffness, terms)
     exact = sd.solve(rational, t, f, u0, v0, interpolation=interpolation)
     res = sd.solve(general, t, f, u0, v0, interpolation=interpolation)
     error = np.abs(res.u - exact.u).max()
@@ -587,14 +573,7 @@ def test_property_general_path_equals_rational_path(case, interpolation, n_t):
     # window's round-off (`ROUNDOFF_GROWTH` eps |u| grown by exp(sigma t), ROUNDOFF_FLOOR):
     # at most 7.3 on 400 random systems, but hypothesis found 10.3 (the issue's 10 is not met)
     assert error <= estimate
-    from specdyn.sam import window
-
-    n_pad = scipy.fft.next_fast_len(
-        max(int(np.ceil(window.PAD_FACTOR * n_t)), window.MIN_PERIOD), real=True
-    )
-    sigma_t = np.log(1.0 / window.SPECTRUM_ACCURACY) * (n_t - 1) / (n_pad + n_t)
-    floor = window.ROUNDOFF_GROWTH * np.finfo(float).eps * np.exp(sigma_t)
-    floor = (floor + window.ROUNDOFF_FLOOR) * np.abs(res.u).max()
+    floor = _estimate_floor(n_t) * np.abs(res.u).max()
     assert estimate <= 20 * max(error, floor)
     # the error itself is that of the alias bands left out (at most MAX_BANDS pairs: slow for
     # a stiff, undamped mode above the Nyquist frequency)
@@ -651,6 +630,37 @@ def _two_branch(weight, tau):
     return lambda s: weight * (s * tau / (1 + s * tau) + s * 10 * tau / (1 + s * 10 * tau))
 
 
+def _two_branch_systems(mass, damping, stiffness, terms):
+    """(rational, general): each term (P, tau) as the Maxwell terms 0.5 P at tau and 10 tau
+    on the rational path, and as one `_two_branch` law on the general path."""
+    rational = sd.System(
+        mass,
+        damping,
+        stiffness,
+        memory=[sd.Maxwell(0.5 * P, x) for P, tau in terms for x in (tau, 10 * tau)],
+    )
+    general = sd.System(
+        mass,
+        damping,
+        stiffness,
+        memory=[sd.FrequencyDependent(P, _two_branch(0.5, tau), 0.0) for P, tau in terms],
+    )
+    return rational, general
+
+
+def _estimate_floor(n_t):
+    """The general path's estimate of round-off, relative to |u|, on n_t samples:
+    ROUNDOFF_GROWTH eps grown by exp(sigma t) to the end of the record, plus ROUNDOFF_FLOOR
+    (sigma from the padded period, as the module documents it)."""
+    from specdyn.sam import window
+
+    n_pad = scipy.fft.next_fast_len(
+        max(int(np.ceil(window.PAD_FACTOR * n_t)), window.MIN_PERIOD), real=True
+    )
+    sigma_t = np.log(1.0 / window.SPECTRUM_ACCURACY) * (n_t - 1) / (n_pad + n_t)
+    return window.ROUNDOFF_GROWTH * np.finfo(float).eps * np.exp(sigma_t) + window.ROUNDOFF_FLOOR
+
+
 @pytest.mark.parametrize("zeta", [0.2, 0.002])
 @pytest.mark.parametrize("interpolation", ["foh", "zoh", "exact", "exact on the samples"])
 def test_general_path_long_record_against_rational(monkeypatch, zeta, interpolation):
@@ -686,15 +696,7 @@ def test_general_path_long_record_against_rational(monkeypatch, zeta, interpolat
             f = sd.PiecewiseLinear(np.insert(knots, 20, knots[20]), np.insert(values, 20, 0.0, 1))
         elif interpolation == "exact on the samples":  # a knot at every sample
             f = sd.PiecewiseLinear(t, f)
-        rational = sd.System(
-            mass, damping, stiffness, memory=[sd.Maxwell(0.5 * pattern, x) for x in (0.02, 0.2)]
-        )
-        general = sd.System(
-            mass,
-            damping,
-            stiffness,
-            memory=[sd.FrequencyDependent(pattern, _two_branch(0.5, 0.02), 0.0)],
-        )
+        rational, general = _two_branch_systems(mass, damping, stiffness, [(pattern, 0.02)])
         exact = sd.solve(rational, t, f, U0[:n], V0[:n], interpolation=reading)
         used.clear()
         res = sd.solve(general, t, f, U0[:n], V0[:n], interpolation=reading)
@@ -740,32 +742,14 @@ def test_property_general_path_long_records(case, n_t, log_dt, interpolation):
     t = dt * np.arange(n_t)
     f = rng.standard_normal((n, n_t)) * 10.0
     u0, v0 = rng.standard_normal(n) * 0.01, rng.standard_normal(n) * 0.1
-    rational = sd.System(
-        mass,
-        damping,
-        stiffness,
-        memory=[sd.Maxwell(0.5 * P, x) for P, tau in terms for x in (tau, 10 * tau)],
-    )
-    general = sd.System(
-        mass,
-        damping,
-        stiffness,
-        memory=[sd.FrequencyDependent(P, _two_branch(0.5, tau), 0.0) for P, tau in terms],
-    )
+    rational, general = _two_branch_systems(mass, damping, stiffness, terms)
     exact = sd.solve(rational, t, f, u0, v0, interpolation=interpolation)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         res = sd.solve(general, t, f, u0, v0, interpolation=interpolation)
     error = np.abs(res.u - exact.u).max()
     estimate = res.info["error_estimate"]
-    from specdyn.sam import window
-
-    n_pad = scipy.fft.next_fast_len(
-        max(int(np.ceil(window.PAD_FACTOR * n_t)), window.MIN_PERIOD), real=True
-    )
-    sigma_t = np.log(1.0 / window.SPECTRUM_ACCURACY) * (n_t - 1) / (n_pad + n_t)
-    floor = window.ROUNDOFF_GROWTH * np.finfo(float).eps * np.exp(sigma_t)
-    floor = (floor + window.ROUNDOFF_FLOOR) * np.abs(res.u).max()
+    floor = _estimate_floor(n_t) * np.abs(res.u).max()
     assert error <= estimate <= 20 * max(error, floor)
     if not any(issubclass(w.category, RuntimeWarning) for w in caught):
         assert error <= 1e-6 * np.abs(exact.u).max()

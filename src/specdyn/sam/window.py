@@ -462,7 +462,6 @@ class _Window:
             bool(direct): grid.steady_products(sums if direct else total, parts)
             for direct in np.unique(exact)
         }
-        off = self.coefficients[2]
         for first, stop, direct in _runs(exact, _block_bins(parts.batch, n) // grid.stride or 1):
             segments = slice(first, stop)
             start, end = first * grid.stride, stop * grid.stride
@@ -496,9 +495,9 @@ class _Window:
         None if no segment takes them), the segments (bool, segments) on which band 0 is
         evaluated exactly instead, and (if `whole`) G at every bin `omega` of those (zero
         elsewhere; else None: it is made block by block as it is applied). Exactly where
-        cubic interpolation of an S_p misses its value halfway through by more than INTERPOLATION_RTOL of its largest on the band over the
-        growth exp(sigma t_end) (an error in band 0, where the remainder is, reaches the
-        last samples grown by that much) plus G's round-off there (ROUNDOFF |D_s^-1| |s|^p:
+        cubic interpolation of an S_p misses its value halfway through by more than
+        INTERPOLATION_RTOL of its largest on the band over the growth exp(sigma t_end) (an
+        error in band 0, where the remainder is, reaches the last samples grown by that much) plus G's round-off there (ROUNDOFF |D_s^-1| |s|^p:
         where D and D_s agree, G is that round-off), and the segments next to those (a
         narrow peak between two middles)."""
         s, s_mid = sigma + 1j * grid.omega, sigma + 1j * grid.middle
