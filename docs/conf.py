@@ -9,8 +9,14 @@ import matplotlib
 matplotlib.use("Agg")
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "src"))
+sys.path.insert(0, str(HERE / "_ext"))
 
 import specdyn  # noqa: E402
+from specdyn.io.reference import model_file_reference  # noqa: E402
+
+# the model-file reference page's tables, written from the reader's schema at every build
+(HERE / "generated").mkdir(exist_ok=True)
+(HERE / "generated" / "model-file-reference.inc").write_text(model_file_reference())
 
 project = "specdyn"
 author = "specdyn developers"
@@ -24,6 +30,7 @@ extensions = [
     "matplotlib.sphinxext.plot_directive",  # figures drawn from code at build time
     "numpydoc",
     "sphinx_gallery.gen_gallery",
+    "attribute_docs",  # docs/_ext: a field's entry from its class's Attributes section
 ]
 autosummary_generate = True
 mathmpl_fontsize = 13.0

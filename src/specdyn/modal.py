@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from specdyn import method_options
 from specdyn._exact import propagate_piecewise_linear
-from specdyn.loads import HOLDS, held_piecewise_linear
-from specdyn.options import interpolation_option
+from specdyn.loads import held_piecewise_linear
 from specdyn.response import Response
 from specdyn.system import System
 
-OPTIONS = (interpolation_option(HOLDS, None),)
+OPTIONS = method_options.MODAL
 
 
 def solve_modal(
@@ -33,16 +33,43 @@ def solve_modal(
 
     Parameters
     ----------
+    system : System
+        The model.
+    t : ndarray (n_t,)
+        Equally spaced times; the initial conditions hold at ``t[0]``.
+    dt : float
+        The step of `t`.
+    load : object
+        The load as `specdyn.solve` wraps it (`specdyn.loads`: samples, a callable, a
+        `PiecewiseLinear`).
+    u0, v0 : ndarray (n_dof,)
+        Initial displacement and velocity.
     interpolation : {"foh", "zoh", "exact"}, optional
         ``"exact"`` (the default for a `PiecewiseLinear` load): the load itself, with its
         breakpoints and jumps anywhere; ``"foh"`` (the default for array samples and
         callables, sampled at `t`): straight lines between samples, the reading of
         ``scipy.signal.lsim(interp=True)``; ``"zoh"``: each sample held until the next.
 
+
+    Returns
+    -------
+    Response
+        u, v, a at `t`; ``info`` says the reading.
+
     Raises
     ------
     ValueError
         If the damping is not classical (use "sam" or "statespace").
+
+    Examples
+    --------
+    Called by ``specdyn.solve(..., method="modal")``. Free vibration ``u0 cos(10 t)``:
+
+    >>> import numpy as np, specdyn as sd
+    >>> t = np.linspace(0.0, 1.0, 21)
+    >>> res = sd.solve(sd.System(1.0, 0.0, 100.0), t, np.zeros(21), u0=[0.01], method="modal")
+    >>> round(float(res.u[0, -1]), 12), round(0.01 * float(np.cos(10.0)), 12)
+    (-0.008390715291, -0.008390715291)
     """
     system.refuse_memory("modal")
     modes = system.modes

@@ -10,8 +10,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 from numpy.typing import NDArray
 
-from specdyn import _validation as check
-from specdyn.options import Option
+from specdyn import method_options
 from specdyn.response import Response
 from specdyn.system import System
 
@@ -34,11 +33,7 @@ def _advance(solve, a1, a2, a3, p_next, u, v, a, dt, beta, gamma):
     return u_next, v_next, a_next
 
 
-OPTIONS = (
-    Option("beta", 0.25, lambda v: check.number(v, "beta", low=0.0, low_open=True)),
-    Option("gamma", 0.5, lambda v: check.number(v, "gamma", low=0.0)),
-    Option("allow_unstable", False, lambda v: check.flag(v, "allow_unstable")),
-)
+OPTIONS = method_options.NEWMARK
 
 
 def highest_frequency(system: System) -> float:
@@ -131,6 +126,17 @@ def solve_newmark(
 
     Parameters
     ----------
+    system : System
+        The model.
+    t : ndarray (n_t,)
+        Equally spaced times; the initial conditions hold at ``t[0]``.
+    dt : float
+        The step of `t`.
+    load : object
+        The load as `specdyn.solve` wraps it (`specdyn.loads`: samples, a callable, a
+        `PiecewiseLinear`).
+    u0, v0 : ndarray (n_dof,)
+        Initial displacement and velocity.
     beta, gamma : float
         Newmark's parameters (beta > 0, gamma >= 0). ``2 beta >= gamma >= 1/2`` is
         unconditionally stable; ``beta < gamma / 2`` (linear acceleration) is warned, and
@@ -139,10 +145,29 @@ def solve_newmark(
     allow_unstable : bool
         Run refused parameters anyway (with a RuntimeWarning), e.g. to study instability.
 
+
+    Returns
+    -------
+    Response
+        u, v, a at `t`.
+
     Raises
     ------
     ValueError
         For ``gamma < 1/2``, or a step past the stability limit, without `allow_unstable`.
+
+    Examples
+    --------
+    Called by ``specdyn.solve(..., method="newmark")``. Undamped free vibration: average
+    acceleration keeps the amplitude and lengthens the period, ``omega_bar dt = 2
+    arctan(omega dt / 2)`` (Chopra, section 5.5):
+
+    >>> import numpy as np, specdyn as sd
+    >>> t = np.linspace(0.0, 1.0, 21)
+    >>> res = sd.solve(sd.System(1.0, 0.0, 100.0), t, np.zeros(21), u0=[0.01], method="newmark")
+    >>> omega_bar = 2 * np.arctan(10.0 * 0.05 / 2) / 0.05
+    >>> round(float(res.u[0, -1]), 12), round(0.01 * float(np.cos(omega_bar * 1.0)), 12)
+    (-0.009307387139, -0.009307387139)
     """
     system.refuse_memory("newmark")
     check_stability(system, dt, beta, gamma, allow_unstable)

@@ -6,8 +6,7 @@ import numpy as np
 import scipy.integrate
 from numpy.typing import NDArray
 
-from specdyn import _validation as check
-from specdyn.options import Option
+from specdyn import method_options
 from specdyn.response import Response
 from specdyn.system import System
 
@@ -21,22 +20,10 @@ def _rk4_step(A, h, x, b_start, b_mid, b_end):
     return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
-#: More RK4 substeps than this per sample is a mistake (the method is not exact anyway).
-MAX_SUBSTEPS = 10_000
-#: The integrators that `ivp_method` may name.
-IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
-
-RK4_OPTIONS = (
-    Option("substeps", 1, lambda v: check.whole_number(v, "substeps", low=1, high=MAX_SUBSTEPS)),
-)
-# solve_ivp's own limits: rtol at least 100 eps, atol non-negative
-RK45_OPTIONS = (
-    Option(
-        "rtol", 1e-8, lambda v: check.number(v, "rtol", low=100 * np.finfo(float).eps, high=1.0)
-    ),
-    Option("atol", 1e-12, lambda v: check.number(v, "atol", low=0.0)),
-    Option("ivp_method", "RK45", lambda v: check.check_choice(v, "ivp_method", IVP_METHODS)),
-)
+MAX_SUBSTEPS = method_options.MAX_SUBSTEPS
+IVP_METHODS = method_options.IVP_METHODS
+RK4_OPTIONS = method_options.RK4
+RK45_OPTIONS = method_options.RK45
 
 
 def solve_rk4(
@@ -59,8 +46,43 @@ def solve_rk4(
 
     Parameters
     ----------
+    system : System
+        The model.
+    t : ndarray (n_t,)
+        Equally spaced times; the initial conditions hold at ``t[0]``.
+    dt : float
+        The step of `t`.
+    load : object
+        The load as `specdyn.solve` wraps it (`specdyn.loads`: samples, a callable, a
+        `PiecewiseLinear`).
+    u0, v0 : ndarray (n_dof,)
+        Initial displacement and velocity.
     substeps : int
         RK4 steps per output interval (default 1).
+
+    Returns
+    -------
+    Response
+        u, v, a at `t`; ``info`` gives the step and the substeps.
+
+    Raises
+    ------
+    ValueError
+        For non-rational memory terms, or a system too large to make dense.
+
+    Examples
+    --------
+    Called by ``specdyn.solve(..., method="rk4")``. Free vibration ``u0 cos(10 t)``; the
+    error falls with the substeps:
+
+    >>> import numpy as np, specdyn as sd
+    >>> system, t = sd.System(1.0, 0.0, 100.0), np.linspace(0.0, 1.0, 21)
+    >>> exact = 0.01 * np.cos(10.0)
+    >>> for substeps in (1, 2):
+    ...     res = sd.solve(system, t, np.zeros(21), u0=[0.01], method="rk4", substeps=substeps)
+    ...     print(f"{abs(res.u[0, -1] - exact):.1e}")
+    8.1e-06
+    1.2e-06
     """
     A, B = system.state_matrices
     size = A.shape[0]
@@ -106,10 +128,44 @@ def solve_rk45(
 
     Parameters
     ----------
+    system : System
+        The model.
+    t : ndarray (n_t,)
+        Equally spaced times; the initial conditions hold at ``t[0]``.
+    dt : float
+        The step of `t`.
+    load : object
+        The load as `specdyn.solve` wraps it (`specdyn.loads`: samples, a callable, a
+        `PiecewiseLinear`).
+    u0, v0 : ndarray (n_dof,)
+        Initial displacement and velocity.
     rtol, atol : float
         Tolerances passed to `solve_ivp` (defaults 1e-8 and 1e-12).
     ivp_method : str
         The `solve_ivp` method ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA").
+
+    Returns
+    -------
+    Response
+        u, v, a at `t`; ``info`` gives the tolerances and the method.
+
+    Raises
+    ------
+    ValueError
+        For non-rational memory terms, or a system too large to make dense.
+    RuntimeError
+        If `solve_ivp` fails.
+
+    Examples
+    --------
+    Called by ``specdyn.solve(..., method="rk45")``. Free vibration ``u0 cos(10 t)``:
+
+    >>> import numpy as np, specdyn as sd
+    >>> t = np.linspace(0.0, 1.0, 21)
+    >>> res = sd.solve(sd.System(1.0, 0.0, 100.0), t, np.zeros(21), u0=[0.01], method="rk45",
+    ...                rtol=1e-10, atol=1e-14)
+    >>> bool(abs(res.u[0, -1] - 0.01 * np.cos(10.0)) < 1e-10)
+    True
     """
     A, B = system.state_matrices
     jumps = getattr(load, "jumps", np.empty(0))

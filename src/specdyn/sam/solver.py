@@ -12,11 +12,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from specdyn import _validation as check
+from specdyn import method_options
 from specdyn._blas import matmul_new
 from specdyn._plans import plans_of
 from specdyn.loads import PiecewiseLinear, default_reading, padded_samples
-from specdyn.options import Option, interpolation_option
 from specdyn.response import Response
 from specdyn.sam.first_order import add_first_order
 from specdyn.sam.grid import Grid
@@ -27,7 +26,7 @@ from specdyn.sam.spectrum import Spectrum
 from specdyn.sam.window import solve_window
 from specdyn.system import System
 
-INTERPOLATIONS = ("trig", "zoh", "foh", "exact")
+INTERPOLATIONS = method_options.SAM_INTERPOLATIONS
 #: `pad` may be at most this many times the number of samples.
 MAX_PAD_FACTOR = 4
 #: A batch of load cases is solved in chunks whose spectra take about this many bytes.
@@ -41,20 +40,7 @@ MODAL_ACCELERATION_DOFS = 64
 STATIC_CORRECTION_COLUMNS = 64
 
 
-def _fft_workers(value):
-    return None if value is None else check.whole_number(value, "fft_workers", low=1)
-
-
-def _pad(value):
-    return check.whole_number(value, "pad", low=0)
-
-
-OPTIONS = (
-    interpolation_option(INTERPOLATIONS, None),
-    Option("pad", 0, _pad),
-    Option("jump_average", False, lambda value: check.flag(value, "jump_average")),
-    Option("fft_workers", None, _fft_workers, former_names=("workers",)),
-)
+OPTIONS = method_options.SAM
 
 
 def plans_for(system: System, n: int, dt: float, interpolation: str):
@@ -210,8 +196,6 @@ def solve_sam(
         "modes": system.truncation,
     }
     return Response(t[:n_out], u, velocity, acceleration, "sam", info)
-
-
 
 
 def _solve_non_rational(system, t, dt, load, u0, v0, dofs, interpolation, fft_workers):

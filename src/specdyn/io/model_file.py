@@ -1,0 +1,308 @@
+"""Model files (TOML): read and check one into a `Model` (the system, the load on its time
+grid, the initial conditions, the method and the outputs).
+
+Every problem with a file raises `InputError` with a message that starts with the file's
+name and names the section and key (``model.toml: [load] scale: ...``), so that the command
+line can print it as one line. Which sections and keys there are, their types, units and
+defaults, is `specdyn.io.schema`; this module reads them.
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from specdyn._errors import InputError
+from specdyn.io.load_table import _read_load, _read_supports
+from specdyn.io.schema import ANALYSIS, OUTPUT, TOP_LEVEL, UNITS, value
+from specdyn.io.system_table import _plain, _read_memory, _read_viscous_system, vector
+from specdyn.method_options import OPTIONS_BY_METHOD
+from specdyn.system import System
+
+
+@dataclass
+class Model:
+    """What a model file asks for: the system, the load on its grid, and the outputs."""
+
+    path: Path
+    system: System
+    t: np.ndarray
+    force: object  # samples (n_dof, n_t) or a PiecewiseLinear
+    u0: np.ndarray
+    v0: np.ndarray
+    method: str
+    options: dict = field(default_factory=dict)
+    output: Path | None = None
+    plot: Path | None = None
+    dofs: list[int] | None = None  # 0-based
+    units: dict = field(default_factory=dict)
+    base_excitation: bool = False
+    inputs: tuple[Path, ...] = ()  # the files read: never to be written over
+    ground: tuple | None = None  # (a_g at t, direction r) for a ground motion
+    summary: Path | None = None  # [output] summary: peaks.csv
+    notes: tuple[str, ...] = ()  # what `specdyn info` should say about the inputs
+    drifts: bool = False
+    storey_heights: np.ndarray | None = None  # [system] storey_heights: storey quantities
+    supports: dict | None = None  # [[load.support]]: 0-based dof -> SupportMotion
+    load_table: dict = field(default_factory=dict)  # the [load] table, for other records
+
+
+def _read_document(path: Path) -> dict:
+    name = str(path)
+    if not path.is_file():
+        raise InputError(f"{name}: model file not found")
+    try:
+        with open(path, "rb") as handle:
+            document = tomllib.load(handle)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{name}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{name}: not valid TOML: {exc}") from None
+    _check_keys(document, name)
+    return document
+
+
+def read_system_file(path: str | os.PathLike) -> System:
+    """The [system] of a model file only (no load needed), e.g. for its FRF."""
+    path = Path(path)
+    document = _read_document(path)
+    return _read_system(document["system"], path.resolve().parent, str(path))
+
+
+def read_model(path: str | os.PathLike) -> Model:
+    """Read and check a model file (see the README for the format)."""
+    path = Path(path)
+    name = str(path)
+    document = _read_document(path)
+    folder = path.resolve().parent
+    system = _read_system(document["system"], folder, name)
+    n = system.n_dof
+    initial = document.get("initial", {})
+    u0 = vector(initial.get("displacement"), n, f"{name}: [initial] displacement")
+    v0 = vector(initial.get("velocity"), n, f"{name}: [initial] velocity")
+    analysis = dict(document.get("analysis", {}))
+    method = value(analysis, ANALYSIS, "method", name)
+    analysis.pop("method", None)
+    dt = analysis.pop("dt", None)
+    duration = analysis.pop("duration", None)
+    options = OPTIONS_BY_METHOD[method]
+    allowed = {option.name for option in options}
+    unknown = sorted(set(analysis) - allowed)
+    if unknown:
+        raise InputError(
+            f"{name}: [analysis] unknown key {unknown[0]!r} for method {method!r} "
+            f"(it takes: {', '.join(sorted(allowed | set(ANALYSIS.key_names)))})"
+        )
+    for option in options:  # each value checked here, to name the file and key
+        if option.name in analysis:
+            try:
+                option.check(analysis[option.name])
+            except (ValueError, TypeError) as exc:
+                raise InputError(f"{name}: [analysis] {option.name}: {exc}") from None
+    length, unit = _model_units(document.get("units", {}), name)
+    notes: list[str] = []
+    supports = None
+    ground: Any
+    if isinstance(document.get("load"), dict) and "support" in document["load"]:
+        t, supports = _read_supports(document["load"], folder, name, system, length, notes)
+        force, ground = None, False
+    else:
+        t, force, ground = _read_load(
+            document.get("load"), folder, name, system, dt, duration, length, unit, notes
+        )
+    base = ground is not False
+    output = document.get("output", {})
+    dofs = output.get("dofs")
+    if dofs is not None:
+        if (
+            not isinstance(dofs, list)
+            or not dofs
+            or not all(isinstance(d, int) and not isinstance(d, bool) and 1 <= d <= n for d in dofs)
+            or len(set(dofs)) != len(dofs)
+        ):
+            raise InputError(
+                f"{name}: [output] dofs must be a list of distinct dof numbers 1..{n}; got {dofs!r}"
+            )
+        dofs = [d - 1 for d in dofs]
+    return Model(
+        path=path,
+        system=system,
+        t=t,
+        force=force,
+        u0=u0,
+        v0=v0,
+        method=method,
+        options=analysis,
+        output=_output_path(output.get("file"), folder, name, (".csv", ".npz")),
+        plot=_output_path(output.get("plot"), folder, name, (".png", ".pdf", ".svg")),
+        dofs=dofs,
+        units=dict(document.get("units", {})),
+        base_excitation=base,
+        inputs=(path.resolve(),) + _files_named(document, folder),
+        ground=ground if base else None,
+        summary=_output_path(output.get("summary"), folder, name, (".csv",)),
+        drifts=value(output, OUTPUT, "drifts", name),
+        storey_heights=_storey_heights(document["system"], n, name, ground if base else None),
+        supports=supports,
+        notes=tuple(notes),
+        load_table=dict(document.get("load", {})),
+    )
+
+
+def _storey_heights(table: dict, n: int, name: str, ground) -> np.ndarray | None:
+    """[system] storey_heights: n positive storey heights (bottom to top), with a ground."""
+    if "storey_heights" not in table:
+        return None
+    where = f"{name}: [system] storey_heights"
+    heights = vector(table["storey_heights"], n, where)
+    if not np.all(heights > 0):
+        raise InputError(f"{where}: every storey height must be positive; got {heights.tolist()}")
+    if ground is None:
+        raise InputError(f"{where}: storey quantities need a ground motion ([load] ground)")
+    return heights
+
+
+def load_for_record(model: Model, record: str | os.PathLike):
+    """(t, force, ground) of another record read the way `model` reads its own: the same
+    [load] settings (ground or force, column, scale, dt, direction) and units, with the
+    record's file in place of the model's. Errors name the record."""
+    table = dict(model.load_table)
+    kind = next((k for k in ("ground", "file") if k in table), None)
+    if kind is None:
+        raise InputError(
+            f"{model.path}: a batch of records needs a [load] ground or file (the records "
+            "take its place)"
+        )
+    table[kind] = str(Path(record).resolve())
+    length, unit = _model_units(model.units, str(model.path))
+    folder = model.path.resolve().parent
+    t, force, ground = _read_load(
+        table, folder, str(record), model.system, None, None, length, unit
+    )
+    return t, force, (ground if ground is not False else None)
+
+
+def _files_named(document: dict, folder: Path) -> tuple[Path, ...]:
+    """Every existing file that a string value of the model names (matrices, records)."""
+    found = []
+
+    def visit(value):
+        if isinstance(value, dict):
+            for item in value.values():
+                visit(item)
+        elif isinstance(value, list):
+            for item in value:
+                visit(item)
+        elif isinstance(value, str) and (folder / value).is_file():
+            found.append((folder / value).resolve())
+
+    for section in ("system", "load"):
+        visit(document.get(section, {}))
+    return tuple(found)
+
+
+def _output_path(value, folder: Path, name: str, suffixes) -> Path | None:
+    if value is None:
+        return None
+    if not isinstance(value, str) or Path(value).suffix.lower() not in suffixes:
+        raise InputError(
+            f"{name}: [output] {value!r} must be a file name ending in " + " or ".join(suffixes)
+        )
+    return folder / value
+
+
+def _check_keys(document: dict, name: str) -> None:
+    """Every section and key of `document` is one of the schema's."""
+    for section, table in document.items():
+        if section not in TOP_LEVEL:
+            raise InputError(
+                f"{name}: unknown section [{section}] (valid: "
+                + ", ".join(f"[{s}]" for s in TOP_LEVEL)
+                + ")"
+            )
+        if not isinstance(table, dict):
+            raise InputError(f"{name}: [{section}] must be a table")
+        if TOP_LEVEL[section].more:
+            continue  # [analysis]: its method options are checked against the method
+        valid = TOP_LEVEL[section].key_names
+        for key in table:
+            if key not in valid:
+                raise InputError(
+                    f"{name}: unknown key {key!r} in [{section}] (valid: "
+                    + ", ".join(sorted(valid))
+                    + ")"
+                )
+    for section in TOP_LEVEL.values():
+        if section.required and section.name not in document:
+            raise InputError(f"{name}: missing section [{section.name}]")
+
+
+def _model_units(table: dict, name: str) -> tuple[str, str | None]:
+    """[units]: the length (canonical spelling), and the records' acceleration unit if
+    declared. Times are in s (a record's time column in ms says so in its header)."""
+    value(table, UNITS, "time", name)
+    return value(table, UNITS, "length", name), value(table, UNITS, "acceleration", name)
+
+
+def _read_system(table: dict, folder: Path, name: str) -> System:
+    system = _read_viscous_system(table, folder, name)
+    if "memory" not in table:
+        return system
+    terms = _read_memory(table["memory"], folder, name)
+    try:
+        return system.replace(memory=terms)
+    except ValueError as exc:
+        raise InputError(f"{name}: [[system.memory]]: {_plain(exc)}") from None
+
+
+def read_structure(path: str | os.PathLike) -> tuple[System, str, np.ndarray | None, Any]:
+    """What a model file says about its structure, without reading its load: for analyses
+    that bring their own excitation (a response spectrum, a PSD).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The model file.
+
+    Returns
+    -------
+    system : System
+        Its [system].
+    length : str
+        Its [units] length ("m" by default).
+    direction : ndarray or None
+        Its [load] direction, if given.
+    storey_heights : ndarray or None
+        Its [system] storey_heights, if given.
+
+    Raises
+    ------
+    InputError
+        For a file that cannot be read or checked (the message names it).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from specdyn import io
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "m.toml").write_text(
+    ...     "[system]\nmass = [1.0, 1.0]\nstiffness = [[2.0, -1.0], [-1.0, 1.0]]\n")
+    >>> system, length, direction, heights = io.read_structure(folder / "m.toml")
+    >>> system.n_dof, length, direction, heights
+    (2, 'm', None, None)
+    """
+    path = Path(path)
+    document = _read_document(path)
+    system = _read_system(document["system"], path.resolve().parent, str(path))
+    length, _ = _model_units(document.get("units", {}), str(path))
+    load = document.get("load")
+    direction = None
+    if isinstance(load, dict) and "direction" in load:
+        direction = vector(load["direction"], system.n_dof, f"{path}: [load] direction")
+    heights = _storey_heights(document["system"], system.n_dof, str(path), ground=True)
+    return system, length, direction, heights
