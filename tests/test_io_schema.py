@@ -30,7 +30,7 @@ def write(tmp_path, extra: dict | None = None, replace: dict | None = None) -> P
     sections.update(replace or {})
     for name, text in (extra or {}).items():
         sections[name] = sections.get(name, "") + text
-    body = "".join(f"[{name}]\n{text}\n" for name, text in sections.items())
+    body = "".join(f"[{name}]\n{text}\n" for name, text in sections.items() if text is not None)
     path = tmp_path / "m.toml"
     path.write_text(body)
     (tmp_path / "r.csv").write_text("t,ag\n0,0\n0.1,1\n0.2,0\n")
@@ -49,6 +49,12 @@ GOOD = {
     ("system", "cutoff"): "100.0",
     ("system", "memory"): '[{ kind = "maxwell", stiffness = [[0.1, 0], [0, 0.1]], tau = 0.2 }]',
     ("system", "storey_heights"): "[3.0, 3.0]",
+    ("frame", "nodes"): '[{ x = 0.0, y = 0.0, fix = "ux uy rz" }, { x = 1.0, y = 0.0 }]',
+    ("frame", "members"): '[{ kind = "rod", nodes = [1, 2], E = 1.0, A = 1.0, rho = 1.0 }]',
+    ("frame", "masses"): "[{ node = 2, m = 1.0 }]",
+    ("frame", "springs"): '[{ node = 2, dof = "ux", k = 1.0 }]',
+    ("frame", "dashpots"): '[{ node = 2, dof = "ux", c = 1.0 }]',
+    ("frame", "throw_offs"): "[{ node = 2, E = 1.0, A = 1.0, rho = 1.0, angle = 0.0 }]",
     ("initial", "displacement"): "[0.1, 0.0]",
     ("initial", "velocity"): "[0.0, 0.2]",
     ("load", "file"): '"r.csv"',
@@ -96,6 +102,10 @@ def test_every_key_of_the_schema_is_read(tmp_path, section, key):
         replace = {"system": "\n".join(ln for ln in lines if not ln.startswith(key)) + "\n"}
         extra = {section: f"{key} = {GOOD[section, key]}\n"}
     elif section == "analysis" and key in ("dt", "duration"):
+        extra = {}
+    elif section == "frame":  # a frame in place of [system], with the key under test
+        frame = {k: GOOD["frame", k] for k in ("nodes", "members")} | {key: GOOD[section, key]}
+        replace = {"system": None, "frame": "".join(f"{k} = {v}\n" for k, v in frame.items())}
         extra = {}
     else:
         extra = {section: f"{key} = {GOOD[section, key]}\n"}
@@ -198,6 +208,8 @@ def test_the_methods_options_in_the_schema_are_the_solvers():
 
 
 def test_the_io_package_imports_no_solver():
+    # models (System, Frame) and their numerics may be imported; the registry and the
+    # solvers that `specdyn.solve` runs may not
     known = module_names()
     graph = {name: imports_of(name, path, set(known)) for name, path in known.items()}
     seen, todo = set(), [name for name in known if name.startswith("specdyn.io")]
@@ -209,7 +221,6 @@ def test_the_io_package_imports_no_solver():
     solvers = {
         "specdyn.methods",
         "specdyn.solve",
-        "specdyn.lazy",
         "specdyn.sam",
         "specdyn.sam.solver",
         "specdyn.modal",

@@ -102,10 +102,20 @@ def _read_supports(
 
 
 def _read_load(
-    table, folder: Path, name: str, system: System, dt, duration, length="m", unit=None, notes=None
+    table,
+    folder: Path,
+    name: str,
+    system: System,
+    dt,
+    duration,
+    length="m",
+    unit=None,
+    notes=None,
+    names=None,
 ):
     """(t, force, ground) of the [load] table; `unit` is [units] acceleration, and a line
-    saying the units used is appended to `notes` (a list) if given."""
+    saying the units used is appended to `notes` (a list) if given; `names` a frame's dof
+    names ("N.ux" -> index) that its force columns may use (fN.ux)."""
     notes = [] if notes is None else notes
     if table is None:
         raise InputError(f"{name}: missing section [load] (one of: {', '.join(LOAD_KINDS)})")
@@ -120,6 +130,11 @@ def _read_load(
         value(table, LOAD, kind, name)  # a file name
     if "direction" in table and kind != "ground":
         raise InputError(f"{name}: [load] direction goes with ground only")
+    if kind == "ground" and names is not None:
+        raise InputError(
+            f"{name}: [load] ground: a frame's ground motion is not read from model files "
+            "yet; give its nodal forces (file or piecewise), or solve it in Python"
+        )
     if kind != "piecewise" and (dt is not None or duration is not None):
         raise InputError(
             f"{name}: [analysis] dt and duration go with a piecewise load only "
@@ -140,7 +155,8 @@ def _read_load(
         t, columns = read_record(folder / table["file"], f"{name}: [load] file", record_dt, skip)
         force = np.zeros((n, t.size))
         for column, values in columns.items():
-            force[_force_dof(column, n, f"{name}: [load] file {table['file']!r}")] = scale * values
+            where = f"{name}: [load] file {table['file']!r}"
+            force[_force_dof(column, n, where, names)] = scale * values
         notes.append(f"units: force record {table['file']}: forces as written, time in s")
         return t, force, False
     if kind == "ground" and table["ground"].lower().endswith(".at2"):
@@ -178,7 +194,7 @@ def _read_load(
         force = -(system.M @ direction)[:, None] * ag[None, :]
         return t, force, (ag, direction)
     notes.append(f"units: piecewise load in the model's units (length {length}, time s)")
-    return (*_read_piecewise(table["piecewise"], name, n, dt, duration), False)
+    return (*_read_piecewise(table["piecewise"], name, n, dt, duration, names), False)
 
 
 def _to_model_units(values, header, declared, length: str, scale: float, where: str):
@@ -219,7 +235,11 @@ def _ground_note(record: str, column: str, header, declared, length: str) -> str
     )
 
 
-def _force_dof(column: str, n: int, where: str) -> int:
+def _force_dof(column: str, n: int, where: str, names: dict | None = None) -> int:
+    """The 0-based dof of a force column ``fK`` (K = 1..n), or of ``fN.ux`` among a frame's
+    dof `names` ("N.ux" -> index)."""
+    if names is not None and column.startswith("f") and column[1:] in names:
+        return names[column[1:]]
     if not (column.startswith("f") and column[1:].isdigit()):
         raise InputError(f"{where}: column {column!r} is not a force column fK (K = 1..{n})")
     dof = int(column[1:])
@@ -231,7 +251,7 @@ def _force_dof(column: str, n: int, where: str) -> int:
     return dof - 1
 
 
-def _read_piecewise(table, name: str, n: int, dt, duration):
+def _read_piecewise(table, name: str, n: int, dt, duration, names=None):
     where = f"{name}: [load] piecewise"
     if not isinstance(table, dict) or "times" not in table:
         raise InputError(f"{where} needs times = [...] and columns fK = [...]")
@@ -261,7 +281,7 @@ def _read_piecewise(table, name: str, n: int, dt, duration):
     for key, column in table.items():
         if key == "times":
             continue
-        dof = _force_dof(key, n, where)
+        dof = _force_dof(key, n, where, names)
         if not isinstance(column, list) or len(column) != times.size:
             raise InputError(f"{where}: {key} needs {times.size} values, one per time")
         values[dof] = vector(column, times.size, f"{where} {key}")

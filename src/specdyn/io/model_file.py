@@ -18,8 +18,11 @@ from typing import Any
 import numpy as np
 
 from specdyn._errors import InputError
+from specdyn.frame import Frame
+from specdyn.io.frame_table import dof_names, frame_dof, read_frame
 from specdyn.io.load_table import _read_load, _read_supports
 from specdyn.io.schema import ANALYSIS, OUTPUT, TOP_LEVEL, UNITS, value
+from specdyn.io.schema import number as schema_number
 from specdyn.io.system_table import _plain, _read_memory, _read_viscous_system, vector
 from specdyn.method_options import OPTIONS_BY_METHOD
 from specdyn.system import System
@@ -67,11 +70,24 @@ def _read_document(path: Path) -> dict:
     return document
 
 
-def read_system_file(path: str | os.PathLike) -> System:
-    """The [system] of a model file only (no load needed), e.g. for its FRF."""
+def read_system_file(path: str | os.PathLike) -> System | Frame:
+    """The [system] (a `System`) or [frame] (a `Frame`) of a model file only (no load
+    needed), e.g. for its FRF."""
     path = Path(path)
     document = _read_document(path)
+    if "frame" in document:
+        return read_frame(document["frame"], str(path))
     return _read_system(document["system"], path.resolve().parent, str(path))
+
+
+def _initial(given: Any, system: Any, names: dict | None, n: int, where: str) -> np.ndarray:
+    """An [initial] vector: values per dof, or for a frame a table {"N.ux" = value}."""
+    if names is not None and isinstance(given, dict):
+        values = np.zeros(n)
+        for key, entry in given.items():
+            values[frame_dof(key, system, names, where)] = schema_number(entry, f"{where} {key}")
+        return values
+    return vector(given, n, where)
 
 
 def read_model(path: str | os.PathLike) -> Model:
@@ -80,11 +96,19 @@ def read_model(path: str | os.PathLike) -> Model:
     name = str(path)
     document = _read_document(path)
     folder = path.resolve().parent
-    system = _read_system(document["system"], folder, name)
+    system: Any
+    names = None  # a frame's free dofs by name ("N.ux" -> index)
+    if "frame" in document:
+        system = read_frame(document["frame"], name)
+        names = dof_names(system, len(document["frame"]["nodes"]))
+    else:
+        system = _read_system(document["system"], folder, name)
     n = system.n_dof
     initial = document.get("initial", {})
-    u0 = vector(initial.get("displacement"), n, f"{name}: [initial] displacement")
-    v0 = vector(initial.get("velocity"), n, f"{name}: [initial] velocity")
+    u0, v0 = (
+        _initial(initial.get(key), system, names, n, f"{name}: [initial] {key}")
+        for key in ("displacement", "velocity")
+    )
     analysis = dict(document.get("analysis", {}))
     method = value(analysis, ANALYSIS, "method", name)
     analysis.pop("method", None)
@@ -109,16 +133,24 @@ def read_model(path: str | os.PathLike) -> Model:
     supports = None
     ground: Any
     if isinstance(document.get("load"), dict) and "support" in document["load"]:
+        if names is not None:
+            raise InputError(f"{name}: [[load.support]] is for a [system]; a frame takes forces")
         t, supports = _read_supports(document["load"], folder, name, system, length, notes)
         force, ground = None, False
     else:
         t, force, ground = _read_load(
-            document.get("load"), folder, name, system, dt, duration, length, unit, notes
+            document.get("load"), folder, name, system, dt, duration, length, unit, notes, names
         )
     base = ground is not False
     output = document.get("output", {})
     dofs = output.get("dofs")
-    if dofs is not None:
+    if dofs is not None and names is not None:
+        if not isinstance(dofs, list) or not dofs:
+            raise InputError(f"{name}: [output] dofs must be a list of dofs; got {dofs!r}")
+        dofs = [frame_dof(d, system, names, f"{name}: [output] dofs") for d in dofs]
+        if len(set(dofs)) != len(dofs):
+            raise InputError(f"{name}: [output] dofs names a dof twice")
+    elif dofs is not None:
         if (
             not isinstance(dofs, list)
             or not dofs
@@ -147,7 +179,9 @@ def read_model(path: str | os.PathLike) -> Model:
         ground=ground if base else None,
         summary=_output_path(output.get("summary"), folder, name, (".csv",)),
         drifts=value(output, OUTPUT, "drifts", name),
-        storey_heights=_storey_heights(document["system"], n, name, ground if base else None),
+        storey_heights=_storey_heights(
+            document.get("system", {}), n, name, ground if base else None
+        ),
         supports=supports,
         notes=tuple(notes),
         load_table=dict(document.get("load", {})),
@@ -237,9 +271,10 @@ def _check_keys(document: dict, name: str) -> None:
                     + ", ".join(sorted(valid))
                     + ")"
                 )
-    for section in TOP_LEVEL.values():
-        if section.required and section.name not in document:
-            raise InputError(f"{name}: missing section [{section.name}]")
+    if "system" in document and "frame" in document:
+        raise InputError(f"{name}: give [system] or [frame], not both")
+    if "system" not in document and "frame" not in document:
+        raise InputError(f"{name}: missing section [system] (or [frame])")
 
 
 def _model_units(table: dict, name: str) -> tuple[str, str | None]:
@@ -298,6 +333,10 @@ def read_structure(path: str | os.PathLike) -> tuple[System, str, np.ndarray | N
     """
     path = Path(path)
     document = _read_document(path)
+    if "frame" in document:
+        raise InputError(
+            f"{path}: a [frame] has no modal matrices for this analysis; give a [system]"
+        )
     system = _read_system(document["system"], path.resolve().parent, str(path))
     length, _ = _model_units(document.get("units", {}), str(path))
     load = document.get("load")

@@ -209,7 +209,7 @@ LENGTH = "length"
 
 SYSTEM = Section(
     "system",
-    "The structure: its matrices, damping, and the modes kept.",
+    "The structure: its matrices, damping, and the modes kept (or a [frame] instead).",
     (
         Key(
             "mass",
@@ -497,8 +497,121 @@ UNITS = Section(
     ),
 )
 
+
+FRAME = Section(
+    "frame",
+    "A planar frame of continuous members with their exact dynamic stiffness (in place of "
+    "[system]; see the guide's frame page). Nodes are numbered from 1 in the order of "
+    "their tables; a free dof is named 'N.ux', 'N.uy' or 'N.rz' (node N) in the load's "
+    'columns (fN.ux), in [initial] tables ({ "2.ux" = 0.01 }) and in [output] dofs.',
+    (
+        Key("nodes", "[[frame.nodes]] tables", "The nodes: see [[frame.nodes]].", REQUIRED),
+        Key("members", "[[frame.members]] tables", "Rods and beams: see [[frame.members]]."),
+        Key("masses", "[[frame.masses]] tables", "Lumped masses: see [[frame.masses]]."),
+        Key("springs", "[[frame.springs]] tables", "Springs to the ground."),
+        Key("dashpots", "[[frame.dashpots]] tables", "Dashpots to the ground."),
+        Key("throw_offs", "[[frame.throw_offs]] tables", "Semi-infinite (non-reflecting) members."),
+    ),
+)
+FRAME_NODES = Section(
+    "frame.nodes",
+    "One node each, numbered 1, 2, ... in this order.",
+    (
+        Key("x", "number", "Its x coordinate.", REQUIRED, LENGTH, number),
+        Key("y", "number", "Its y coordinate.", REQUIRED, LENGTH, number),
+        Key("fix", "string", 'The restrained dofs, e.g. "ux uy rz" or "uy".', "", "", string),
+    ),
+    repeated=True,
+)
+FRAME_MEMBERS = Section(
+    "frame.members",
+    "A rod (axial only) or a beam (axial and bending) between two nodes, with its exact "
+    "dynamic stiffness.",
+    (
+        Key("kind", '"rod" or "beam"', "The member.", REQUIRED),
+        Key("nodes", "[i, j]", "The node numbers of its ends.", REQUIRED),
+        Key("E", "number", "Young's modulus.", REQUIRED, f"force/{LENGTH}^2"),
+        Key("A", "number", "Cross-section area.", REQUIRED, f"{LENGTH}^2"),
+        Key("rho", "number", "Density.", REQUIRED, f"mass/{LENGTH}^3"),
+        Key("I", "number", "Second moment of area (beam).", None, f"{LENGTH}^4"),
+        Key(
+            "theory",
+            "string",
+            '"euler-bernoulli" or "timoshenko" (beam).',
+            "euler-bernoulli",
+        ),
+        Key("G", "number", "Shear modulus (Timoshenko beam).", None, f"force/{LENGTH}^2"),
+        Key("shear_factor", "number", "Shear coefficient k (Timoshenko beam).", None),
+        Key("eta_t", "number", "Kelvin-Voigt time constant: modulus E (1 + s eta_t).", 0.0, "s"),
+    ),
+    repeated=True,
+)
+FRAME_MASSES = Section(
+    "frame.masses",
+    "A lumped mass (on ux and uy) and rotary inertia (on rz) at a node.",
+    (
+        Key("node", "whole number", "The node number.", REQUIRED),
+        Key("m", "number", "Mass.", 0.0, "mass"),
+        Key("J", "number", "Rotary inertia.", 0.0, f"mass {LENGTH}^2"),
+    ),
+    repeated=True,
+)
+FRAME_SPRINGS = Section(
+    "frame.springs",
+    "A spring from one dof of a node to the ground.",
+    (
+        Key("node", "whole number", "The node number.", REQUIRED),
+        Key("dof", '"ux", "uy" or "rz"', "The dof.", REQUIRED),
+        Key("k", "number", "Stiffness.", REQUIRED, f"force/{LENGTH}"),
+    ),
+    repeated=True,
+)
+FRAME_DAMPERS = Section(
+    "frame.dashpots",
+    "A dashpot from one dof of a node to the ground.",
+    (
+        Key("node", "whole number", "The node number.", REQUIRED),
+        Key("dof", '"ux", "uy" or "rz"', "The dof.", REQUIRED),
+        Key("c", "number", "Damping coefficient.", REQUIRED, f"force s/{LENGTH}"),
+    ),
+    repeated=True,
+)
+FRAME_THROW_OFFS = Section(
+    "frame.throw_offs",
+    "A semi-infinite member at a node that carries waves away and never reflects (a rod; "
+    "a beam when I is given).",
+    (
+        Key("node", "whole number", "The node number.", REQUIRED),
+        Key(
+            "angle", "number", "Its direction away from the node, from the x axis.", REQUIRED, "rad"
+        ),
+        Key("E", "number", "Young's modulus.", REQUIRED, f"force/{LENGTH}^2"),
+        Key("A", "number", "Cross-section area.", REQUIRED, f"{LENGTH}^2"),
+        Key("rho", "number", "Density.", REQUIRED, f"mass/{LENGTH}^3"),
+        Key("I", "number", "Second moment of area (a beam).", None, f"{LENGTH}^4"),
+        Key("eta_t", "number", "Kelvin-Voigt time constant.", 0.0, "s"),
+    ),
+    repeated=True,
+)
+
 #: Every section of a model file, in the order of the reference page.
-SECTIONS: tuple[Section, ...] = (SYSTEM, MEMORY, INITIAL, LOAD, SUPPORT, ANALYSIS, OUTPUT, UNITS)
+SECTIONS: tuple[Section, ...] = (
+    SYSTEM,
+    MEMORY,
+    FRAME,
+    FRAME_NODES,
+    FRAME_MEMBERS,
+    FRAME_MASSES,
+    FRAME_SPRINGS,
+    FRAME_DAMPERS,
+    FRAME_THROW_OFFS,
+    INITIAL,
+    LOAD,
+    SUPPORT,
+    ANALYSIS,
+    OUTPUT,
+    UNITS,
+)
 #: The sections that stand at the top of a file (the others are arrays inside them).
 TOP_LEVEL = {section.name: section for section in SECTIONS if "." not in section.name}
 

@@ -1,0 +1,115 @@
+"""[frame] model files: a frame read from a file is the frame its tables describe (natural
+frequencies against the closed forms, the response equal to the same frame built in Python),
+dofs named "N.ux" in loads, initial conditions and outputs, and every mistake refused
+naming the file and the table."""
+
+import numpy as np
+import pytest
+
+import specdyn as sd
+from specdyn import io
+from specdyn.cli import main
+
+E, A, I, RHO, L = 2.1e11, 0.01, 8.0e-6, 7850.0, 3.0
+CANTILEVER_BETA_L = (1.87510407, 4.69409113, 7.85475744, 10.99554073)
+
+
+def cantilever_file(tmp_path, n_members=3, extra=""):
+    nodes = ['[[frame.nodes]]\nx = 0.0\ny = 0.0\nfix = "ux uy rz"\n']
+    nodes += [
+        f"[[frame.nodes]]\nx = 0.0\ny = {L * k / n_members!r}\n" for k in range(1, n_members + 1)
+    ]
+    members = [
+        f'[[frame.members]]\nkind = "beam"\nnodes = [{k}, {k + 1}]\nE = {E}\nA = {A}\nI = {I}\n'
+        f"rho = {RHO}\n"
+        for k in range(1, n_members + 1)
+    ]
+    path = tmp_path / "frame.toml"
+    path.write_text("\n".join(nodes + members) + "\n" + extra)
+    return path
+
+
+@pytest.mark.parametrize("n_members", [1, 3])
+def test_a_cantilever_from_a_file_has_the_closed_form_frequencies(tmp_path, n_members):
+    frame = io.read_system_file(cantilever_file(tmp_path, n_members))
+    assert isinstance(frame, sd.Frame)
+    omega = frame.natural_frequencies(8)
+    bending = np.array(CANTILEVER_BETA_L) ** 2 * np.sqrt(E * I / (RHO * A * L**4))
+    axial = (2 * np.arange(1, 3) - 1) * np.pi * np.sqrt(E / RHO) / (2 * L)
+    expected = np.sort(np.concatenate([bending, axial]))
+    expected = expected[expected <= omega[-1] * (1 + 1e-9)]
+    # the first eight of the union of the two closed-form families
+    np.testing.assert_allclose(omega[: expected.size], expected, rtol=1e-8)
+
+
+def test_a_frame_file_solves_as_the_frame_built_in_python(tmp_path):
+    load = (
+        '[initial]\ndisplacement = { "4.ux" = 0.001 }\n\n'
+        '[load]\npiecewise = { times = [0.0, 0.1, 0.2], "f4.ux" = [0.0, 50.0, 50.0] }\n\n'
+        "[analysis]\ndt = 0.002\nduration = 0.5\n\n"
+        '[output]\ndofs = ["4.ux", 2]\n'
+    )
+    model = io.read_model(cantilever_file(tmp_path, 3, load))
+    frame = sd.Frame()
+    ids = [frame.node(0.0, 0.0, fix="ux uy rz")] + [frame.node(0.0, L * k / 3) for k in range(1, 4)]
+    for a, b in zip(ids[:-1], ids[1:]):
+        frame.beam(a, b, E=E, A=A, I=I, rho=RHO)
+    tip = frame.dof(ids[-1], "ux")
+    assert model.dofs == [tip, 1]
+    expected_u0 = np.zeros(frame.n_dof)
+    expected_u0[tip] = 0.001
+    np.testing.assert_array_equal(model.u0, expected_u0)
+    t = 0.002 * np.arange(250)
+    force = np.zeros((frame.n_dof, t.size))
+    force[tip] = np.interp(t, [0.0, 0.1, 0.2], [0.0, 50.0, 50.0])
+    with pytest.warns(RuntimeWarning):
+        ours = sd.solve(model.system, model.t, model.force, model.u0, model.v0, dofs=model.dofs)
+        theirs = sd.solve(frame, t, force, expected_u0, dofs=[tip, 1])
+    np.testing.assert_allclose(ours.u, theirs.u, rtol=0, atol=1e-12 * np.abs(theirs.u).max())
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        ('[[frame.members]]\nkind = "cable"\nnodes = [1, 2]\n', r"\[\[frame.members\]\] 4 kind"),
+        (
+            '[[frame.members]]\nkind = "rod"\nnodes = [1, 9]\nE = 1.0\nA = 1.0\nrho = 1.0\n',
+            r"\[\[frame.members\]\] 4 nodes must be a node number 1..4",
+        ),
+        (
+            '[[frame.members]]\nkind = "rod"\nnodes = [1, 2]\nE = 1.0\nA = 1.0\nrho = 1.0\n'
+            "I = 2.0\n",
+            r"\(rod\): unknown key 'I'",
+        ),
+        ('[[frame.springs]]\nnode = 2\ndof = "uz"\nk = 1.0\n', r"\[\[frame.springs\]\] 1 dof"),
+        ("[[frame.masses]]\nnode = 2\nmass = 1.0\n", r"\[\[frame.masses\]\] 1: unknown key 'mass'"),
+        ('[[frame.nodes]]\nx = 5.0\ny = 0.0\nfix = "ux uz"\n', r"\[\[frame.nodes\]\] 5: .*uz"),
+        ("[system]\nmass = 1.0\nstiffness = 1.0\n", r"give \[system\] or \[frame\], not both"),
+        (
+            '[load]\nground = "r.csv"\n',
+            r"\[load\] ground: a frame's ground motion is not read from model files",
+        ),
+        ('[output]\ndofs = ["1.ux"]\n', r"\[output\] dofs: '1.ux' is not a free dof"),
+        ('[initial]\nvelocity = { "9.uy" = 1.0 }\n', r"\[initial\] velocity: '9.uy' is not"),
+    ],
+)
+def test_frame_file_mistakes_are_refused_naming_the_table(tmp_path, extra, message):
+    path = cantilever_file(tmp_path, 3, extra)
+    (tmp_path / "r.csv").write_text("t,ag\n0,0\n0.1,1\n")
+    if "[load]" not in extra:
+        path.write_text(
+            path.read_text()
+            + "\n[load]\npiecewise = { times = [0.0, 1.0], f1 = [0.0, 1.0] }\n"
+            + "[analysis]\ndt = 0.1\nduration = 1.0\n"
+        )
+    with pytest.raises(io.InputError, match=message) as caught:
+        io.read_model(path)
+    assert str(caught.value).startswith(f"{path}: ")
+
+
+def test_specdyn_info_and_frf_read_a_frame(tmp_path, capsys):
+    path = cantilever_file(tmp_path, 2)
+    assert main(["info", str(path)]) == 0
+    said = capsys.readouterr().out
+    omega = io.read_system_file(path).natural_frequencies(1)[0]
+    assert f"{omega / (2 * np.pi):.4g}" in said
