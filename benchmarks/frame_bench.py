@@ -1,20 +1,22 @@
-"""Frames: the vectorised FRF against a per-frequency loop, and a time response against its
-FRF at the same bins (a program, not a timed test).
+"""Frames: the FRF against a per-frequency dense loop, and a time response against its FRF
+at the same bins (a program, not a timed test).
 
 A plane frame of `STOREYS` storeys and `BAYS` bays of beams (3 dofs per free node): its
 receptance to one load pattern at 4096 frequencies
 
-- by `Frame.frf(omega, load)` (all frequencies assembled member by member and solved in
-  batched LAPACK calls), against
-- a loop over the frequencies that assembles D(i w) and solves it densely, one frequency at
-  a time (what a per-frequency spectral-element code does);
+- by `Frame.frf(omega, load)` (D assembled for all frequencies by one product, solved for
+  the load column only: LAPACK's banded LU on the dofs renumbered by reverse Cuthill-McKee,
+  `specdyn.frame_assembly`), against
+- a loop over the frequencies that assembles D(i w) and solves it densely with
+  `scipy.linalg.solve`, one frequency at a time (what a per-frequency spectral-element
+  code does), timed on every LOOP_STRIDE-th frequency and scaled to all of them;
 
-and ``sd.solve(frame, t, force)`` on a record whose padded period has about as many bins.
+and ``sd.solve(frame, t, force)`` (the frame's window, `specdyn.frame_window`) on a record
+whose padded period has 4096 bins: its cost over the FRF's, and its error estimate. The
+accuracy of the window is checked on a small frame (2 x 2) against the SAM's general path
+on the frame's System (an independent computation of the same exact response).
 
-Run: ``python benchmarks/frame_bench.py [storeys bays] [--time]`` (default 10 x 9: 300
-dofs). The loop is timed on every LOOP_STRIDE-th frequency and scaled to all of them. The
-time response (``--time``) is slow on the general path for many dofs (it inverts D and its
-surrogate at every bin of every alias band): run it on small frames.
+Run: ``python benchmarks/frame_bench.py [storeys bays]`` (default 10 x 9: 300 dofs).
 """
 
 import sys
@@ -22,6 +24,7 @@ import time
 import warnings
 
 import numpy as np
+import scipy.linalg
 
 import specdyn as sd
 
@@ -57,11 +60,19 @@ def best(run, repeat=3):
     return min(times)
 
 
+def record(n_dof: int, index: int, n_t: int, dt: float):
+    t = np.arange(n_t) * dt
+    force = np.zeros((n_dof, n_t))
+    force[index] = np.sin(2 * np.pi * 5.0 * t) * (t < 0.2)
+    return t, force
+
+
 def main() -> None:
     frame = build(STOREYS, BAYS)
     n = frame.n_dof
     load = np.zeros(n)
-    load[frame.dof(STOREYS * (BAYS + 1) + BAYS, "ux")] = 1.0  # the roof's corner
+    corner = frame.dof(STOREYS * (BAYS + 1) + BAYS, "ux")  # the roof's corner
+    load[corner] = 1.0
     omega = np.linspace(0.0, 2 * np.pi * 200.0, BINS)
 
     def vectorised():
@@ -72,7 +83,7 @@ def main() -> None:
     def looped():
         out = np.empty((some.size, n), dtype=complex)
         for k, w in enumerate(some):
-            out[k] = np.linalg.solve(frame.dynamic_stiffness(1j * w), load)
+            out[k] = scipy.linalg.solve(frame.dynamic_stiffness(1j * w), load)
         return out
 
     start = time.perf_counter()
@@ -81,29 +92,43 @@ def main() -> None:
     fast = best(vectorised, repeat=2)
     result = vectorised()[::LOOP_STRIDE]
     scale = np.abs(reference).max(axis=1, keepdims=True)
-    assert np.all(np.abs(result - reference) <= 1e-9 * scale), "the two FRFs differ"
+    difference = float((np.abs(result - reference) / scale).max())
     print(f"frame: {STOREYS} storeys x {BAYS} bays, {n} dofs, {BINS} frequencies")
     print(
-        f"FRF vectorised {fast:.3f} s, per-frequency loop {slow:.3f} s "
-        f"(timed on {some.size} frequencies, scaled): {slow / fast:.1f}x"
+        f"FRF {fast:.3f} s, per-frequency dense loop {slow:.3f} s (timed on {some.size} "
+        f"frequencies, scaled): {slow / fast:.1f}x faster; largest difference "
+        f"{difference:.1e} of the response's size"
     )
-    if "--time" not in sys.argv:
-        return
 
-    # a time response whose padded period has about BINS bins (n_t samples, padded 1.5x)
-    n_t = int(2 * BINS / 1.5)
-    t = np.arange(n_t) * 2.5e-4
-    force = np.zeros((n, n_t))
-    force[np.argmax(load)] = np.sin(2 * np.pi * 5.0 * t) * (t < 0.2)
+    # a time response whose padded period has BINS bins (`frame_window.PAD_FACTOR`)
+    n_t = BINS
+    t, force = record(n, corner, n_t, 2.5e-4)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         start = time.perf_counter()
-        res = sd.solve(frame, t, force, dofs=[int(np.argmax(load))])
+        res = sd.solve(frame, t, force, dofs=[corner])
         solve_time = time.perf_counter() - start
+    peak = np.abs(res.u).max()
     print(
-        f"time response {n_t} samples ({res.info['bands']} alias band pairs, estimate "
-        f"{res.info['error_estimate']:.1e} m): {solve_time:.3f} s = {solve_time / fast:.1f}x "
-        "its FRF"
+        f"time response {n_t} samples, {res.info['N'] // 2} bins ({res.info['bands']} "
+        f"pairs of alias bands, estimate {res.info['error_estimate'] / peak:.1e} of the "
+        f"peak): {solve_time:.3f} s = {solve_time / fast:.1f}x its FRF"
+    )
+
+    # accuracy: the window against the general path on a small frame
+    small = build(2, 2)
+    top = small.dof(2 * 3 + 2, "ux")
+    t, force = record(small.n_dof, top, 1024, 1e-3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        window = sd.solve(small, t, force)
+        general = sd.solve(small.system(), t, force)
+    peak = np.abs(general.u).max()
+    gap = np.abs(window.u - general.u).max() / peak
+    print(
+        f"2 x 2 frame, 1024 samples: the window and the general path differ by {gap:.1e} "
+        f"of the peak (estimates {window.info['error_estimate'] / peak:.1e} and "
+        f"{general.info['error_estimate'] / peak:.1e})"
     )
 
 

@@ -143,17 +143,24 @@ def paper_size(n, slow_up_to):
     f = np.random.default_rng(n).standard_normal((3, n))
     x0 = np.concatenate([u0, v0])
     trig, foh, floor = paired_times(
-        lambda: sd.solve(system, t, f, u0, v0),
+        lambda: sd.solve(system, t, f, u0, v0, interpolation="trig"),
         lambda: sd.solve(system, t, f, u0, v0, interpolation="foh"),
         lambda: fft_floor(f),
     )
     reference = scipy.signal.lsim(lti, f.T, t, X0=x0)[1][:, :3].T
-    u_trig = sd.solve(system, t, f, u0, v0).u
+    u_trig = sd.solve(system, t, f, u0, v0, interpolation="trig").u
     u_foh = sd.solve(system, t, f, u0, v0, interpolation="foh").u
     returned = u_trig.nbytes * 3
-    # on a new System, so that the per-grid factors it keeps are made (and counted) here
-    memory = peak_memory(lambda: sd.solve(paper.paper_system(), t, f, u0, v0)) / returned
-    cold = median_time(lambda: sd.solve(paper.paper_system(), t, f, u0, v0), repeats=3)
+    # on a new System, so that the per-grid factors it keeps are made (and counted) here;
+    # the larger of the two readings' (the holds keep one more factor per mode and bin)
+    peaks = [
+        peak_memory(lambda: sd.solve(paper.paper_system(), t, f, u0, v0, interpolation=reading))
+        for reading in ("trig", "foh")
+    ]
+    memory = max(peaks) / returned
+    cold = median_time(
+        lambda: sd.solve(paper.paper_system(), t, f, u0, v0, interpolation="trig"), repeats=3
+    )
     results = {"trig": trig, "foh": foh, "floor": floor, "memory": memory, "cold": cold}
 
     peers = [("lsim (foh)", lambda: scipy.signal.lsim(lti, f.T, t, X0=x0)[1][:, :3].T)]
@@ -192,7 +199,7 @@ def paper_size(n, slow_up_to):
         else:  # timed in turn with the SAM, so that the ratio compares like with like
             seconds, peer_trig, peer_foh = paired_times(
                 run,
-                lambda: sd.solve(system, t, f, u0, v0),
+                lambda: sd.solve(system, t, f, u0, v0, interpolation="trig"),
                 lambda: sd.solve(system, t, f, u0, v0, interpolation="foh"),
                 repeats=5,
             )
@@ -237,7 +244,7 @@ def paper_cases(sizes, slow_up_to):
     say(
         "| N | sam trig (ms) | sam foh (ms) | FFT floor (ms) | trig / floor | foh / floor "
         "| peer | peer (ms) | peer / trig | peer / foh | peer error | sam trig error "
-        "| sam foh error | sam peak memory / returned | sam trig, new System (ms) |"
+        "| sam foh error | sam peak memory / returned (larger of trig, foh) | sam trig, new System (ms) |"
     )
     say("|" + "---|" * 15)
     results = {}
@@ -260,18 +267,24 @@ def batch_case(batch, samples):
     A, B, _, _ = state_space(system)
     lti = scipy.signal.StateSpace(A, B, np.eye(6), np.zeros((6, 3)))
     trig, foh, floor = paired_times(
-        lambda: sd.solve(system, t, forces),
+        lambda: sd.solve(system, t, forces, interpolation="trig"),
         lambda: sd.solve(system, t, forces, interpolation="foh"),
         lambda: fft_floor(forces),
     )
-    one_by_one = median_time(lambda: [sd.solve(system, t, f) for f in forces], repeats=3)
+    one_by_one = median_time(
+        lambda: [sd.solve(system, t, f, interpolation="trig") for f in forces], repeats=3
+    )
     lsim_all = median_time(
         lambda: [scipy.signal.lsim(lti, f.T, t)[1] for f in forces], budget=5.0, repeats=3
     )
     batched = sd.solve(system, t, forces, interpolation="foh").u
     reference = np.stack([scipy.signal.lsim(lti, f.T, t)[1][:, :3].T for f in forces])
     returned = batched.nbytes * 3
-    memory = peak_memory(lambda: sd.solve(paper.paper_system(), t, forces)) / returned
+    peaks = [
+        peak_memory(lambda: sd.solve(paper.paper_system(), t, forces, interpolation=reading))
+        for reading in ("trig", "foh")
+    ]
+    memory = max(peaks) / returned
     say("| what | time (ms) | ratio |")
     say("|---|---|---|")
     say(f"| sam trig, batch in one pass | {1e3 * trig:.1f} | {trig / floor:.2f} x FFT floor |")
@@ -286,7 +299,7 @@ def batch_case(batch, samples):
     say()
     say(
         f"sam foh batch error against lsim: {error(batched, reference):.1e}; "
-        f"peak traced memory / returned arrays: {memory:.2f}"
+        f"peak traced memory / returned arrays (larger of trig, foh): {memory:.2f}"
     )
     say()
     return {"trig": trig, "foh": foh, "floor": floor}
@@ -354,12 +367,16 @@ def structure_cases(quick: bool) -> dict:
     classical = sd.System(M3, 40 * P, 1000 * P)
     non_classical = sd.System(M3, np.diag([40.0, 0, 0]) + 4 * P, 1000 * P)
     for s in (classical, non_classical):
-        sd.solve(s, t, f)  # warm: the plans are made
+        sd.solve(s, t, f, interpolation="trig")  # warm: the plans are made
     # each ratio from its own pair timed in turn (a third solve in between would evict the
     # first one's plans from the processor's caches and time that instead)
-    cl, floor = paired_times(lambda: sd.solve(classical, t, f), lambda: fft_floor(f), repeats=15)
+    cl, floor = paired_times(
+        lambda: sd.solve(classical, t, f, interpolation="trig"), lambda: fft_floor(f), repeats=15
+    )
     cl_again, nc = paired_times(
-        lambda: sd.solve(classical, t, f), lambda: sd.solve(non_classical, t, f), repeats=15
+        lambda: sd.solve(classical, t, f, interpolation="trig"),
+        lambda: sd.solve(non_classical, t, f, interpolation="trig"),
+        repeats=15,
     )
     results["warm"] = cl / floor
     results["non-classical"] = nc / cl_again

@@ -64,6 +64,7 @@ INTERNAL = {
     "specdyn.Frame": ["solve_with"],
     "specdyn.outputs": [
         "continuous_peak_rows",
+        "model_peak_rows",
         "storey_columns",
         "support_peak_rows",
         "write_support_response",

@@ -48,3 +48,14 @@ def case(name, n_samples=97, seed=0):
     u0 = 0.01 * np.arange(1, n + 1)
     v0 = 0.1 * np.ones(n)
     return M, C, K, t, f, u0, v0
+
+
+# a three-storey shear building: floor masses and storey stiffnesses, bottom up
+SHEAR_MASSES = np.array([1.2e5, 1.0e5, 0.8e5])
+SHEAR_STOREYS = np.array([2.0e8, 1.5e8, 1.0e8])
+
+
+def shear_stiffness_by_hand():
+    """The stiffness of the shear building SHEAR_MASSES, SHEAR_STOREYS, written out."""
+    k1, k2, k3 = SHEAR_STOREYS
+    return np.array([[k1 + k2, -k2, 0], [-k2, k2 + k3, -k3], [0, -k3, k3]])

@@ -120,3 +120,30 @@ def test_kept_factors_follow_the_grid(interpolation):
         np.testing.assert_array_equal(kept.u, fresh.u)
     system.forget()
     assert "_latest" not in system.__dict__
+
+
+def relative_error(res, u, v=None):
+    err = np.abs(res.u - u).max() / np.abs(u).max()
+    if v is not None:
+        err = max(err, np.abs(res.v - v).max() / np.abs(v).max())
+    return err
+
+
+def statespace(system, t, f, u0=None, v0=None, interpolation="foh"):
+    return sd.solve(system, t, f, u0, v0, method="statespace", interpolation=interpolation)
+
+
+def test_batch_case_equals_the_case_alone_in_a_stiff_chain():
+    springs = np.array([1e11, 1e3, 1.0])
+    K = np.diag(springs)
+    K[:-1, :-1] += np.diag(springs[1:])
+    K -= np.diag(springs[1:], 1) + np.diag(springs[1:], -1)
+    system = sd.System(np.eye(3), 0.02 * np.eye(3), K)
+    t = np.arange(1024) * 1e-3
+    forces = np.random.default_rng(2).standard_normal((5, 3, 1024))
+    batch = sd.solve(system, t, forces, interpolation="foh")
+    for b in range(5):
+        alone = sd.solve(system, t, forces[b], interpolation="foh")
+        exact = statespace(system, t, forces[b])
+        np.testing.assert_allclose(batch.u[b], alone.u, rtol=0, atol=1e-10 * np.abs(alone.u).max())
+        assert relative_error(alone, exact.u) < 1e-8

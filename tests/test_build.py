@@ -11,6 +11,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import specdyn as sd
+from systems import SHEAR_MASSES as MASSES
+from systems import SHEAR_STOREYS as STOREYS
+from systems import shear_stiffness_by_hand as stiffness_by_hand
 from test_layout import imports_of, module_names
 
 M3 = np.diag([1.0, 2.0, 1.5])
@@ -167,3 +170,22 @@ def test_the_former_homes_still_give_the_moved_names():
     assert characteristic_values is modal_analysis.characteristic_values
     assert rigid_threshold is modal_analysis.rigid_threshold
     assert DENSE_LIMIT == sd.matrices.DENSE_LIMIT
+
+
+def test_shear_building_matrices_and_modal_damping():
+    building = sd.System.shear_building(MASSES, STOREYS, damping=0.05)
+    np.testing.assert_array_equal(building.M, np.diag(MASSES))
+    np.testing.assert_array_equal(building.K, stiffness_by_hand())
+    np.testing.assert_allclose(building.damping_ratios, 0.05, rtol=1e-12)
+    omega2 = scipy.linalg.eigh(stiffness_by_hand(), np.diag(MASSES), eigvals_only=True)
+    np.testing.assert_allclose(building.natural_frequencies, np.sqrt(omega2), rtol=1e-12)
+    assert not sd.System.shear_building(MASSES, STOREYS).C.any()
+
+
+@pytest.mark.parametrize(
+    "masses, storeys, message",
+    [([1.0, 2.0], [1.0], r"same length"), ([1.0, -2.0], [1.0, 1.0], r"must be positive")],
+)
+def test_bad_shear_building(masses, storeys, message):
+    with pytest.raises(ValueError, match=message):
+        sd.System.shear_building(masses, storeys)

@@ -15,6 +15,7 @@ import pytest
 
 from reference import sdof_step
 from specdyn import cli, io
+from specdyn.commands import info as info_command
 
 ONE_DOF = """
 [system]
@@ -259,7 +260,7 @@ def test_a_library_failure_is_an_internal_error(monkeypatch, capsys):
     def broken(args):
         return np.zeros(0).max()  # a ValueError from inside numpy: not the user's
 
-    monkeypatch.setattr(cli, "run_info", broken)
+    monkeypatch.setattr(info_command, "run", broken)
     code, out, err = run(["info", "any.toml"], capsys)
     assert code == 1 and out == ""
     assert err == (

@@ -167,3 +167,31 @@ def test_held_resonance_at_an_alias_is_exact():
         u, v = ref.lsim(1.0, 0.0, omega**2, t, f, [0.01], [0.2], interp=interpolation == "foh")
         np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
         np.testing.assert_allclose(res.v, v, rtol=0, atol=1e-9 * np.abs(v).max())
+
+
+def relative_error(res, u, v=None):
+    err = np.abs(res.u - u).max() / np.abs(u).max()
+    if v is not None:
+        err = max(err, np.abs(res.v - v).max() / np.abs(v).max())
+    return err
+
+
+@pytest.mark.parametrize("damping", ["classical", "non-classical"])
+def test_exact_load_with_a_breakpoint_in_every_interval(damping):
+    import tracemalloc
+
+    P = np.array([[3.0, -2, 0], [-2, 3, -1], [0, -1, 3]])
+    C = 40 * P if damping == "classical" else np.diag([5.0, 0, 0])
+    system = sd.System(np.diag([10.0, 10, 5]), C, 1000 * P)
+    n = 16384
+    t = np.arange(n) * (5 / n)
+    rng = np.random.default_rng(0)
+    times = t + rng.uniform(0.1, 0.9, n) * (5 / n)
+    load = sd.PiecewiseLinear(times, rng.standard_normal((3, n)))
+    tracemalloc.start()
+    res = sd.solve(system, t, load, [1e-3, 0, 0], interpolation="exact")
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    exact = sd.solve(system, t, load, [1e-3, 0, 0], method="statespace")
+    assert relative_error(res, exact.u, exact.v) < 1e-9
+    assert peak < 300 * 2**20

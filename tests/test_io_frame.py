@@ -10,7 +10,7 @@ import specdyn as sd
 from specdyn import io
 from specdyn.cli import main
 
-E, A, I, RHO, L = 2.1e11, 0.01, 8.0e-6, 7850.0, 3.0
+E, A, I, RHO, L = 2.1e11, 0.01, 8.0e-6, 7850.0, 3.0  # noqa: E741 (I: second moment of area)
 CANTILEVER_BETA_L = (1.87510407, 4.69409113, 7.85475744, 10.99554073)
 
 
@@ -107,9 +107,43 @@ def test_frame_file_mistakes_are_refused_naming_the_table(tmp_path, extra, messa
     assert str(caught.value).startswith(f"{path}: ")
 
 
+RECORD = (
+    '[load]\npiecewise = { times = [0.0, 0.1], "f3.ux" = [0.0, 1.0] }\n\n'
+    "[analysis]\ndt = 0.01\nduration = 1.0\n"
+)
+
+
 def test_specdyn_info_and_frf_read_a_frame(tmp_path, capsys):
-    path = cantilever_file(tmp_path, 2)
+    path = cantilever_file(tmp_path, 2, RECORD)
     assert main(["info", str(path)]) == 0
     said = capsys.readouterr().out
-    omega = io.read_system_file(path).natural_frequencies(1)[0]
-    assert f"{omega / (2 * np.pi):.4g}" in said
+    frame = io.read_system_file(path)
+    omega = frame.natural_frequencies(frame.n_dof)
+    # each natural frequency in Hz (the closed forms are checked above), and the count
+    # below the Nyquist frequency of the file's record
+    for w in omega:
+        assert f"{w / (2 * np.pi):.6g}" in said
+    assert f"{int((omega < np.pi / 0.01).sum())} natural frequencies of the frame lie below" in said
+    # frf: |H| at the frame's receptance, over a range from below the first natural
+    # frequency to above the last one listed
+    out = tmp_path / "frf.csv"
+    assert main(["frf", str(path), "--out", str(out), "--points", "50"]) == 0
+    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    hz = table[:, 0]
+    assert hz[0] < omega[0] / (2 * np.pi) and hz[-1] > omega[-1] / (2 * np.pi)
+    H = frame.frf(2 * np.pi * hz)
+    n = frame.n_dof
+    np.testing.assert_allclose(table[:, 1 + 2 * (n + 1)], np.abs(H[:, 1, 1]), rtol=1e-12)
+
+
+def test_specdyn_frf_of_a_damped_frame_needs_its_range(tmp_path, capsys):
+    dashpot = '[[frame.dashpots]]\nnode = 3\ndof = "ux"\nc = 10.0\n\n'
+    path = cantilever_file(tmp_path, 2, dashpot + RECORD)
+    assert main(["frf", str(path), "--out", str(tmp_path / "frf.csv")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--fmin/--fmax" in err and "damped frame" in err and "\n" not in err
+    assert not (tmp_path / "frf.csv").exists()
+    args = ["frf", str(path), "--out", str(tmp_path / "frf.csv"), "--fmin", "1", "--fmax", "100"]
+    assert main(args) == 0
+    assert main(["info", str(path)]) == 0
+    assert "no real natural frequencies" in capsys.readouterr().out

@@ -1,3 +1,5 @@
+import pickle
+
 import matplotlib
 import numpy as np
 import pytest
@@ -67,3 +69,10 @@ def test_rayleigh_and_modal_damping_constructors():
     m = sd.System.modal_damping(M, K, [0.05, 0.1])
     np.testing.assert_allclose(m.damping_ratios, [0.05, 0.1])
     assert m.is_classically_damped
+
+
+def test_an_unpickled_response_is_read_only():
+    res = sd.solve(sd.System(1.0, 0.1, 4.0), np.arange(16) * 0.1, np.ones(16))
+    back = pickle.loads(pickle.dumps(res))
+    for name in ("t", "u", "v", "a"):
+        assert not getattr(back, name).flags.writeable

@@ -4,6 +4,8 @@
 import dataclasses
 import importlib
 import inspect
+import re
+from pathlib import Path
 
 import pytest
 from numpydoc.validate import validate
@@ -16,6 +18,13 @@ import specdyn
 #: Attributes instead of Parameters (checked below).
 CHECKS = {"GL06", "GL07", "GL08", "SS01", "PR01", "PR02", "PR03", "PR04", "PR07"}
 MODULES = ("specdyn.outputs", "specdyn.records")
+API_PAGES = Path(__file__).resolve().parent.parent / "docs" / "api"
+#: Functions on the API pages whose modules other engineers were rewriting when this check
+#: came in, and what they still lack (each must still lack it: the list only shrinks).
+PENDING = {
+    "specdyn.response_peaks.continuous_peaks": "PR07",
+    "specdyn.sam.solve_sam": "PR01",
+}
 
 
 def public_names():
@@ -36,7 +45,12 @@ def public_names():
             if inspect.isfunction(value) and value.__module__ == module_name:
                 if not member.startswith("_"):
                     names.append(f"{module_name}.{member}")
-    return names
+    # the functions of submodules that the API pages list (``sam.solve_sam``)
+    for page in sorted(API_PAGES.glob("*.rst")):
+        for dotted in re.findall(r"^   ([a-z_]\w*\.\w+)$", page.read_text(), re.MULTILINE):
+            if inspect.isfunction(_object(f"specdyn.{dotted}")):
+                names.append(f"specdyn.{dotted}")
+    return list(dict.fromkeys(names))
 
 
 def _object(name):
@@ -60,4 +74,7 @@ def test_numpydoc_sections(name):
         attributes = obj.__doc__.split("Attributes\n")[1] if "Attributes\n" in obj.__doc__ else ""
         missing = [f.name for f in dataclasses.fields(obj) if f.name not in attributes]
         errors += [f"field {field!r} not in Attributes" for field in missing]
+    if name in PENDING:
+        assert any(e.startswith(PENDING[name]) for e in errors), f"{name}: take it off PENDING"
+        return
     assert not errors, "\n".join(errors)

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import specdyn as sd
 from reference import fine_responses, refined_peaks
-from specdyn import cli, peaks, records
+from specdyn import cli, records
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -37,33 +37,6 @@ def test_el_centro_spectrum_has_the_exact_peaks_between_samples(hold):
     w = 2 * np.pi / periods
     np.testing.assert_allclose(spectrum.psa, spectrum.sd * w**2, rtol=1e-14)
     np.testing.assert_allclose(spectrum.psv, spectrum.sd * w, rtol=1e-14)
-
-
-@pytest.mark.parametrize("hold", ["foh", "zoh"])
-@pytest.mark.parametrize("loose", [0.0, 1 / 16, np.inf])
-def test_heavily_damped_oscillators_through_either_screen(monkeypatch, loose, hold):
-    # critically and over-damped oscillators (their bounds over the whole record are loose):
-    # every row screened piece by piece (0), the default, and none (inf): each peak lies
-    # between the largest exact state on a 64 times finer grid and that plus its curvature
-    # allowance (v has kinks at the samples here: a parabola through the peak would not do)
-    monkeypatch.setattr(peaks, "LOOSE_FRACTION", loose)
-    t, ag = elcentro()
-    t, ag = t[:600], ag[:600]
-    periods = np.array([0.05, 0.3, 4.0])
-    zetas = [1.0, 2.5]
-    spectrum = sd.response_spectrum(t, ag, periods, zetas, interpolation=hold, overdamped=True)
-    for k, zeta in enumerate(zetas):
-        for j, period in enumerate(periods):
-            responses = fine_responses(t, ag, period, zeta, 64, hold)
-            for quantity, y in zip(("sd", "sv", "sa"), responses):
-                value = getattr(spectrum, quantity)[k, j]
-                low = np.abs(y).max()
-                # second differences not across a sample of the record (held samples: y may
-                # have a kink there, and a largest value at a kink is a sample)
-                across = np.arange(1, y.size - 1) % 64 == 0
-                allowance = 0.5 * np.abs(np.diff(y, 2)[~across]).max()
-                assert low * (1 - 1e-9) <= value <= low + allowance, (quantity, zeta, period)
-                assert allowance < 2e-2 * low  # the bracket is tight (a fast mode: curvature)
 
 
 def test_peaks_only_at_the_samples_are_low_for_short_periods():

@@ -153,9 +153,12 @@ def test_transients_added_mode_by_mode(m, batch, bins, seed):
     rng = np.random.default_rng(seed)
     modal = rng.standard_normal((m, batch, bins)) + 1j * rng.standard_normal((m, batch, bins))
     coefficients = rng.standard_normal((batch, 2, m)) + 1j * rng.standard_normal((batch, 2, m))
-    factors = rng.standard_normal((2, m, bins)) + 1j * rng.standard_normal((2, m, bins))
+    inverse = rng.standard_normal((m, bins)) + 1j * rng.standard_normal((m, bins))
+    back = np.exp(-1j * rng.uniform(0, np.pi, bins))
+    # the two factors 1/den and w/den written out
+    factors = np.stack([inverse, inverse * back])
     plain = modal + np.einsum("bjk,jkn->kbn", coefficients, factors)
-    add_transients(modal, coefficients, factors)
+    add_transients(modal, coefficients, inverse, back)
     np.testing.assert_allclose(modal, plain, rtol=1e-13, atol=1e-13 * np.abs(plain).max())
 
 
@@ -231,3 +234,35 @@ def test_truncated_model_all_dofs_by_the_time_domain_projection(interpolation):
         for name in "uva":
             x, y = getattr(every, name)[row], getattr(alone, name)[0]
             np.testing.assert_allclose(x, y, rtol=0, atol=1e-12 * np.abs(y).max())
+
+
+@pytest.mark.parametrize(
+    "case", ["trig", "foh", "rigid mode", "pad", "some dofs"], ids=lambda case: case
+)
+def test_batch_in_chunks_is_each_case_alone(case):
+    """A batch larger than one chunk of spectra (`solver.CHUNK_BYTES`): the chunks' u and v
+    written straight into the batch's arrays (or copied there where time-domain terms or a
+    padding follow the inverse FFT) equal each case solved alone."""
+    n_t = 1024
+    K = np.array([[2.0, -1.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 1.0]]) * 400.0
+    if case == "rigid mode":
+        K = np.array([[1.0, -1.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 1.0]]) * 400.0
+    system = sd.System(np.diag([1.0, 2.0, 1.5]), 0.01 * K, K)
+    batch = solver.CHUNK_BYTES // (16 * 3 * n_t) * 2 + 3  # two full chunks and part of one
+    rng = np.random.default_rng(7)
+    t = np.arange(n_t) * 0.01
+    forces = rng.standard_normal((batch, 3, n_t))
+    u0, v0 = rng.standard_normal((batch, 3)), rng.standard_normal((batch, 3))
+    options = {"interpolation": "foh" if case == "foh" else "trig"}
+    if case == "pad":
+        options["pad"] = 100
+    if case == "some dofs":
+        options["dofs"] = [2, 0]
+    together = sd.solve(system, t, forces, u0, v0, **options)
+    for b in range(0, batch, 7):
+        alone = sd.solve(system, t, forces[b], u0[b], v0[b], **options)
+        for name in "uva":
+            expected = getattr(alone, name)
+            np.testing.assert_allclose(
+                getattr(together, name)[b], expected, rtol=0, atol=1e-12 * np.abs(expected).max()
+            )

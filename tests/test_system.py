@@ -7,6 +7,9 @@ import pytest
 import scipy.linalg
 
 import specdyn as sd
+from systems import SHEAR_MASSES as MASSES
+from systems import SHEAR_STOREYS as STOREYS
+from systems import shear_stiffness_by_hand as stiffness_by_hand
 
 K = 100.0 * np.array([[2.0, -1.0], [-1.0, 1.0]])
 M = np.diag([1.0, 2.0])
@@ -76,3 +79,33 @@ def test_a_pickled_system_is_frozen_too():
     assert system.rayleigh_coefficients == (0.1, 0.01)
     with pytest.raises(AttributeError, match="immutable"):
         system.K = K
+
+
+def test_system_from_a_view_does_not_alias_its_base():
+    base = np.array([[30.0, -10, 0], [-10, 10, 0], [0, 0, 1]])
+    system = sd.System(np.eye(2), np.zeros((2, 2)), base[:2, :2])
+    frequencies = system.natural_frequencies.copy()
+    base[0, 0] = 1e6
+    np.testing.assert_array_equal(system.K, [[30.0, -10], [-10, 10]])
+    np.testing.assert_array_equal(system.natural_frequencies, frequencies)
+
+
+def test_a_pickled_system_carries_no_caches_and_solves_alike():
+    system = sd.System(1.0, 0.1, 4.0)
+    t = np.arange(2**14) * 0.01
+    f = np.sin(t)
+    first = sd.solve(system, t, f, [1.0])
+    assert len(pickle.dumps(system)) < 2000
+    again = pickle.loads(pickle.dumps(system))
+    np.testing.assert_array_equal(sd.solve(again, t, f, [1.0]).u, first.u)
+
+
+def test_participation_factors_and_effective_masses():
+    system = sd.System.shear_building(MASSES, STOREYS)
+    factors, effective = system.participation()
+    # independent: the generalised eigenproblem by scipy, modes normalised to phi^T M phi = 1
+    _, phi = scipy.linalg.eigh(stiffness_by_hand(), np.diag(MASSES))
+    expected = phi.T @ MASSES
+    np.testing.assert_allclose(np.abs(factors), np.abs(expected), rtol=1e-10)
+    assert effective.sum() == pytest.approx(MASSES.sum(), rel=1e-12)
+    assert "eff. mass" in system.summary() and "%" in system.summary()

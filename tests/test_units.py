@@ -332,3 +332,27 @@ def test_unit_error_messages():
         units.length_factor("yd")
     assert units.time_factor("msec") == 0.001 and units.length_factor("in") == 0.0254
     assert units.header_unit("a (m/s^2)") == ("a", "m/s^2")
+
+
+@pytest.mark.parametrize(
+    ("requested", "length", "name", "factor"),
+    [
+        (None, "m", "m/s^2", 1.0),
+        (None, "cm", "cm/s^2", 1.0),
+        ("g", "m", "g", 1 / 9.80665),
+        ("G", "cm", "g", 1 / 980.665),
+        ("cm/s2", "m", "cm/s^2", 100.0),
+        ("gal", "mm", "gal", 0.1),
+        ("ft/s^2", "m", "ft/s^2", 1 / 0.3048),
+    ],
+)
+def test_acceleration_unit_of_results_in_a_length(requested, length, name, factor):
+    # the factors by hand: g = 9.80665 m/s^2 exactly, 1 ft = 0.3048 m exactly, 1 gal = 1 cm/s^2
+    got_name, got_factor = units.acceleration_unit(requested, length)
+    assert got_name == name
+    np.testing.assert_allclose(got_factor, factor, rtol=1e-15)
+
+
+def test_acceleration_unit_refuses_an_unknown_unit():
+    with pytest.raises(units.UnitError, match="unknown acceleration unit 'furlong'"):
+        units.acceleration_unit("furlong", "m")

@@ -48,6 +48,20 @@ class ResponseSpectrumAnalysis:
         callable Sa(T, zeta)) and ``path`` (real or complex modes).
     by_direction : tuple of ResponseSpectrumAnalysis
         For several directions, each one's analysis (empty for one direction).
+
+    Examples
+    --------
+    One dof (m = 1, k = 100, 5 % damping): its peak is ``Sa(T) / omega^2`` and its base
+    shear ``m Sa(T)``, with ASCE 7's ``Sa = SD1 / T`` at T = 0.628 s.
+
+    >>> import numpy as np, specdyn as sd
+    >>> spectrum = sd.design_spectrum("asce7", SDS=1.0, SD1=0.6, TL=8.0)
+    >>> rsa = sd.response_spectrum_analysis(sd.System(1.0, 1.0, 100.0), spectrum)
+    >>> sa = 0.6 * 9.80665 / (2 * np.pi / 10.0)
+    >>> round(float(rsa.combined["u"][0]), 9), round(sa / 100.0, 9)
+    (0.093646609, 0.093646609)
+    >>> round(float(rsa.combined["base_shear"]), 9), round(sa, 9)
+    (9.364660936, 9.364660936)
     """
 
     periods: NDArray[np.float64]
@@ -73,6 +87,16 @@ class ResponseSpectrumAnalysis:
         ----------
         path : str or Path
             The file to write.
+
+        Examples
+        --------
+        >>> import pathlib, tempfile, specdyn as sd
+        >>> spectrum = sd.design_spectrum("asce7", SDS=1.0, SD1=0.6, TL=8.0)
+        >>> rsa = sd.response_spectrum_analysis(sd.System(1.0, 1.0, 100.0), spectrum)
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "rsa.csv"
+        >>> rsa.to_csv(path)
+        >>> print(path.read_text().splitlines()[0])
+        quantity,index,combined,residual,mode 1
         """
         rows: list[list[Any]] = []
         m = self.periods.size

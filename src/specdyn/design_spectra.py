@@ -69,6 +69,15 @@ class DesignSpectrum:
     zpa : float
         The rigid (zero-period) acceleration in m/s^2: ``Sa(0)`` of a code spectrum, the
         value at the shortest period of a table.
+
+    Examples
+    --------
+    ASCE 7's spectrum starts at 0.4 SDS:
+
+    >>> import specdyn as sd
+    >>> spectrum = sd.design_spectrum("asce7", SDS=1.0, SD1=0.6, TL=8.0)
+    >>> spectrum.code, round(spectrum.zpa / 9.80665, 12), spectrum.parameters["TS"]
+    ('asce7', 0.4, 0.6)
     """
 
     code: str
@@ -172,6 +181,15 @@ class DesignSpectrum:
         Returns
         -------
         matplotlib.figure.Figure
+            The figure drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib.pyplot as plt, specdyn as sd
+        >>> fig = sd.design_spectrum("asce7", SDS=1.0, SD1=0.6, TL=8.0).plot()
+        >>> fig.axes[0].get_ylabel()
+        'Sa [g]'
+        >>> plt.close(fig)
         """
         from specdyn.plotting import _pyplot
 

@@ -46,6 +46,22 @@ def rayleigh(
     -------
     System
         The model, with ``rayleigh_coefficients`` ``(alpha, beta)``.
+
+    Raises
+    ------
+    ValueError
+        As for `System` (shapes, symmetry, definiteness, finite values).
+
+    Examples
+    --------
+    Each mode gets ``zeta = alpha / (2 omega) + beta omega / 2``:
+
+    >>> import numpy as np, specdyn as sd
+    >>> M, K = np.eye(2), np.array([[200.0, -100.0], [-100.0, 100.0]])
+    >>> system = sd.System.rayleigh(M, K, 0.1, 0.002)
+    >>> w = system.natural_frequencies
+    >>> system.damping_ratios.round(8), (0.1 / (2 * w) + 0.002 * w / 2).round(8)
+    (array([0.01427051, 0.01927051]), array([0.01427051, 0.01927051]))
     """
     system = _make(cls)(*_damping.rayleigh_matrices(M, K, alpha, beta), **truncation)
     system.__dict__["rayleigh_coefficients"] = (float(alpha), float(beta))  # construction
@@ -88,6 +104,17 @@ def rayleigh_from_ratios(
     ValueError
         For a ratio above 1 (a percentage?) without `overdamped`, a negative one, or
         frequencies that are not positive and different.
+
+    Examples
+    --------
+    5 % at 5 and at 20 rad/s: ``alpha = 2 zeta w1 w2 / (w1 + w2) = 0.4``, ``beta = 2 zeta
+    / (w1 + w2) = 0.004``.
+
+    >>> import numpy as np, specdyn as sd
+    >>> M, K = np.eye(2), np.array([[200.0, -100.0], [-100.0, 100.0]])
+    >>> system = sd.System.rayleigh_from_ratios(M, K, (5.0, 0.05), (20.0, 0.05))
+    >>> [round(c, 12) for c in system.rayleigh_coefficients]
+    [0.4, 0.004]
     """
     alpha, beta = _damping.coefficients_from_ratios(first, second, overdamped=overdamped)
     return _make(cls).rayleigh(M, K, alpha, beta, **truncation)
@@ -224,6 +251,14 @@ def modal_damping(
     ------
     ValueError
         For a negative ratio, or one above 1 (a percentage?) without `overdamped`.
+
+    Examples
+    --------
+    >>> import numpy as np, specdyn as sd
+    >>> M, K = np.eye(2), np.array([[200.0, -100.0], [-100.0, 100.0]])
+    >>> system = sd.System.modal_damping(M, K, [0.02, 0.05])
+    >>> system.damping_ratios.round(12), system.is_classically_damped
+    (array([0.02, 0.05]), True)
     """
     ratios = check.damping_ratios(zetas, "zetas", overdamped=overdamped)
     M = lumped(M)

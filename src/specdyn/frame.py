@@ -2,18 +2,17 @@
 lumped parts, with the members' exact dynamic stiffness (`specdyn.elements`).
 
 A frame is a model whose dynamic stiffness D(s) is known for every complex s: assembled
-from the members' ``T^T D_e(s) T`` and the lumped masses, springs and dashpots. Its natural
-frequencies come from the Wittrick-Williams count, its receptance from D(i w)^-1, and its
-time response from the SAM's general path on the System `Frame.system` (M the consistent
-and lumped masses, C the dashpots and Kelvin-Voigt damping, K the static stiffness and, as
-`FrequencyDependent` terms, the members' remainders ``D_e - K_e - s C_e - s^2 M_e``, one
-term per distinct member function).
+from the members' ``T^T D_e(s) T`` and the lumped masses, springs and dashpots
+(`specdyn.frame_assembly`). Its natural frequencies come from the Wittrick-Williams count
+(`specdyn.frame_modes`), its receptance from ``D(i w)^-1``, and its time response from the
+exponential window on D(s) itself, solved for the load only (`specdyn.frame_window`), with
+nodal forces or a base excitation (`ground`). `Frame.system` is the same frame as a System
+with memory terms, which the other methods and the SAM's general path take.
 
 Initial conditions are nodal, with each member's interior in the static shape of the nodal
-values (displacements u0 and velocities v0), the state a slow deformation leaves. For u0
-it is the general path's relaxed state; for v0 the Laplace transform gives, exactly,
-``u = v0 (t - t0) + [the response to u0 and the force f - K0 v0 (t - t0)]`` (K0 the static
-stiffness), which is how `Frame.solve_with` solves it.
+values (displacements u0 and velocities v0), the state a slow deformation leaves: then
+``u0 / s + v0 / s^2`` solves each member's transformed equation and the rest starts from
+rest (`specdyn.frame_window`).
 """
 
 from __future__ import annotations
@@ -26,16 +25,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from specdyn import _validation as check
-from specdyn import frame_modes, frame_solve, frame_system
+from specdyn import frame_assembly, frame_modes, frame_solve, frame_system
 from specdyn.elements import Beam, Rod, SemiInfinite, rotation
 from specdyn.response import Response
 from specdyn.system import System
 from specdyn.timoshenko import TimoshenkoBeam
 
 DOF_NAMES = ("ux", "uy", "rz")
-#: `Frame.frf` assembles and solves this many matrix entries at a time (all frequencies of
-#: a block in one batched LAPACK call).
-FRF_BLOCK = 2**21
 
 
 @dataclass(frozen=True)
@@ -374,30 +370,14 @@ class Frame:
             raise ValueError(f"`s` must be a scalar or 1-D; got shape {values.shape}")
         if not np.all(np.isfinite(values)):
             raise ValueError("`s` contains NaN or inf")
-        points = np.atleast_1d(values)
-        layout = self._require_dofs()
-        n = int((layout >= 0).sum())
-        D = np.zeros((points.size, n, n), dtype=complex)
-        for member in self._members:
-            local = np.einsum(
-                "fk,fab->kab", member.element.functions(points), member.element.patterns
-            )
-            _scatter(D, member.T.T @ local @ member.T, self._indices(layout, member.nodes))
-        for throw in self._throw:
-            patterns = throw.element.patterns
-            local = np.einsum("fk,fab->kab", throw.element.functions(points), patterns)
-            _scatter(D, throw.T.T @ local @ throw.T, layout[throw.node])
-        for kind, power in (("mass", 2), ("dashpot", 1), ("spring", 0)):
-            for (node, d), value in self._lumped[kind].items():
-                index = layout[node, d]
-                if index >= 0:
-                    D[:, index, index] += value * points**power
+        D = frame_assembly.assembly(self).dense(np.atleast_1d(values))
         return D if values.ndim else D[0]
 
     def frf(self, omega: ArrayLike, load: ArrayLike | None = None) -> NDArray[np.complex128]:
         """The receptance ``H(i w) = D(i w)^-1`` at the angular frequencies `omega`, or
-        with `load` the response ``H(i w) load`` to a nodal load pattern; assembled and
-        solved for all frequencies at once (in blocks of about `FRF_BLOCK` entries).
+        with `load` the response ``H(i w) load`` to a nodal load pattern (solved for that
+        column only: batched dense, or banded for a large frame; see
+        `specdyn.frame_assembly`), assembled for all frequencies at once.
 
         Parameters
         ----------
@@ -414,24 +394,18 @@ class Frame:
         w = check.as_finite_array(omega, "omega")
         if w.ndim > 1:
             raise ValueError(f"`omega` must be a scalar or 1-D; got shape {w.shape}")
-        points = np.atleast_1d(w)
-        n = self.n_dof
-        pattern = None
-        if load is not None:
+        model = frame_assembly.assembly(self)
+        s = 1j * np.atleast_1d(w)
+        if load is None:
+            H = np.empty((s.size, model.n, model.n), dtype=complex)
+            step = max(1, frame_assembly.DENSE_BLOCK // max(model.n**2, 1))
+            for first in range(0, s.size, step):
+                H[first : first + step] = np.linalg.inv(model.dense(s[first : first + step]))
+        else:
             pattern = check.as_finite_array(load, "load")
-            if pattern.shape != (n,):
-                raise ValueError(f"`load` has shape {pattern.shape}; expected ({n},)")
-        shape = (points.size, n) if pattern is not None else (points.size, n, n)
-        H = np.empty(shape, dtype=complex)
-        step = max(1, FRF_BLOCK // max(n * n, 1))
-        for first in range(0, points.size, step):
-            block = slice(first, first + step)
-            D = self.dynamic_stiffness(1j * points[block])
-            if pattern is None:
-                H[block] = np.linalg.inv(D)
-            else:
-                rhs = np.broadcast_to(pattern, D.shape[:2])[..., None]
-                H[block] = np.linalg.solve(D, rhs)[..., 0]
+            if pattern.shape != (model.n,):
+                raise ValueError(f"`load` has shape {pattern.shape}; expected ({model.n},)")
+            H = model.solve(s, pattern[:, None].astype(complex))[..., 0]
         return H if w.ndim else H[0]
 
     def count(self, omega: ArrayLike) -> NDArray[np.int64]:
@@ -552,32 +526,49 @@ class Frame:
         dofs=None,
         **options,
     ) -> Response:
-        """Solve the frame in time with `solver` (`specdyn.solve`) on `system`, the
-        members' interiors starting in the static shape of the nodal u0 and v0 (see the
-        module); what ``sd.solve(frame, ...)`` does.
+        """Solve the frame in time, the members' interiors starting in the static shape of
+        the nodal u0 and v0 (see the module); what ``sd.solve(frame, ...)`` does.
 
         Parameters
         ----------
         solver : callable
-            `specdyn.solve`.
+            `specdyn.solve` (for the methods other than 'sam', on `system`).
         t : array_like (n_t,)
             Equally spaced times.
-        force : array_like (n_dof, n_t), PiecewiseLinear or callable
-            Nodal forces, as for `specdyn.solve`.
+        force : array_like (n_dof, n_t), PiecewiseLinear, callable or None
+            Nodal forces, as for `specdyn.solve` ((batch, n_dof, n_t) for a batch); None
+            with `ground` alone.
         u0, v0 : array_like (n_dof,), optional
-            Nodal initial displacement and velocity (zeros by default).
+            Nodal initial displacement and velocity (zeros by default), relative to the
+            ground under a base excitation.
         method : str
-            The method (the SAM's general path takes the members' terms).
+            'sam' (the default): the exponential window on D(s) (`specdyn.frame_window`);
+            another method solves `system` (those without memory terms refuse it).
         dofs : sequence of int, optional
             0-based dofs to return.
         **options
-            The method's options; the SAM's `interpolation` defaults to "foh".
+            'sam': `interpolation` ('foh', the default for samples; 'zoh'; 'exact' for a
+            continuous PiecewiseLinear force with its knots on the samples), `fft_workers`,
+            and a base excitation: `ground` (n_t,), the supports' acceleration, along
+            `direction` ('ux', 'uy' or a vector (x, y); 'ux' by default). Every support
+            and the far ends of springs and dashpots move with the ground; u, v, a are
+            then relative to the frame's rigid translation, ``res.total("u")`` the total
+            motion. Other methods: their own options.
 
         Returns
         -------
         Response
-            ``info["error_estimate"]`` the general path's (the two solves' summed when v0 is
-            not zero).
+            ``info["error_estimate"]`` (and ``"error_estimates"`` of u, v, a): the
+            window's estimate (see `specdyn.frame_window`); ``info["bands"]`` the pairs of
+            alias bands summed.
+
+        Raises
+        ------
+        ValueError
+            For inputs of the wrong shape, a base excitation of a frame with throw-off
+            members, or an option value that the window does not take.
+        TypeError
+            For an option that it does not take.
         """
         return frame_solve.solve(
             self, solver, t, force, u0, v0, method=method, dofs=dofs, **options
@@ -601,12 +592,3 @@ def _dof_index(name: object) -> int:
 def _carried_local(element) -> list[int]:
     """The local dofs an element carries: a rod's axial ones, a beam's all six."""
     return [0, 3] if isinstance(element, Rod) else list(range(6))
-
-
-def _scatter(target, blocks, index) -> None:
-    """target[:, index, index] += blocks (k, m, m), dropping dofs whose index is -1."""
-    keep = np.flatnonzero(index >= 0)
-    if keep.size == 0:
-        return
-    rows = index[keep]
-    target[:, rows[:, None], rows[None, :]] += blocks[:, keep[:, None], keep[None, :]]

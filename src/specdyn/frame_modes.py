@@ -107,13 +107,18 @@ def frequency_scale(frame: Frame) -> float:
     return float(min(scales)) if scales else 1.0
 
 
-def require_undamped(frame: Frame) -> None:
-    damped = (
+def is_undamped(frame: Frame) -> bool:
+    """Whether `frame` has real natural frequencies: no dashpots, no Kelvin-Voigt damping
+    in its members, no throw-off members."""
+    return not (
         bool(frame._throw)
         or any(v > 0 for v in frame._lumped["dashpot"].values())
         or any(m.element.eta > 0 for m in frame._members)
     )
-    if damped:
+
+
+def require_undamped(frame: Frame) -> None:
+    if not is_undamped(frame):
         raise ValueError(
             "natural frequencies need an undamped frame: this one has dashpots, "
             "Kelvin-Voigt damping or throw-off members"

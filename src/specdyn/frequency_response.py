@@ -112,3 +112,57 @@ def undamped_resonances(
             stacklevel=3,
         )
     return mask, H
+
+
+def frf_frequencies(
+    system: Any, fmin: float | None = None, fmax: float | None = None, points: int = 400
+) -> NDArray[np.float64]:
+    """Log-spaced frequencies in Hz for a receptance of `system` (`specdyn frf`): from
+    `fmin` to `fmax`, by default a decade below the lowest elastic natural frequency to
+    twice the highest (0.01 Hz to 100 Hz without an elastic mode).
+
+    Parameters
+    ----------
+    system : System or Frame
+        The model: its natural frequencies give the default range (a frame's lowest
+        ones, `specdyn.report.frame_frequencies`).
+    fmin, fmax : float, optional
+        The lowest and highest frequency in Hz.
+    points : int
+        The number of frequencies, at least 2.
+
+    Returns
+    -------
+    ndarray (points,)
+        ``numpy.geomspace(fmin, fmax, points)``.
+
+    Raises
+    ------
+    ValueError
+        If not ``0 < fmin < fmax`` (finite), or `points` is below 2.
+
+    Examples
+    --------
+    >>> import specdyn as sd
+    >>> system = sd.System([[1.0]], [[0.1]], [[(2 * np.pi) ** 2]])  # 1 Hz
+    >>> frf_frequencies(system, points=3)
+    array([0.1      , 0.4472136, 2.       ])
+    """
+    from specdyn.report import elastic_frequencies
+
+    elastic = elastic_frequencies(system)
+    if elastic is None and (fmin is None or fmax is None):
+        raise ValueError(
+            "`fmin`/`fmax`: a damped frame has no natural frequencies to take the default "
+            "range from; give both"
+        )
+    elastic = np.zeros(0) if elastic is None else elastic
+    low_default = elastic.min() / (2 * np.pi) / 10 if elastic.size else 0.01
+    high_default = 2 * elastic.max() / (2 * np.pi) if elastic.size else 100.0
+    low = low_default if fmin is None else fmin
+    high = high_default if fmax is None else fmax
+    if not (np.isfinite(low) and np.isfinite(high) and 0 < low < high):
+        raise ValueError(f"`fmin`/`fmax`: need 0 < fmin < fmax; got {low!r} and {high!r}")
+    if points < 2:
+        raise ValueError(f"`points`: need at least 2; got {points}")
+    return np.geomspace(low, high, points)

@@ -110,6 +110,17 @@ class IntensityMeasures(Mapping):
         name -> unit (``"m/s^2"``, ``"m/s"``, ``"m"``, ``"s"``); read-only.
     energy : str
         How ``a^2`` and ``|a|`` were integrated: ``"trapezoid"`` or ``"reading"``.
+
+    Examples
+    --------
+    A constant 1 m/s^2 for 1 s: pgv 1 m/s, pgd 0.5 m, Arias intensity ``pi / (2 g)``.
+
+    >>> import numpy as np, specdyn as sd
+    >>> measures = sd.intensity_measures(np.linspace(0.0, 1.0, 101), np.ones(101))
+    >>> round(measures["pgv"], 12), round(measures["pgd"], 12), round(measures["arias"], 9)
+    (1.0, 0.5, 0.160176648)
+    >>> measures.units["pgd"], measures.interpolation
+    ('m', 'foh')
     """
 
     measures: Mapping[str, float]
@@ -144,6 +155,13 @@ class IntensityMeasures(Mapping):
         -------
         str
             One line per measure: name, value, unit, what it is.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> measures = sd.intensity_measures(np.linspace(0.0, 1.0, 101), np.ones(101))
+        >>> print(measures.table().splitlines()[2])
+        pgd                            0.5 m      peak ground displacement (exact between samples)
         """
         rows = [
             f"{name:<19} {value:>14.6g} {self.units[name]:<6} {DESCRIPTIONS[name]}"

@@ -40,7 +40,22 @@ WORKER_ENVIRONMENT = {"MALLOC_TRIM_THRESHOLD_": 2**30, "MALLOC_MMAP_THRESHOLD_":
 def worker_environment():
     """A `dask.config.set` context for creating a LocalCluster whose workers get
     `WORKER_ENVIRONMENT` (scoped: the configuration is restored on exit). The same keys
-    suit a cluster of one's own: ``distributed.nanny.pre-spawn-environ``."""
+    suit a cluster of one's own: ``distributed.nanny.pre-spawn-environ``.
+
+    Returns
+    -------
+    context manager
+        The `dask.config.set` context; a cluster made inside it starts its workers with
+        the environment.
+
+    Examples
+    --------
+    >>> import dask
+    >>> from specdyn.lazy import worker_environment
+    >>> with worker_environment():  # e.g. distributed.LocalCluster(n_workers=2) here
+    ...     print(dask.config.get("distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"))
+    1073741824
+    """
     import dask
 
     return dask.config.set(

@@ -31,6 +31,19 @@ class PiecewiseLinear:
     values : array_like (n_dof, n_b) or (n_b,)
         Force at each breakpoint (one row per dof; a 1-D array is one dof).
 
+    Attributes
+    ----------
+    times : ndarray (n_b,)
+        The breakpoint times as given (read-only).
+    values : ndarray (n_dof, n_b)
+        The force at each breakpoint (read-only).
+
+    Raises
+    ------
+    ValueError
+        If `times` is not 1-D and non-decreasing, `values` does not have one column per
+        time, or an entry is NaN or inf.
+
     Notes
     -----
     Before ``times[0]`` and after ``times[-1]`` the end values hold.
@@ -67,15 +80,38 @@ class PiecewiseLinear:
 
     @property
     def n_dof(self) -> int:
+        """The number of dofs the force acts on (the rows of `values`).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.PiecewiseLinear([0.0, 1.0], [[0.0, 1.0], [0.0, 0.0]]).n_dof
+        2
+        """
         return self.values.shape[0]
 
     @property
     def breakpoints(self) -> NDArray[np.float64]:
+        """The distinct breakpoint times, ascending (a jump's time once).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.PiecewiseLinear([0.0, 1.0, 1.0, 2.0], [0.0, 1.0, 0.0, 0.0]).breakpoints
+        array([0., 1., 2.])
+        """
         return np.unique(self.times)
 
     @property
     def jumps(self) -> NDArray[np.float64]:
-        """Times at which the force jumps (a repeated time with different values)."""
+        """Times at which the force jumps (a repeated time with different values).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.PiecewiseLinear([0.0, 1.0, 1.0, 2.0], [0.0, 1.0, 0.0, 0.0]).jumps
+        array([1.])
+        """
         repeated = np.flatnonzero(np.diff(self.times) == 0)
         differs = np.any(self.values[:, repeated] != self.values[:, repeated + 1], axis=0)
         return np.unique(self.times[repeated[differs]])
@@ -91,6 +127,16 @@ class PiecewiseLinear:
         Returns
         -------
         ndarray (n_dof, k)
+            The force, linear between breakpoints, the end values held outside them.
+
+        Examples
+        --------
+        A ramp to 1 at t = 1 s that drops to 0 there:
+
+        >>> import specdyn as sd
+        >>> load = sd.PiecewiseLinear([0.0, 1.0, 1.0, 2.0], [0.0, 1.0, 0.0, 0.0])
+        >>> load.at([0.5, 1.0, 3.0])
+        array([[0.5, 0. , 0. ]])
         """
         return self._evaluate(np.asarray(times, dtype=float), side="right")
 
@@ -105,6 +151,14 @@ class PiecewiseLinear:
         Returns
         -------
         ndarray (n_dof, k)
+            The force just before each time (the earlier value at a jump).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> load = sd.PiecewiseLinear([0.0, 1.0, 1.0, 2.0], [0.0, 1.0, 0.0, 0.0])
+        >>> load.left([1.0]), load.at([1.0])
+        (array([[1.]]), array([[0.]]))
         """
         return self._evaluate(np.asarray(times, dtype=float), side="left")
 

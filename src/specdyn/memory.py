@@ -38,6 +38,7 @@ HYSTERETIC_TOLERANCE = 0.1
 class MemoryTerm:
     """A frequency-dependent term ``g(s) K_j`` of the dynamic stiffness (see the module)."""
 
+    #: The kind of term, as error messages name it (``"Maxwell"``, ``"Fractional"``, ...).
     kind = "memory"
     #: Whether the term has a finite state space (a sum of Maxwell branches).
     rational = False
@@ -50,7 +51,14 @@ class MemoryTerm:
 
     @property
     def g0(self) -> float:
-        """g(0): the term's share of the static stiffness, ``D(0) = K + sum_j g_j(0) K_j``."""
+        """g(0): the term's share of the static stiffness, ``D(0) = K + sum_j g_j(0) K_j``.
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.Maxwell([[1.0]], tau=1.0).g0  # a dashpot at low frequency: no static share
+        0.0
+        """
         return 0.0
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
@@ -64,6 +72,21 @@ class MemoryTerm:
         Returns
         -------
         ndarray of complex, the shape of `s`
+            The values ``g(s)``.
+
+        Raises
+        ------
+        ValueError
+            If a user's function (`FrequencyDependent`) fails or gives NaN, inf or the
+            wrong shape.
+
+        Examples
+        --------
+        A Maxwell term, ``g(s) = s tau / (1 + s tau)``, at s = 0 and s = i / tau:
+
+        >>> import specdyn as sd
+        >>> sd.Maxwell([[1.0]], tau=1.0).g([0.0, 1j])
+        array([0. +0.j , 0.5+0.5j])
         """
         raise NotImplementedError
 
@@ -73,6 +96,20 @@ class MemoryTerm:
         Returns
         -------
         list of tuple of float
+            One ``(weight, tau)`` per branch (a `Maxwell` term: one branch of weight 1).
+
+        Raises
+        ------
+        TypeError
+            For a term without a finite state space (`Fractional`, `FrequencyDependent`).
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> sd.Maxwell([[2.0]], tau=0.5).branches()
+        [(1.0, 0.5)]
+        >>> len(sd.Hysteretic(np.eye(1), eta=0.1, band=(1.0, 100.0)).branches())
+        11
         """
         raise TypeError(f"a {self.kind} term has no finite state space")
 
@@ -263,6 +300,14 @@ class FrequencyDependent(MemoryTerm):
 
     @property
     def g0(self) -> float:
+        """g(0) as given: the term's share of the static stiffness.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> sd.FrequencyDependent(np.eye(1), lambda s: 1.0 + s, 1.0).g0
+        1.0
+        """
         return self._g0
 
     def g(self, s: ArrayLike) -> NDArray[np.complex128]:
@@ -322,6 +367,17 @@ class PronyFit:
         Non-negative Maxwell weights and their relaxation times (s); zero weights dropped.
     error : float
         The largest relative error ``|E_fit - E_data| / |E_data|`` over the data.
+
+    Examples
+    --------
+    Made by `fit_prony`; a modulus that is one Maxwell term (tau = 0.1 s) is found again:
+
+    >>> import numpy as np, specdyn as sd
+    >>> w = np.geomspace(1.0, 100.0, 30)
+    >>> E = 1.0 + 2.0 * (1j * w * 0.1) / (1 + 1j * w * 0.1)
+    >>> fit = sd.fit_prony(w, E.real, E.imag)
+    >>> round(fit.static, 9), bool(fit.error < 1e-9)
+    (1.0, True)
     """
 
     static: float
@@ -340,6 +396,16 @@ class PronyFit:
         Returns
         -------
         ndarray of complex, the shape of `omega`
+            ``E(i omega)``.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> w = np.geomspace(1.0, 100.0, 30)
+        >>> E = 1.0 + 2.0 * (1j * w * 0.1) / (1 + 1j * w * 0.1)
+        >>> fit = sd.fit_prony(w, E.real, E.imag)
+        >>> fit.modulus([10.0]).round(9)  # 1 + 2 i / (1 + i)
+        array([2.+1.j])
         """
         return self.static + maxwell_sum(
             1j * np.asarray(omega, dtype=float), self.weights, self.taus
@@ -357,6 +423,18 @@ class PronyFit:
         Returns
         -------
         list of Maxwell
+            One term per relaxation time, for ``System(..., memory=...)``.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> w = np.geomspace(1.0, 100.0, 30)
+        >>> E = 1.0 + 2.0 * (1j * w * 0.1) / (1 + 1j * w * 0.1)
+        >>> fit = sd.fit_prony(w, E.real, E.imag)
+        >>> terms = fit.terms([[1.0]])
+        >>> system = sd.System(1.0, 0.0, fit.static, memory=terms)
+        >>> round(complex(system.dynamic_stiffness(10j)).real, 6)  # -w^2 + Re E(10 i)
+        -98.0
         """
         pattern = np.asarray(stiffness, dtype=float)
         return [Maxwell(w * pattern, tau) for w, tau in zip(self.weights, self.taus)]

@@ -87,6 +87,15 @@ class Method:
         Works on a System that keeps its lowest modes only (``n_modes=``, ``cutoff=``).
     exact_between_samples : bool
         Its response can be continued exactly between the samples (`Response.peaks`).
+
+    Examples
+    --------
+    The registered methods are in `METHODS`:
+
+    >>> import specdyn as sd
+    >>> method = sd.METHODS["newmark"]
+    >>> method.name, method.sparse, method.memory_terms, method.exact_between_samples
+    ('newmark', True, 'none', False)
     """
 
     name: str
@@ -101,7 +110,14 @@ class Method:
 
     @property
     def option_names(self) -> tuple[str, ...]:
-        """The names of the options it takes."""
+        """The names of the options it takes.
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.METHODS["newmark"].option_names
+        ('beta', 'gamma', 'allow_unstable')
+        """
         return tuple(option.name for option in self.options)
 
     def validated(self, given: Mapping[str, Any]) -> dict[str, Any]:
@@ -123,6 +139,16 @@ class Method:
             For an option it does not take (naming the ones it takes).
         ValueError
             For a value its check refuses.
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.METHODS["newmark"].validated({"beta": 1 / 6})  # linear acceleration
+        {'beta': 0.16666666666666666, 'gamma': 0.5, 'allow_unstable': False}
+        >>> sd.METHODS["newmark"].validated({"rtol": 1e-9})  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        TypeError: method 'newmark' got unexpected option(s) 'rtol'; it takes `beta`, ...
         """
         return validated(self.name, self.options, dict(given))
 
@@ -143,6 +169,22 @@ class Method:
         -------
         Response
             Rows `problem.dofs`; a batch stacked along its first axis.
+
+        Examples
+        --------
+        What `specdyn.solve` does after its checks: free vibration from u0 = 0.01,
+        ``u = 0.01 cos 10 t``.
+
+        >>> import numpy as np, specdyn as sd
+        >>> from specdyn.loads import as_load
+        >>> from specdyn.methods import Problem
+        >>> system, t = sd.System(1.0, 0.0, 100.0), np.linspace(0.0, 1.0, 11)
+        >>> load = as_load(np.zeros((1, 11)), 1, t)
+        >>> problem = Problem(t, 0.1, load, np.array([0.01]), np.zeros(1))
+        >>> method = sd.METHODS["statespace"]
+        >>> res = method.run(system, problem, method.validated({}))
+        >>> round(float(res.u[0, -1]), 12), round(0.01 * float(np.cos(10.0)), 12)
+        (-0.008390715291, -0.008390715291)
         """
         p = problem
         if self.batches:

@@ -45,6 +45,17 @@ class Modes:
         Damping ratios c_kk / (2 omega_k); NaN for rigid-body modes.
     classical : bool
         Whether ``Phi.T C Phi`` is diagonal (within `CLASSICAL_RTOL`) in these modes.
+
+    Examples
+    --------
+    A `System` finds its modes when asked (``system.modes``):
+
+    >>> import numpy as np, specdyn as sd
+    >>> modes = sd.System(np.eye(2), np.zeros((2, 2)), [[200.0, -100.0], [-100.0, 100.0]]).modes
+    >>> modes.omega.round(4)
+    array([ 6.1803, 16.1803])
+    >>> np.allclose(modes.shapes.T @ modes.shapes, np.eye(2))  # M = I: orthonormal
+    True
     """
 
     omega: NDArray[np.float64]
@@ -55,6 +66,15 @@ class Modes:
 
     @property
     def rigid(self) -> NDArray[np.bool_]:
+        """Which modes are rigid-body modes (``omega == 0``), (n_modes,) booleans.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> K = np.array([[100.0, -100.0], [-100.0, 100.0]])  # two masses, one spring
+        >>> sd.System(np.eye(2), np.zeros((2, 2)), K).modes.rigid
+        array([ True, False])
+        """
         return self.omega == 0.0
 
 

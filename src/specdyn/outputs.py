@@ -203,6 +203,69 @@ def continuous_peak_rows(
     return rows
 
 
+def model_peak_rows(
+    model: Any, response: Response, *, samples_only: bool = False
+) -> list[tuple[str, int, float, float]]:
+    """Rows ``(quantity, dof, peak, time)`` of a model file's ``[output] summary`` (the
+    peaks.csv of `specdyn solve`): u, v, a at the model's output dofs; for a ground motion
+    a_abs and the base shear; storey drifts with ``[output] drifts = true``; drift ratios,
+    storey shears and overturning moments with ``[system] storey_heights``.
+
+    Parameters
+    ----------
+    model : specdyn.io.Model
+        A model file read by `specdyn.io.read_model`: its system, dofs, ground, drifts,
+        storey_heights and path are used.
+    response : Response
+        The model's response: of every dof when the model has a ground motion, drifts or
+        storey heights; else of every dof or of the model's dofs.
+    samples_only : bool
+        Peaks of the samples instead of the continuous response's (exact between samples).
+
+    Returns
+    -------
+    list of tuple
+        As `continuous_peak_rows` gives them: dof 1-based, 0 for the base shear.
+
+    Raises
+    ------
+    specdyn._errors.InputError
+        If the model asks for ground, drift or storey rows and `response` is not of every
+        dof (the message names the model file).
+    ValueError
+        If the response cannot be continued between samples (unless `samples_only`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from types import SimpleNamespace
+    >>> import specdyn as sd
+    >>> system = sd.System([[1.0]], [[0.0]], [[4.0]])
+    >>> t = np.linspace(0.0, 1.0, 101)
+    >>> response = sd.solve(system, t, np.zeros((1, t.size)), [0.5], [0.0])
+    >>> model = SimpleNamespace(system=system, dofs=None, ground=None, drifts=False,
+    ...                         storey_heights=None, path="m.toml")
+    >>> [(q, d, round(p, 6)) for q, d, p, _ in model_peak_rows(model, response)]
+    [('u', 1, 0.5), ('v', 1, 1.0), ('a', 1, 2.0)]
+    """
+    from specdyn._errors import InputError
+
+    n = model.system.n_dof
+    dofs = model.dofs if model.dofs is not None else list(range(n))
+    needs_all = model.ground is not None or model.drifts or model.storey_heights is not None
+    if needs_all and response.u.shape[0] != n:
+        raise InputError(f"{model.path}: [output] summary needs the response of every dof")
+    return continuous_peak_rows(
+        model.system,
+        response,
+        dofs,
+        ground=model.ground,
+        drifts=model.drifts,
+        storey_heights=model.storey_heights,
+        samples_only=samples_only,
+    )
+
+
 def _output_histories(system, response, dofs, ground, drifts, storey_heights) -> list:
     """The rows of the peaks table as (name, samples (rows, n_t), dof labels, kind, storey
     heights or None), from `response`'s samples."""

@@ -93,11 +93,15 @@ class PeakSearch:
     ----------
     m : int
         The number of oscillators.
+    loose_fraction : float, optional
+        Rows whose screen keeps more than this fraction of the nodes are screened piece by
+        piece (default `LOOSE_FRACTION`; 0: every row, inf: none), the same peaks either way.
     """
 
-    def __init__(self, m: int) -> None:
+    def __init__(self, m: int, *, loose_fraction: float = LOOSE_FRACTION) -> None:
         self.peaks = np.zeros((3, m))
         self.searched: list[_Pieces] = []
+        self.loose_fraction = loose_fraction
 
     def add(self, states: OscillatorStates) -> None:
         """The largest samples of the oscillators `states.index`, and the pieces that may
@@ -112,7 +116,9 @@ class PeakSearch:
                 block = slice(start, min(start + rows, stop))
                 w, cc = omega[block], c[block]
                 u, v = _refined(states.u[block], states.v[block], force, dt, w, cc, count)
-                found, pieces = _sample_peaks(u, v, force, dt / count, w, cc)
+                found, pieces = _sample_peaks(
+                    u, v, force, dt / count, w, cc, loose_fraction=self.loose_fraction
+                )
                 index = states.index[block]
                 self.peaks[:, index] = found
                 self.searched.append(pieces.renumbered(index))
@@ -196,7 +202,7 @@ def _refined(u, v, force: _Force, dt, omega, c, count):
     return fine_u, fine_v
 
 
-def _sample_peaks(u, v, force: _Force, h, omega, c):
+def _sample_peaks(u, v, force: _Force, h, omega, c, *, loose_fraction=LOOSE_FRACTION):
     """The largest |u|, |v|, |a_abs| at the nodes (3, m) of states u, v (m, p) on a grid of
     step h, under the `force` on that grid; and the pieces that may hold a larger interior
     extremum (`_Pieces`).
@@ -241,7 +247,7 @@ def _sample_peaks(u, v, force: _Force, h, omega, c):
     # rows whose screen keeps many nodes (heavily damped: the bounds over the whole record
     # are loose for them) are screened piece by piece, by the bound below, instead
     counts = np.bincount(hot // p, minlength=3 * m).reshape(3, m)
-    loose = np.flatnonzero(counts.max(axis=0) > LOOSE_FRACTION * p)
+    loose = np.flatnonzero(counts.max(axis=0) > loose_fraction * p)
     if loose.size:
         is_loose = np.zeros(m, dtype=bool)
         is_loose[loose] = True

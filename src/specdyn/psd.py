@@ -113,8 +113,9 @@ class PSD:
     6.058
     """
 
-    #: Kanai-Tajimi's soil frequency (rad/s) and damping ratio (None for other kinds).
+    #: Kanai-Tajimi's soil frequency (rad/s); None for other kinds of PSD.
     omega_g: float | None = None
+    #: Kanai-Tajimi's soil damping ratio; None for other kinds of PSD.
     zeta_g: float | None = None
 
     def __init__(self, f_hz: ArrayLike, G: ArrayLike, units: str = "si") -> None:
@@ -230,7 +231,16 @@ class PSD:
 
     @property
     def rational(self) -> bool:
-        """Whether the PSD is white noise through a finite linear filter (`filter`)."""
+        """Whether the PSD is white noise through a finite linear filter (`filter`).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.PSD.kanai_tajimi(0.01, omega_g=15.6, zeta_g=0.6).rational
+        True
+        >>> sd.PSD([1.0, 10.0], [0.01, 0.01]).rational  # a table
+        False
+        """
         return self.filter is not None
 
     def __call__(self, f_hz: ArrayLike) -> NDArray[np.float64]:
@@ -256,7 +266,19 @@ class PSD:
     @property
     def variance(self) -> float:
         """``integral_0^inf G(f) df`` (SI): exact for the table's log-log reading, by the
-        Lyapunov equation of the filter for a rational PSD (inf for ideal white noise)."""
+        Lyapunov equation of the filter for a rational PSD (inf for ideal white noise).
+
+        Examples
+        --------
+        Band-limited white noise, 0.02 (m/s^2)^2/Hz up to 10 Hz; Kanai-Tajimi against its
+        closed form ``G0 omega_g (1 + 4 zeta_g^2) / (8 zeta_g)``:
+
+        >>> import specdyn as sd
+        >>> round(sd.PSD.white(0.02, f_max=10.0).variance, 12)
+        0.2
+        >>> round(sd.PSD.kanai_tajimi(0.01, omega_g=15.6, zeta_g=0.6).variance, 12)
+        0.0793
+        """
         if self.filter is not None:
             flt = self.filter
             if np.any(flt.D):
@@ -267,7 +289,14 @@ class PSD:
 
     @property
     def rms(self) -> float:
-        """``sqrt(variance)`` (SI)."""
+        """``sqrt(variance)`` (SI).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> round(sd.PSD.white(0.04, f_max=25.0).rms, 12)  # sqrt(0.04 * 25)
+        1.0
+        """
         return float(np.sqrt(self.variance))
 
     def plot(self, ax=None):
@@ -281,6 +310,15 @@ class PSD:
         Returns
         -------
         matplotlib.figure.Figure
+            The figure drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib.pyplot as plt, specdyn as sd
+        >>> fig = sd.PSD.kanai_tajimi(0.01, omega_g=15.6, zeta_g=0.6).plot()
+        >>> fig.axes[0].get_ylabel()
+        'G [si]'
+        >>> plt.close(fig)
         """
         import matplotlib.pyplot as plt
 
@@ -363,11 +401,22 @@ def read_psd_csv(path, units: str = "si") -> PSD:
     Returns
     -------
     PSD
+        The table, read log-log between its points.
 
     Raises
     ------
     ValueError
         Naming the file and the line, if it cannot be read as such a table.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, specdyn as sd
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "psd.csv"
+    >>> rows = ["f [Hz], G [g^2/Hz]", "20, 0.01", "80, 0.04", "350, 0.04", "2000, 0.007"]
+    >>> _ = path.write_text("\\n".join(rows))
+    >>> psd = sd.psd.read_psd_csv(path, units="g^2/Hz")
+    >>> psd.f.tolist(), round(psd.rms / sd.psd.G_STANDARD, 3)
+    ([20.0, 80.0, 350.0, 2000.0], 6.058)
     """
     from pathlib import Path
 
@@ -405,3 +454,58 @@ def read_psd_csv(path, units: str = "si") -> PSD:
         return PSD(table[:, 0], table[:, 1], units=units)
     except ValueError as exc:
         raise ValueError(f"{name}: {exc}") from None
+
+
+def psd_from_text(text: str, units: str = "si") -> PSD:
+    """A PSD from the command line's words (`specdyn random --psd`):
+    ``white:G0=..[,f_max=..]`` (`PSD.white`), ``kanai-tajimi:G0=..,omega_g=..,zeta_g=..``
+    (`PSD.kanai_tajimi`), or the name of a CSV table (`read_psd_csv`).
+
+    Parameters
+    ----------
+    text : str
+        The description.
+    units : str
+        The unit of G (``"si"``, ``"g^2/Hz"``, ...).
+
+    Returns
+    -------
+    PSD
+        The spectrum described.
+
+    Raises
+    ------
+    ValueError
+        If a ``white:`` or ``kanai-tajimi:`` description has a key that is not the kind's,
+        a value that is not a number, or lacks a key it needs (the message starts with
+        ``psd 'TEXT':``); as `read_psd_csv` and the PSD's constructors raise.
+
+    Examples
+    --------
+    >>> psd = psd_from_text("white:G0=0.02,f_max=10")
+    >>> psd([5.0, 20.0])
+    array([0.02, 0.  ])
+    """
+    from pathlib import Path
+
+    kinds: dict = {
+        "white": (PSD.white, {"G0"}, {"f_max"}),
+        "kanai-tajimi": (PSD.kanai_tajimi, {"G0", "omega_g", "zeta_g"}, set()),
+    }
+    kind, colon, rest = text.partition(":")
+    if not colon or kind not in kinds:
+        return read_psd_csv(Path(text), units=units)
+    make, needed, optional = kinds[kind]
+    values = {}
+    for item in filter(None, (part.strip() for part in rest.split(","))):
+        key, equals, value = item.partition("=")
+        if not equals or key not in needed | optional:
+            keys = ", ".join(sorted(needed | optional))
+            raise ValueError(f"psd {text!r}: expected KEY=VALUE with KEY among {keys}")
+        try:
+            values[key] = float(value)
+        except ValueError:
+            raise ValueError(f"psd {text!r}: {key}={value!r} is not a number") from None
+    if not needed <= set(values):
+        raise ValueError(f"psd {text!r}: give {', '.join(sorted(needed - set(values)))}")
+    return make(**values, units=units)

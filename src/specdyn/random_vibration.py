@@ -113,6 +113,16 @@ class RandomResponse:
     problem : object
         The system, the PSD, the load pattern and every output's row (what `psd`,
         `cross_psd` and `transient` read).
+
+    Examples
+    --------
+    A force of one-sided level G0 = 1 N^2/Hz on an oscillator (m, c, k) = (1, 0.4, 100):
+    ``var u = G0 / (4 k c)`` (the two-sided ``pi S0 / (k c)`` with ``S0 = G0 / (4 pi)``).
+
+    >>> import specdyn as sd
+    >>> rr = sd.random_response(sd.System(1.0, 0.4, 100.0), sd.PSD.white(1.0), load=[1.0])
+    >>> rr.method, rr.variance["u"].round(12), 1.0 / (4 * 100.0 * 0.4)
+    ('lyapunov', array([0.00625]), 0.00625)
     """
 
     rms: dict
@@ -228,6 +238,23 @@ class RandomResponse:
         -------
         ndarray
             The name's shape (0 where the output is identically zero).
+
+        Raises
+        ------
+        ValueError
+            As for `peak_factor`.
+
+        Examples
+        --------
+        Davenport's peak over 20 s of an oscillator whose crossing rate is ``sqrt(k/m) /
+        (2 pi)`` under white noise, by hand:
+
+        >>> import numpy as np, specdyn as sd
+        >>> rr = sd.random_response(sd.System(1.0, 0.4, 100.0), sd.PSD.white(1.0), load=[1.0])
+        >>> root = np.sqrt(2 * np.log(20.0 * 10.0 / (2 * np.pi)))
+        >>> by_hand = (root + np.euler_gamma / root) * np.sqrt(1.0 / 160.0)
+        >>> rr.expected_peak("u", 20.0).round(6), round(float(by_hand), 6)
+        (array([0.225325]), 0.225325)
         """
         factor = self.peak_factor(name, duration, method)
         rms = self._get(self.rms, name)
@@ -247,6 +274,21 @@ class RandomResponse:
         Returns
         -------
         ndarray (k,)
+            ``|H_y(2 pi i f)|^2 G(f)``, in the output's unit squared per Hz.
+
+        Raises
+        ------
+        ValueError
+            If `f_hz` is not 1-D and ``>= 0``, or `output` is not a known output.
+
+        Examples
+        --------
+        At f = 0 the displacement's PSD is ``G0 / k^2``:
+
+        >>> import specdyn as sd
+        >>> rr = sd.random_response(sd.System(1.0, 0.4, 100.0), sd.PSD.white(1.0), load=[1.0])
+        >>> rr.psd([0.0], ("u", 0)).round(12)
+        array([0.0001])
         """
         return self.cross_psd(f_hz, output, output).real
 
@@ -264,6 +306,23 @@ class RandomResponse:
         Returns
         -------
         ndarray of complex (k,)
+            The cross-PSD at `f_hz`.
+
+        Raises
+        ------
+        ValueError
+            If `f_hz` is not 1-D and ``>= 0``, or an output is not a known output.
+
+        Examples
+        --------
+        Velocity and displacement of one dof: ``conj(H) (i w H) G0 = i w |H|^2 G0``.
+
+        >>> import numpy as np, specdyn as sd
+        >>> rr = sd.random_response(sd.System(1.0, 0.4, 100.0), sd.PSD.white(1.0), load=[1.0])
+        >>> w = 2 * np.pi
+        >>> G_uv = rr.cross_psd([1.0], ("u", 0), ("v", 0))[0]
+        >>> round(float(G_uv.imag), 12), round(float(w / abs(100.0 - w**2 + 0.4j * w) ** 2), 12)
+        (0.001712422914, 0.001712422914)
         """
         problem = self.problem
         f = check.as_finite_array(f_hz, "f_hz")
@@ -286,6 +345,18 @@ class RandomResponse:
         -------
         ndarray (k, k)
             inf on the diagonal where the variance is infinite.
+
+        Raises
+        ------
+        ValueError
+            If `outputs` does not have 3 n_dof columns.
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> rr = sd.random_response(sd.System(1.0, 0.4, 100.0), sd.PSD.white(1.0), load=[1.0])
+        >>> rr.covariance_of([[1.0, 0.0, 0.0]]).round(12)  # u: G0 / (4 k c)
+        array([[0.00625]])
         """
         E = self.problem.rows_of(outputs, "outputs")[:, : 3 * self.problem.n]
         return quadratic(self.info["z_covariance"], E)
@@ -306,6 +377,7 @@ class RandomResponse:
         Returns
         -------
         TransientVariance
+            Mean, variance and RMS of each output at `t`, and the state covariance.
 
         Raises
         ------
@@ -317,6 +389,17 @@ class RandomResponse:
         ----------
         C. F. Van Loan, "Computing integrals involving the matrix exponential", IEEE
         Trans. Autom. Control 23 (1978) 395-404.
+
+        Examples
+        --------
+        From rest the variance grows from 0 to the stationary one:
+
+        >>> import specdyn as sd
+        >>> rr = sd.random_response(sd.System(1.0, 0.4, 100.0), sd.PSD.white(1.0), load=[1.0])
+        >>> rr.transient([0.0, 1.0, 50.0]).variance["u"].round(8)
+        array([[0.        ],
+               [0.00198314],
+               [0.00625   ]])
         """
         problem = self.problem
         if self.method != "lyapunov":

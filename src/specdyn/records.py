@@ -33,7 +33,20 @@ _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
 class RecordError(ValueError):
-    """A record file that cannot be read, named in the message."""
+    """A record file that cannot be read, named in the message.
+
+    A `ValueError`, so ``except ValueError`` catches it too.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "missing.AT2"
+    >>> try:
+    ...     read_record(path)
+    ... except RecordError as error:
+    ...     print("cannot read", path.name)
+    cannot read missing.AT2
+    """
 
 
 def read_at2(path: str | Path, length: str = "m") -> tuple[np.ndarray, np.ndarray, str]:
@@ -187,6 +200,17 @@ class Record:
         What said so: ``"AT2 line 3"``, ``"header"``, ``"given"`` or ``"assumed"``.
     title : str
         The AT2 event-and-station line, or the CSV column read.
+
+    Examples
+    --------
+    Made by `read_record`:
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "rec.csv"
+    >>> _ = path.write_text("t [s],accel [cm/s^2]" + chr(10) + "0,10" + chr(10) + "0.01,-20")
+    >>> record = read_record(path)
+    >>> record.ag.tolist(), record.unit, record.read_as, record.source, record.title
+    ([0.1, -0.2], 'm/s^2', 'cm/s^2', 'header', 'accel')
     """
 
     t: np.ndarray
@@ -197,7 +221,21 @@ class Record:
     title: str
 
     def describe(self) -> str:
-        """One line: the unit read, what said so, and the unit of `ag`."""
+        """One line: the unit read, what said so, and the unit of `ag`.
+
+        Returns
+        -------
+        str
+            A sentence for a log or a report.
+
+        Examples
+        --------
+        >>> import pathlib, tempfile
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "rec.csv"
+        >>> _ = path.write_text("t,ag" + chr(10) + "0,0.1" + chr(10) + "0.01,0.2")
+        >>> read_record(path, unit="g").describe()
+        'values in g (as given), converted to m/s^2 (g = 9.80665 m/s^2)'
+        """
         said = {
             "AT2 line 3": "its AT2 header",
             "header": "its column header",

@@ -1,4 +1,6 @@
-"""The text report of a model (`System.summary`): its modes, damping and memory terms."""
+"""The text reports of a model: its modes, damping and memory terms (`System.summary`,
+`frame_summary`), and advice on the time step and period of a record for it (`specdyn
+info`)."""
 
 from __future__ import annotations
 
@@ -37,4 +39,147 @@ def summary(system: Any) -> str:
     elif not modes.classical:
         lines.append("state-space eigenvalues (non-classical damping):")
         lines += [f"  {value:.6g}" for value in system.state_eigenvalues if value.imag >= 0]
+    return "\n".join(lines)
+
+
+#: At most this many natural frequencies of a frame are listed and used for defaults (a
+#: frame has infinitely many: its discrete dof count of them, up to this, stand for a
+#: discrete model's all).
+FRAME_MODES_SHOWN = 12
+
+
+def frame_frequencies(frame: Any) -> Any:
+    """The lowest natural frequencies (rad/s) of `frame` that reports and defaults use: as
+    many as it has free dofs, at most `FRAME_MODES_SHOWN`; None for a damped frame or one
+    with throw-off members (which have no real natural frequencies)."""
+    from specdyn.frame_modes import is_undamped
+
+    if not is_undamped(frame) or frame.n_dof == 0:
+        return None
+    return frame.natural_frequencies(min(frame.n_dof, FRAME_MODES_SHOWN))
+
+
+def elastic_frequencies(system: Any) -> Any:
+    """The elastic (nonzero) natural frequencies (rad/s) of a `System`, or of a `Frame` its
+    `frame_frequencies`; None where there are none to give (a damped frame)."""
+    # a System has its modes; a Frame (whose module needs this one) has none of that kind
+    omega = system.modes.omega if hasattr(system, "modes") else frame_frequencies(system)
+    return None if omega is None else omega[omega > 0]
+
+
+def frame_summary(frame: Any) -> str:
+    """A text report of a `Frame`: its nodes, members and free dofs, and its lowest natural
+    frequencies (by the Wittrick-Williams count; or why it has none)."""
+    kinds: dict[str, int] = {}
+    for member in frame._members:
+        name = {"TimoshenkoBeam": "Timoshenko beam"}.get(
+            type(member.element).__name__, type(member.element).__name__.lower()
+        )
+        kinds[name] = kinds.get(name, 0) + 1
+    members = ", ".join(f"{n} {kind}(s)" for kind, n in sorted(kinds.items())) or "no members"
+    lumped = sum(len(v) for v in frame._lumped.values())
+    lines = [
+        f"frame: {len(frame._nodes)} nodes, {members}, {len(frame._throw)} throw-off "
+        f"member(s), {lumped} lumped mass/spring/dashpot entries; {frame.n_dof} free dof",
+        "the members' exact dynamic stiffness: every natural frequency of the frame counts "
+        "(not only as many as dofs)",
+    ]
+    omega = frame_frequencies(frame)
+    if omega is None:
+        lines.append(
+            "damped (Kelvin-Voigt members, dashpots or throw-off members): no real natural "
+            "frequencies"
+        )
+        return "\n".join(lines)
+    lines.append(f"the lowest {omega.size} natural frequencies:")
+    lines.append("mode  omega [rad/s]   f [Hz]")
+    lines += [f"{k + 1:4d}  {w:<14.6g}  {w / (2 * np.pi):.6g}" for k, w in enumerate(omega)]
+    return "\n".join(lines)
+
+
+def frame_advice(frame: Any, t: Any) -> str:
+    """`advice` for a `Frame`: the record's step against the Nyquist frequency, and how many
+    of the frame's natural frequencies lie below it (the Wittrick-Williams count)."""
+    from specdyn.frame_modes import is_undamped
+
+    t = np.asarray(t, dtype=float)
+    dt = (t[-1] - t[0]) / (t.size - 1)
+    nyquist = np.pi / dt
+    lines = [
+        f"record: {t.size} samples, dt = {dt:.6g} s, period T = N dt = {t.size * dt:.6g} s",
+        f"Nyquist frequency pi/dt = {nyquist:.6g} rad/s",
+    ]
+    if is_undamped(frame):
+        below = int(frame.count([nyquist])[0])
+        lines.append(
+            f"{below} natural frequencies of the frame lie below it (the count of the "
+            "frame's exact dynamic stiffness; the response's error estimate says how much "
+            "the modes above it carry)"
+        )
+    return "\n".join(lines)
+
+
+def advice(system: Any, t: Any) -> str:
+    """Advice on the time step and the period of a record for `system` (`specdyn info`):
+    the step against the highest natural frequency and the Nyquist frequency, the decay of
+    the slowest elastic mode over the SAM's period ``T = N dt``, and the rigid-body modes.
+
+    Parameters
+    ----------
+    system : System
+        The model's system.
+    t : array_like (n_t,)
+        The record's equally spaced times (at least two).
+
+    Returns
+    -------
+    str
+        Two to four lines of text.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import specdyn as sd
+    >>> system = sd.System([[1.0]], [[0.2]], [[1.0]])
+    >>> print(advice(system, np.linspace(0.0, 9.9, 100)).splitlines()[0])
+    record: 100 samples, dt = 0.1 s, period T = N dt = 10 s
+    """
+    if not hasattr(system, "modes"):  # a Frame
+        return frame_advice(system, t)
+    t = np.asarray(t, dtype=float)
+    modes = system.modes
+    dt = (t[-1] - t[0]) / (t.size - 1)
+    period = t.size * dt
+    nyquist = np.pi / dt
+    lines = [f"record: {t.size} samples, dt = {dt:.6g} s, period T = N dt = {period:.6g} s"]
+    highest = modes.omega.max()
+    ratio = highest / nyquist
+    verdict = (
+        "fine: at least 10 samples per period of the highest mode"
+        if highest * dt <= 2 * np.pi / 10
+        else "coarse: fewer than 10 samples per period of the highest mode, so peaks between "
+        "samples are missed and the reading of the force between samples (interpolation) "
+        "matters; a smaller dt resolves it"
+        if ratio < 1
+        else "too coarse: the highest mode is above the Nyquist frequency"
+    )
+    lines.append(
+        f"Nyquist frequency pi/dt = {nyquist:.6g} rad/s; highest natural frequency "
+        f"{highest:.6g} rad/s ({ratio:.3g} of Nyquist): {verdict}"
+    )
+    elastic = modes.omega > 0
+    if elastic.any():
+        k = int(np.argmin(np.where(elastic, modes.omega, np.inf)))
+        decay = np.exp(-np.nan_to_num(modes.zeta[k]) * modes.omega[k] * period)
+        lines.append(
+            f"slowest elastic mode {k + 1} ({modes.omega[k]:.6g} rad/s, zeta {modes.zeta[k]:.3g}) "
+            f"decays to {decay:.3g} of its amplitude over T (the SAM is exact whether or not "
+            "it decays; with interpolation 'trig', a record that ends far from its start "
+            "rings at the period's end: use pad)"
+        )
+    if system.n_rigid_modes:
+        lines.append(
+            f"{system.n_rigid_modes} rigid-body mode(s): a mean force makes them "
+            "drift like t^2 (solved exactly)"
+        )
     return "\n".join(lines)

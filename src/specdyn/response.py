@@ -87,11 +87,30 @@ class Response:
 
     @property
     def n_dof(self) -> int:
+        """The number of dofs (rows) the response holds.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> system = sd.shear_building([1.0, 1.0], [100.0, 100.0])
+        >>> sd.solve(system, np.linspace(0.0, 1.0, 11), np.zeros((2, 11))).n_dof
+        2
+        """
         return self.u.shape[-2]
 
     @property
     def batch(self) -> int | None:
-        """The number of load cases of a batch response, None for one case."""
+        """The number of load cases of a batch response, None for one case.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> system, t = sd.System(1.0, 0.1, 100.0), np.linspace(0.0, 1.0, 11)
+        >>> sd.solve(system, t, np.zeros((3, 1, 11))).batch  # 3 cases of 1 dof
+        3
+        >>> sd.solve(system, t, np.zeros(11)).batch is None
+        True
+        """
         return self.u.shape[0] if self.u.ndim == 3 else None
 
     def with_info(self, info: dict) -> "Response":
@@ -122,6 +141,21 @@ class Response:
         ----------
         dofs : sequence of int or None
             0-based dofs (None: the response unchanged).
+
+        Returns
+        -------
+        Response
+            The rows `dofs` (``info["dofs"]`` says which); it cannot be continued between
+            samples (its `peaks` need ``samples_only=True``).
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> system = sd.shear_building([1.0, 1.0], [100.0, 100.0])
+        >>> res = sd.solve(system, np.linspace(0.0, 1.0, 11), np.ones((2, 11)))
+        >>> roof = res.select([1])
+        >>> roof.u.shape, roof.info["dofs"].tolist()
+        ((1, 11), [1])
         """
         if dofs is None:
             return self
@@ -145,6 +179,20 @@ class Response:
         ----------
         cases : list of Response
             Responses on the same times.
+
+        Returns
+        -------
+        Response
+            Arrays (len(cases), n_dof, n_t); ``info["batch"]`` the number of cases.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> system, t = sd.System(1.0, 0.1, 100.0), np.linspace(0.0, 1.0, 11)
+        >>> cases = [sd.solve(system, t, np.full(11, f)) for f in (1.0, 2.0)]
+        >>> both = sd.Response.stack(cases)
+        >>> both.batch, both.u.shape
+        (2, (2, 1, 11))
         """
         first = cases[0]
         return cls(
@@ -174,6 +222,21 @@ class Response:
         Returns
         -------
         matplotlib.figure.Figure
+            The figure drawn on.
+
+        Raises
+        ------
+        ValueError
+            For a batch response (plot one of its cases).
+
+        Examples
+        --------
+        >>> import matplotlib.pyplot as plt, numpy as np, specdyn as sd
+        >>> res = sd.solve(sd.System(1.0, 0.1, 100.0), np.linspace(0.0, 1.0, 101), np.ones(101))
+        >>> fig = res.plot("u")
+        >>> fig.axes[0].get_ylabel()
+        'displacement [m]'
+        >>> plt.close(fig)
         """
         from specdyn.plotting import plot_response
 
@@ -189,6 +252,24 @@ class Response:
         ----------
         index : int
             The case, 0-based.
+
+        Returns
+        -------
+        Response
+            Its arrays (n_dof, n_t).
+
+        Raises
+        ------
+        ValueError
+            If this response is not a batch.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> system, t = sd.System(1.0, 0.1, 100.0), np.linspace(0.0, 1.0, 11)
+        >>> batch = sd.solve(system, t, np.zeros((3, 1, 11)))
+        >>> batch.case(2).u.shape
+        (1, 11)
         """
         if self.batch is None:
             raise ValueError("this response is not a batch")
@@ -250,6 +331,21 @@ class Response:
         -------
         ndarray (n_dof,)
             (batch, n_dof) for a batch.
+
+        Raises
+        ------
+        ValueError
+            As for `peaks`.
+
+        Examples
+        --------
+        Free vibration ``u = sin t``: the peak at t = pi/2, between two samples.
+
+        >>> import numpy as np, specdyn as sd
+        >>> t = np.arange(7) * 0.5
+        >>> res = sd.solve(sd.System(1.0, 0.0, 1.0), t, np.zeros(7), v0=[1.0])
+        >>> round(float(res.peak_times("u")[0]), 6), float(res.peak_times("u", samples_only=True)[0])
+        (1.570796, 1.5)
         """
         return self._peaks_and_times(quantity, samples_only)[1]
 
@@ -260,6 +356,25 @@ class Response:
         ----------
         quantity : str
             As for `peaks`.
+
+        Returns
+        -------
+        ndarray (n_dof, n_t)
+            (batch, n_dof, n_t) for a batch.
+
+        Raises
+        ------
+        ValueError
+            For an unknown `quantity`, or ``"a_abs"`` without a ground motion.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> system, t = sd.System(1.0, 0.1, 100.0), np.linspace(0.0, 1.0, 11)
+        >>> ag = np.ones(11)
+        >>> res = sd.solve(system, t, -ag).with_ground(ag)
+        >>> bool(np.allclose(res.history("a_abs"), res.a + ag))
+        True
         """
         from specdyn.response_peaks import history
 
@@ -276,11 +391,27 @@ class Response:
         direction : array_like (n_dof,), optional
             The influence vector r (ones by default).
 
+        Returns
+        -------
+        Response
+            The same arrays; ``"a_abs"`` is then one of its quantities (`peaks`,
+            `history`).
+
         Raises
         ------
         ValueError
             If `ag` has the wrong shape, or the response was solved for a force that is not
             ``-M r ag`` (checked at the samples).
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> system = sd.shear_building([1.0, 1.0], [100.0, 100.0])
+        >>> t = np.linspace(0.0, 1.0, 101)
+        >>> ag = np.sin(2 * np.pi * t)
+        >>> res = sd.solve(system, t, -system.M @ np.ones((2, 1)) * ag).with_ground(ag)
+        >>> res.peaks("a_abs").shape
+        (2,)
         """
         from specdyn.response_peaks import with_ground
 
@@ -298,6 +429,25 @@ class Response:
         Returns
         -------
         ndarray (n_free, n_t)
+            The total motion, rows in the order of ``info["free_dofs"]``.
+
+        Raises
+        ------
+        ValueError
+            If the response is not one of multi-support excitation, or `quantity` is
+            unknown.
+
+        Examples
+        --------
+        A support (dof 0) accelerating at 1 m/s^2: the free mass follows it (``t^2 / 2``)
+        and oscillates about it.
+
+        >>> import numpy as np, specdyn as sd
+        >>> system = sd.System(np.eye(2), np.zeros((2, 2)), [[100.0, -100.0], [-100.0, 100.0]])
+        >>> t = np.linspace(0.0, 1.0, 101)
+        >>> res = sd.supports.solve_supports(system, t, {0: np.ones(t.size)})
+        >>> round(float(res.total("u")[0, -1]), 9), round(float(0.5 - (1 - np.cos(10.0)) / 100), 9)
+        (0.481609285, 0.481609285)
         """
         return np.asarray(getattr(self, self._support_quantity(quantity))) + self.quasi_static(
             quantity
@@ -315,6 +465,21 @@ class Response:
         Returns
         -------
         ndarray (n_free, n_t)
+            The quasi-static part, rows in the order of ``info["free_dofs"]``.
+
+        Raises
+        ------
+        ValueError
+            As for `total`.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> system = sd.System(np.eye(2), np.zeros((2, 2)), [[100.0, -100.0], [-100.0, 100.0]])
+        >>> t = np.linspace(0.0, 1.0, 101)
+        >>> res = sd.supports.solve_supports(system, t, {0: np.ones(t.size)})
+        >>> round(float(res.quasi_static("u")[0, -1]), 12)  # R d_s = 1 * t^2 / 2
+        0.5
         """
         quantity = self._support_quantity(quantity)
         return self.info["influence"] @ self.info["support_motion"][quantity]

@@ -32,14 +32,14 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
-import scipy.fft
-import scipy.linalg
 from numpy.typing import NDArray
 
 from specdyn import peak_forms
-from specdyn._exact import expm_stack, foh_coefficients, group_steps, propagate_piecewise_linear
 from specdyn._validation import as_finite_array, check_choice, influence_vector
-from specdyn.loads import PiecewiseLinear, held_piecewise_linear
+from specdyn.between_readings import NEAR_BIN as NEAR_BIN  # re-exported
+from specdyn.between_readings import propagate as propagate  # re-exported
+from specdyn.between_readings import reading_of
+from specdyn.loads import PiecewiseLinear
 from specdyn.peak_forms import output_matrices, support_matrices, unavailable
 
 #: Pieces of a step have |lambda|_max h at most this (two pieces: less than pi / 2, so that
@@ -50,9 +50,6 @@ MAX_PHASE_STEP = 0.5
 MARGIN = 0.1
 #: Golden-section steps: the bracket shrinks to 0.618^GOLDEN_STEPS (4e-9) of two pieces.
 GOLDEN_STEPS = 40
-#: A trigonometric bin within this fraction of the bin spacing 2 pi / T of an eigenvalue of
-#: A (and the mean, bin 0) is integrated through the augmented state, not by 1/(i w - A).
-NEAR_BIN = 0.05
 #: After this many golden-section steps, candidates more than PRUNE_MARGIN below the best
 #: of their row are dropped.
 PRUNE_AFTER = 16
@@ -191,7 +188,29 @@ def attach(
     initial=None,
     solve=None,
 ):
-    """`response` continued between samples: its `BetweenSamples` (or why it cannot be).
+    """`response` continued between samples: its `BetweenSamples` (or why it cannot be);
+    see `between_samples`."""
+    between = between_samples(
+        response, response.info, system, load, method, options, all_dofs, force, initial, solve
+    )
+    return response if between is response.between else response.with_between(between)
+
+
+def between_samples(
+    response,
+    info,
+    system,
+    load,
+    method: str,
+    options: dict,
+    all_dofs: bool,
+    force=None,
+    initial=None,
+    solve=None,
+):
+    """What continues `response` between its samples (a `BetweenSamples`, a
+    `RefinedBetween`, or a sentence saying why it cannot be), its `info` (the reading, the
+    rows) given apart (the response may not carry it yet).
 
     The load is kept as cheaply as its result allows, never as the caller's memory: a
     `PiecewiseLinear` as is (private, read-only); samples converted from the caller's
@@ -203,23 +222,25 @@ def attach(
     (`specdyn.refined_peaks`).
     """
     if method in SAMPLED_METHODS:
-        return response
+        return response.between
     refinable = (
         method in EXACT_METHODS
         and solve is not None
         and initial is not None
-        and response.info.get("interpolation") in ("foh", "zoh", "exact")
+        and info.get("interpolation") in ("foh", "zoh", "exact")
     )
     if refinable and ((system.memory and not system.rational) or not all_dofs):
         # no finite state, or not every dof's: solved again on a finer grid when asked
-        rows = None if all_dofs else np.array(response.info["dofs"])
-        refined = _refined(response, system, load, method, options, initial, solve, rows)
-        return response.with_between(refined)
+        rows = None if all_dofs else np.array(info["dofs"])
+        interpolation = info["interpolation"]
+        return _refined(
+            response, system, load, method, options, initial, solve, rows, interpolation
+        )
     reason = unavailable(system, method, all_dofs)
     if reason is not None:
-        return response.with_between(reason)
+        return reason
     interpolation = (
-        response.info.get("interpolation")
+        info.get("interpolation")
         or options.get("interpolation")
         or ("exact" if isinstance(load, PiecewiseLinear) else "foh")
     )
@@ -248,10 +269,10 @@ def attach(
         options.get("pad", 0),
         bool(options.get("jump_average", False)),
     )
-    return response.with_between(between)
+    return between
 
 
-def _refined(response, system, load, method, options, initial, solve, rows=None):
+def _refined(response, system, load, method, options, initial, solve, rows, interpolation):
     """The `RefinedBetween` of a response without a finite state (private copies)."""
     from specdyn.refined_peaks import RefinedBetween
 
@@ -265,8 +286,7 @@ def _refined(response, system, load, method, options, initial, solve, rows=None)
         x.setflags(write=False)
     others = {k: v for k, v in options.items() if k != "interpolation"}
     return RefinedBetween(
-        system, response.t, kept, response.info["interpolation"], u0, v0, others, method, solve,
-        rows,
+        system, response.t, kept, interpolation, u0, v0, others, method, solve, rows
     )
 
 
@@ -387,7 +407,7 @@ def continuous_peaks(
     """
     E, D = _in_state(between, E, D)
     x = between.state(u, v)
-    reading = _reading(between, x)
+    reading = reading_of(between, x)
     x = reading.sample_states
     t = between.t
     steps = t.size - 1
@@ -485,223 +505,3 @@ def _golden(reading, E, D, row, step, low, high):
     pick = ends.argmax(axis=0)
     columns = np.arange(step.size)
     return ends[pick, columns], at[pick, columns], row, step
-
-
-def _reading(between: BetweenSamples, x):
-    A, B = between.first_order()
-    if between.interpolation == "trig":
-        return _TrigReading(A, B, between, x)
-    return _HoldReading(A, B, between, x)
-
-
-def _largest_rate(A) -> float:
-    return float(np.abs(np.linalg.eigvals(A)).max(initial=0.0))
-
-
-class _HoldReading:
-    """The response between samples for a force linear between breakpoints."""
-
-    def __init__(self, A, B, between: BetweenSamples, x) -> None:
-        self.A, self.B = A, B
-        t = between.t
-        load = between.load if isinstance(between.load, PiecewiseLinear) else None
-        if load is None:
-            load = PiecewiseLinear(t, between.held())
-        force, _ = held_piecewise_linear(load, t, between.interpolation)
-        self.force_samples = force.at(t)
-        self.phase_rate = _largest_rate(A)
-        dt = t[1] - t[0]
-        inside = force.breakpoints[(force.breakpoints > t[0]) & (force.breakpoints < t[-1])]
-        offsets = inside - t[0]
-        owner = np.minimum((offsets // dt).astype(int), t.size - 2)
-        off = inside - t[owner]
-        # breakpoints at (or within round-off of) a sample are that sample
-        keep = (off > 1e-12 * dt) & (off < (1 - 1e-12) * dt)
-        owner, off = owner[keep], off[keep]
-        # grid points as (step, offset), sorted: the samples (offset 0) and the breakpoints
-        step = np.concatenate([np.arange(t.size), owner])
-        offset = np.concatenate([np.zeros(t.size), off])
-        order = np.lexsort((offset, step))
-        self.step, self.offset = step[order], offset[order]
-        self.key = self.step + self.offset / dt
-        self.dt = dt
-        times = t[self.step] + self.offset
-        self.start = force.at(times)
-        end = force.left(np.append(times[1:], times[-1]))
-        length = np.append(np.diff(self.key) * dt, 1.0)
-        self.slope = (end - self.start) / length
-        self.slope[:, -1] = 0.0
-        if x.shape[0] < A.shape[0]:
-            x = _with_internal_variables(between, A, B, x, force)
-        states = np.zeros((x.shape[0], times.size))
-        is_sample = self.offset == 0
-        states[:, is_sample] = x
-        self.sample_states = x
-        # the breakpoints' states, the k-th of every step at once, from the point before
-        rank = np.arange(times.size) - np.searchsorted(self.step, self.step, side="left")
-        for k in range(1, int(rank.max(initial=0)) + 1):
-            at = np.flatnonzero(rank == k)
-            before = at - 1
-            states[:, at] = self._propagate(
-                states[:, before], before, self.offset[at] - self.offset[before]
-            )
-        self.states = states
-
-    def _propagate(self, x0, point, sigma):
-        """The states sigma after the grid points `point`, from their states x0."""
-        return propagate(self.A, self.B, x0, self.start[:, point], self.slope[:, point], sigma)
-
-    def at(self, step, s, same: bool = False):
-        """The state (2n, q) and the force (n, q) at s into the steps `step` (the left
-        limit at s = dt)."""
-        key = step + s / self.dt
-        point = np.searchsorted(self.key, key, side="left") - 1
-        point = np.maximum(point, np.searchsorted(self.key, step, side="left"))
-        sigma = s - self.offset[point]
-        state = self._propagate(self.states[:, point], point, sigma)
-        return state, self.start[:, point] + self.slope[:, point] * sigma
-
-
-def _with_internal_variables(between: BetweenSamples, A, B, x, force):
-    """[u; v] at the samples completed with the internal variables of the memory terms,
-    propagated exactly under the held force `force` from the relaxed initial state."""
-    n = between.system.n_dof
-    x0 = between.system.initial_state(x[:n, 0], x[n : 2 * n, 0])
-    full = propagate_piecewise_linear(
-        np.asarray(A)[np.newaxis],
-        np.asarray(B)[np.newaxis],
-        x0[np.newaxis],
-        between.t,
-        lambda s: force.left(s)[np.newaxis],
-        lambda s: force.at(s)[np.newaxis],
-        force.breakpoints,
-    )[0]
-    return np.vstack([x, full[x.shape[0] :]])
-
-
-def propagate(A, B, x0, f0, slope, sigma):
-    """Exact states sigma (q,) after states x0 (2n, q) under forces f0 + slope s."""
-    lengths, group = group_steps(np.asarray(sigma, dtype=float))
-    phi, gamma0, gamma1 = foh_coefficients(A, B, lengths, expm=expm_stack)
-    ramp = slope * sigma
-    if lengths.size <= 64:
-        out = np.empty_like(x0)
-        for k in range(lengths.size):
-            cols = np.flatnonzero(group == k)
-            out[:, cols] = (
-                phi[k] @ x0[:, cols] + gamma0[k] @ f0[:, cols] + gamma1[k] @ ramp[:, cols]
-            )
-        return out
-    return (
-        np.einsum("qij,jq->iq", phi[group], x0)
-        + np.einsum("qij,jq->iq", gamma0[group], f0)
-        + np.einsum("qij,jq->iq", gamma1[group], ramp)
-    )
-
-
-class _TrigReading:
-    """The response between samples for the samples' trigonometric interpolant."""
-
-    def __init__(self, A, B, between: BetweenSamples, x) -> None:
-        from specdyn.loads import padded_samples
-
-        self.A, self.B = A, B
-        t = between.t
-        f = between.samples()
-        self.force_samples = f
-        if between.pad:
-            f = padded_samples(f, between.pad)
-        n, N = f.shape
-        self.N, self.dt, self.t0 = N, t[1] - t[0], t[0]
-        spacing = 2 * np.pi / (N * self.dt)
-        self.omega = spacing * np.arange(N // 2 + 1)
-        F = scipy.fft.rfft(f, axis=-1)
-        weight = np.full(self.omega.size, 2.0)
-        weight[0] = 1.0
-        if N % 2 == 0:
-            weight[-1] = 1.0
-        self.F = F
-        self.W = F * weight / N  # f(t) = Re sum_k W_k e^{i w_k (t - t0)}
-        eigenvalues = np.linalg.eigvals(A)
-        self.phase_rate = max(float(np.abs(eigenvalues).max(initial=0.0)), self.omega[-1])
-        distance = np.abs(eigenvalues[:, None] - 1j * self.omega[None, :]).min(axis=0)
-        near = distance < NEAR_BIN * spacing
-        near[0] = True
-        self.near = np.flatnonzero(near)
-        regular = np.flatnonzero(~near)
-        size = A.shape[0]
-        X = np.zeros((size, self.omega.size), dtype=complex)
-        for chunk in np.array_split(regular, max(1, regular.size // 256)):
-            if chunk.size == 0:
-                continue
-            shifted = 1j * self.omega[chunk, None, None] * np.eye(size) - A
-            drive = (B @ self.W[:, chunk]).T[:, :, None]
-            X[:, chunk] = np.linalg.solve(shifted, drive)[:, :, 0].T
-        self.X = X
-        # the near bins' sinusoids xi = [cos, sin] of w_k (t - t0), f_k = P_k xi
-        k = self.near.size
-        drive = np.zeros((n, 2 * k))
-        generator = np.zeros((2 * k, 2 * k))
-        for j, b in enumerate(self.near):
-            drive[:, 2 * j], drive[:, 2 * j + 1] = self.W[:, b].real, -self.W[:, b].imag
-            generator[2 * j, 2 * j + 1], generator[2 * j + 1, 2 * j] = -self.omega[b], self.omega[b]
-        augmented = np.zeros((size + 2 * k, size + 2 * k))
-        augmented[:size, :size] = A
-        augmented[:size, size:] = B @ drive
-        augmented[size:, size:] = generator
-        self.augmented, self.size = augmented, size
-        particular = self._particular_samples(0.0, self.X)[:, : t.size]
-        if x.shape[0] < size:
-            x = self._with_internal_variables(between, x, particular)
-        self.start = x - particular
-        self.sample_states = x
-
-    def _with_internal_variables(self, between: BetweenSamples, x, particular):
-        """[u; v] at the samples completed with the internal variables of the memory terms:
-        the homogeneous part from the relaxed initial state, propagated exactly step by
-        step with the near bins' sinusoids (``[h; xi]' = augmented [h; xi]``)."""
-        n, size = between.system.n_dof, self.size
-        x0 = between.system.initial_state(x[:n, 0], x[n : 2 * n, 0])
-        step = scipy.linalg.expm(self.augmented * self.dt)
-        w = np.concatenate([x0 - particular[:, 0], self._xi(np.array([self.t0]))[:, 0]])
-        homogeneous = np.empty((size, x.shape[1]))
-        for j in range(x.shape[1]):
-            homogeneous[:, j] = w[:size]
-            w = step @ w
-        return np.vstack([x, (particular + homogeneous)[x.shape[0] :]])
-
-    def _particular_samples(self, s, spectrum):
-        """Re sum_k spectrum_k e^{i w_k (t_j + s - t0)} at every sample j of the period."""
-        N = self.N
-        Z = spectrum * np.exp(1j * self.omega * s) * (N / 2.0)
-        Z[:, 0] *= 2.0
-        if N % 2 == 0:
-            Z[:, -1] *= 2.0
-        return scipy.fft.irfft(Z, n=N, axis=-1)
-
-    def _xi(self, times):
-        theta = self.omega[self.near][:, None] * (times - self.t0)[None, :]
-        xi = np.empty((2 * self.near.size, times.size))
-        xi[0::2], xi[1::2] = np.cos(theta), np.sin(theta)
-        return xi
-
-    def at(self, step, s, same: bool = False):
-        """The state (2n, q) and the force (n, q) at s into the steps `step`."""
-        if same:  # one s for every step: the periodic parts by inverse FFTs
-            particular = self._particular_samples(s[0], self.X)[:, step]
-            force = self._particular_samples(s[0], self.W)[:, step]
-            exponential = scipy.linalg.expm(self.augmented * s[0])
-            size = self.size
-            xi = self._xi(self.t0 + step * self.dt)
-            homogeneous = exponential[:size, :size] @ self.start[:, step]
-            homogeneous += exponential[:size, size:] @ xi
-            return particular + homogeneous, force
-        phase = np.exp(1j * np.outer(self.omega, step * self.dt + s))
-        particular = (self.X @ phase).real
-        force = (self.W @ phase).real
-        exponential = expm_stack(self.augmented[np.newaxis] * s[:, None, None])
-        size = self.size
-        xi = self._xi(self.t0 + step * self.dt)
-        homogeneous = np.einsum("qij,jq->iq", exponential[:, :size, :size], self.start[:, step])
-        homogeneous += np.einsum("qij,jq->iq", exponential[:, :size, size:], xi)
-        return particular + homogeneous, force

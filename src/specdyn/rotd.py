@@ -47,6 +47,19 @@ class RotatedSpectrum:
         largest peak.
     interpolation : str
         The reading of the records the spectra are exact for.
+
+    Examples
+    --------
+    Made by `specdyn.response_spectrum` with ``rotd=``. Two equal components: the record
+    at angle theta is ``(cos theta + sin theta) ag``, largest (sqrt 2 times one
+    component's) at 45 degrees.
+
+    >>> import numpy as np, specdyn as sd
+    >>> t = np.arange(0.0, 10.0, 0.01)
+    >>> ag = np.sin(2 * np.pi * t) * np.exp(-0.3 * t)
+    >>> rotated = sd.response_spectrum(t, [ag, ag], [0.5, 1.0, 2.0], rotd=(50, 100))
+    >>> rotated.sd_angles.shape, rotated.rotd100_angle
+    ((180, 3), array([45., 45., 45.]))
     """
 
     periods: NDArray[np.float64]
@@ -80,6 +93,19 @@ class RotatedSpectrum:
         ------
         ValueError
             For a percentile outside 0 to 100.
+
+        Examples
+        --------
+        Two equal components (see the class): RotD100 is sqrt 2 times one component's
+        spectrum, RotD50 the median of ``|cos theta + sin theta|`` over the angles, 1.
+
+        >>> import numpy as np, specdyn as sd
+        >>> t = np.arange(0.0, 10.0, 0.01)
+        >>> ag = np.sin(2 * np.pi * t) * np.exp(-0.3 * t)
+        >>> one = sd.response_spectrum(t, ag, [0.5, 1.0, 2.0])
+        >>> rotated = sd.response_spectrum(t, [ag, ag], [0.5, 1.0, 2.0], rotd=(50, 100))
+        >>> (rotated.rotd(100).psa / one.psa).round(9), (rotated.rotd(50).psa / one.psa).round(9)
+        (array([1.41421356, 1.41421356, 1.41421356]), array([1., 1., 1.]))
         """
         fraction = _percentile(percentile, "percentile")
         sd, sv, sa = (
@@ -95,11 +121,27 @@ class RotatedSpectrum:
         Returns
         -------
         ResponseSpectrum
+            sd, sv, sa the medians of their geometric means; psv = w sd, psa = w^2 sd.
 
         Raises
         ------
         ValueError
             If the angle step does not divide 90 degrees.
+
+        Examples
+        --------
+        Two equal components: the geometric mean at theta is
+        ``sqrt(|cos theta + sin theta| |cos theta - sin theta|)`` times one component's peak.
+
+        >>> import numpy as np, specdyn as sd
+        >>> t = np.arange(0.0, 10.0, 0.01)
+        >>> ag = np.sin(2 * np.pi * t) * np.exp(-0.3 * t)
+        >>> one = sd.response_spectrum(t, ag, [0.5, 1.0, 2.0])
+        >>> rotated = sd.response_spectrum(t, [ag, ag], [0.5, 1.0, 2.0], rotd=50)
+        >>> theta = np.radians(np.arange(90.0))
+        >>> gm = np.sqrt(np.abs(np.cos(theta) ** 2 - np.sin(theta) ** 2))
+        >>> (rotated.gmrotd50().sd / one.sd).round(9), round(float(np.median(gm)), 9)
+        (array([0.84080035, 0.84080035, 0.84080035]), 0.84080035)
         """
         sd, sv, sa = (np.median(self._geometric_means(q), axis=0) for q in QUANTITIES)
         return self._spectrum(sd, sv, sa)
@@ -121,6 +163,17 @@ class RotatedSpectrum:
         ------
         ValueError
             If the angle step does not divide 90 degrees.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> t = np.arange(0.0, 10.0, 0.01)
+        >>> ag_x = np.sin(2 * np.pi * t) * np.exp(-0.3 * t)
+        >>> ag_y = np.cos(3 * np.pi * t) * np.exp(-0.5 * t)
+        >>> rotated = sd.response_spectrum(t, [ag_x, ag_y], [0.5, 1.0, 2.0], rotd=50)
+        >>> spectrum, angle = rotated.gmroti50()
+        >>> spectrum.psa.shape, bool(0.0 <= angle < 90.0)
+        ((3,), True)
         """
         means = {q: self._geometric_means(q) for q in QUANTITIES}
         ratio = means["sd"] / np.median(means["sd"], axis=0)
@@ -143,6 +196,18 @@ class RotatedSpectrum:
         Returns
         -------
         matplotlib.figure.Figure
+            The figure drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib.pyplot as plt, numpy as np, specdyn as sd
+        >>> t = np.arange(0.0, 10.0, 0.01)
+        >>> ag = np.sin(2 * np.pi * t) * np.exp(-0.3 * t)
+        >>> rotated = sd.response_spectrum(t, [ag, 0.5 * ag], [0.5, 1.0, 2.0], rotd=(50, 100))
+        >>> fig = rotated.plot("psa")
+        >>> [line.get_label() for line in fig.axes[0].lines]
+        ['RotD50, zeta = 0.05', 'RotD100, zeta = 0.05']
+        >>> plt.close(fig)
         """
         from specdyn.plotting import _pyplot
 

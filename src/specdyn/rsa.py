@@ -144,6 +144,8 @@ def response_spectrum_analysis(
     Returns
     -------
     ResponseSpectrumAnalysis
+        The modes' periods, ratios, participation and Sa, each quantity per mode and
+        combined.
 
     Raises
     ------

@@ -16,7 +16,7 @@ from specdyn.loads import as_load
 from specdyn.methods import METHODS as METHODS  # re-exported: specdyn.solve.METHODS
 from specdyn.methods import Method, Problem, method_named
 from specdyn.response import Response
-from specdyn.response_peaks import attach
+from specdyn.response_peaks import between_samples
 from specdyn.system import System
 
 
@@ -148,20 +148,23 @@ def solve(
         "dofs": np.arange(system.n_dof) if rows is None else rows,
         "batch": response.batch,
     }
-    # what `Response.peaks` needs to continue the response between its samples
-    return _standardised(
-        attach(
-            response.with_info(common),
-            system,
-            load,
-            method,
-            options,
-            rows is None,
-            force,
-            initial=(initial_u, initial_v),
-            solve=solve,
-        )
+    info = standard_info(
+        {**common, **{key: value for key, value in response.info.items() if key not in common}}
     )
+    # what `Response.peaks` needs to continue the response between its samples
+    between = between_samples(
+        response,
+        info,
+        system,
+        load,
+        method,
+        options,
+        rows is None,
+        force,
+        initial=(initial_u, initial_v),
+        solve=solve,
+    )
+    return Response(response.t, response.u, response.v, response.a, response.method, info, between)
 
 
 def _standardised(response: Response) -> Response:

@@ -26,6 +26,17 @@ class ResponseSpectrum:
         Pseudo-velocity w sd and pseudo-acceleration w^2 sd (w = 2 pi / period).
     interpolation : str
         The reading of the record the spectrum is exact for.
+
+    Examples
+    --------
+    Made by `specdyn.response_spectrum`. A very stiff oscillator moves with the ground: its
+    peak absolute acceleration is the record's peak (here 1 m/s^2).
+
+    >>> import numpy as np, specdyn as sd
+    >>> t = np.arange(0.0, 4.0, 0.01)
+    >>> spectrum = sd.response_spectrum(t, np.sin(2 * np.pi * t), [0.001, 0.5, 1.0])
+    >>> spectrum.sa.shape, round(float(spectrum.sa[0]), 3)
+    ((3,), 1.0)
     """
 
     periods: NDArray[np.float64]
@@ -50,6 +61,17 @@ class ResponseSpectrum:
         Returns
         -------
         matplotlib.figure.Figure
+            The figure drawn on.
+
+        Examples
+        --------
+        >>> import matplotlib.pyplot as plt, numpy as np, specdyn as sd
+        >>> t = np.arange(0.0, 4.0, 0.01)
+        >>> spectrum = sd.response_spectrum(t, np.sin(2 * np.pi * t), [0.5, 1.0], [0.02, 0.05])
+        >>> fig = spectrum.plot("sd")
+        >>> fig.axes[0].get_ylabel(), [line.get_label() for line in fig.axes[0].lines]
+        ('SD', ['zeta = 0.02', 'zeta = 0.05'])
+        >>> plt.close(fig)
         """
         from specdyn.plotting import _pyplot
 

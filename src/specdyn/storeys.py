@@ -92,6 +92,30 @@ class StoreyResponse:
         ----------
         quantity : str
             ``"drift"``, ``"drift_ratio"``, ``"shear"``, ``"overturning"`` or ``"a_abs"``.
+
+        Returns
+        -------
+        ndarray (n, n_t)
+            One row per storey, bottom to top.
+
+        Raises
+        ------
+        ValueError
+            For an unknown quantity.
+
+        Examples
+        --------
+        The base shear balances the floors' inertia forces, ``V_1 = -sum m_i a_abs,i``:
+
+        >>> import numpy as np, specdyn as sd
+        >>> building = sd.System.shear_building([1.0, 1.0], [200.0, 100.0], damping=0.05)
+        >>> t = 0.01 * np.arange(400)
+        >>> ag = np.sin(5.0 * t)
+        >>> res = sd.solve(building, t, -building.M @ np.ones((2, 1)) * ag, method="modal")
+        >>> storeys = sd.storey_response(res, [3.0, 3.0], ag)
+        >>> inertia = building.M @ storeys.history("a_abs")
+        >>> bool(np.allclose(storeys.history("shear")[0], -inertia.sum(axis=0)))
+        True
         """
         check.check_choice(quantity, "quantity", STOREY_QUANTITIES)
         return getattr(self, quantity)
@@ -109,12 +133,27 @@ class StoreyResponse:
         Returns
         -------
         ndarray (n,)
+            The peak of each storey, bottom to top.
 
         Raises
         ------
         ValueError
             For an unknown quantity, or a response that cannot be continued between
             samples (see `Response.peaks`) unless `samples_only`.
+
+        Examples
+        --------
+        The peaks between samples are at least the samples' largest values:
+
+        >>> import numpy as np, specdyn as sd
+        >>> building = sd.System.shear_building([1.0, 1.0], [200.0, 100.0], damping=0.05)
+        >>> t = 0.01 * np.arange(400)
+        >>> ag = np.sin(5.0 * t)
+        >>> res = sd.solve(building, t, -building.M @ np.ones((2, 1)) * ag, method="modal")
+        >>> storeys = sd.storey_response(res, [3.0, 3.0], ag)
+        >>> peaks = storeys.peaks("drift")
+        >>> peaks.shape, bool(np.all(peaks >= storeys.peaks("drift", samples_only=True)))
+        ((2,), True)
         """
         return self._peaks_and_times(quantity, samples_only)[0]
 
@@ -131,6 +170,25 @@ class StoreyResponse:
         Returns
         -------
         ndarray (n,)
+            Times (s) of the peaks, one per storey.
+
+        Raises
+        ------
+        ValueError
+            As for `peaks`.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> building = sd.System.shear_building([1.0, 1.0], [200.0, 100.0], damping=0.05)
+        >>> t = 0.01 * np.arange(400)
+        >>> ag = np.sin(5.0 * t)
+        >>> res = sd.solve(building, t, -building.M @ np.ones((2, 1)) * ag, method="modal")
+        >>> storeys = sd.storey_response(res, [3.0, 3.0], ag)
+        >>> times = storeys.peak_times("drift")
+        >>> peaks = storeys.peaks("drift")
+        >>> bool(np.all((t[0] <= times) & (times <= t[-1])))
+        True
         """
         return self._peaks_and_times(quantity, samples_only)[1]
 
@@ -150,9 +208,12 @@ class StoreyResponse:
             ag, direction = response.info["ground"]
             fine = between.fine_response()
             ag_fine = read_on(fine.t, self.t, np.asarray(ag)[None], between.interpolation)[0]
-            fine_storeys = storey_response(fine, self.heights, ag_fine, direction,
-                                           system=between.system)
-            peaks, times, _ = polynomial_peaks(fine.t, fine_storeys.history(quantity), between.per_step)
+            fine_storeys = storey_response(
+                fine, self.heights, ag_fine, direction, system=between.system
+            )
+            peaks, times, _ = polynomial_peaks(
+                fine.t, fine_storeys.history(quantity), between.per_step
+            )
             found = at_least_the_samples(peaks, times, values, self.t)
         elif not isinstance(between, BetweenSamples):
             response.peaks("u")  # raises, saying why
@@ -224,6 +285,7 @@ def storey_response(
     Returns
     -------
     StoreyResponse
+        The storeys' histories (row 0: the bottom storey) and their peaks.
 
     Raises
     ------

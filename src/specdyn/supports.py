@@ -64,7 +64,19 @@ class SupportMotion:
 
     @property
     def kind(self) -> str:
-        """Which record is given: ``"acceleration"``, ``"velocity"`` or ``"displacement"``."""
+        """Which record is given: ``"acceleration"``, ``"velocity"`` or ``"displacement"``.
+
+        Raises
+        ------
+        ValueError
+            If not exactly one of the three records is given.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> sd.SupportMotion(velocity=np.zeros(3)).kind
+        'velocity'
+        """
         given = [
             k for k in ("acceleration", "velocity", "displacement") if getattr(self, k) is not None
         ]
@@ -150,6 +162,21 @@ def influence_matrix(system, support_dofs) -> NDArray[np.float64]:
     Returns
     -------
     ndarray (n_free, n_support)
+        The static displacement of each free dof per unit displacement of each support.
+
+    Raises
+    ------
+    ValueError
+        If K_ff is singular (the supports do not hold the structure).
+
+    Examples
+    --------
+    Two masses on a chain of springs, the first one the support: the second follows it.
+
+    >>> import numpy as np, specdyn as sd
+    >>> system = sd.System(np.eye(2), np.zeros((2, 2)), [[100.0, -100.0], [-100.0, 100.0]])
+    >>> sd.supports.influence_matrix(system, [0])
+    array([[1.]])
     """
     M, C, K = system.dense("multi-support excitation")
     free = np.setdiff1d(np.arange(system.n_dof), support_dofs)
@@ -210,6 +237,20 @@ def solve_supports(
     ValueError
         For a support dof out of range, no free dof, records of the wrong shape, a
         singular K_ff, or a system with memory terms or truncated modes.
+
+    Examples
+    --------
+    The support (dof 0) of an undamped oscillator (k/m = 100) accelerates at 1 m/s^2 from
+    rest: the relative motion is ``-(1 - cos 10 t) / 100``, the total ``t^2 / 2`` plus it.
+
+    >>> import numpy as np, specdyn as sd
+    >>> system = sd.System(np.eye(2), np.zeros((2, 2)), [[100.0, -100.0], [-100.0, 100.0]])
+    >>> t = np.linspace(0.0, 1.0, 101)
+    >>> res = sd.supports.solve_supports(system, t, {0: np.ones(t.size)})
+    >>> round(float(res.u[0, -1]), 9), round(float(-(1 - np.cos(10.0)) / 100), 9)
+    (-0.018390715, -0.018390715)
+    >>> round(float(res.total("u")[0, -1]), 9)
+    0.481609285
     """
     times, dt = check.time_grid(t)
     check.check_choice(interpolation, "interpolation", READINGS)

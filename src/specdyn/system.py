@@ -255,12 +255,26 @@ class System:
     @property
     def rational(self) -> bool:
         """Whether every memory term is rational (Maxwell, Hysteretic): the system then has
-        a finite state space, solved exactly (no memory terms: True)."""
+        a finite state space, solved exactly (no memory terms: True).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.System(1.0, 0.0, 100.0).rational
+        True
+        """
         return all(term.rational for term in self.memory)
 
     @property
     def static_stiffness(self) -> NDArray[np.float64]:
-        """``D(0) = K + sum_j g_j(0) K_j``, the stiffness once every memory has relaxed."""
+        """``D(0) = K + sum_j g_j(0) K_j``, the stiffness once every memory has relaxed.
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.System(1.0, 0.0, 100.0).static_stiffness
+        array([[100.]])
+        """
         K = self.dense("the static stiffness")[2]
         return K + sum((term.g0 * term.stiffness for term in self.memory), np.zeros_like(K))
 
@@ -277,6 +291,18 @@ class System:
         ndarray
             (k, n, n) for a 1-D `s`, (n, n) for a scalar; for one dof the matrix axes are
             dropped ((k,) or a scalar).
+
+        Raises
+        ------
+        ValueError
+            If `s` is not finite, or the system is sparse and too large to make dense.
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> D = sd.System(1.0, 2.0, 100.0).dynamic_stiffness(1j)  # -1 + 2i + 100
+        >>> complex(D)
+        (99+2j)
         """
         points, scalar = _frequency.laplace_points(s)
         M, C, K = self.dense("the dynamic stiffness")
@@ -386,19 +412,45 @@ class System:
 
     @property
     def n_dof(self) -> int:
+        """The number of degrees of freedom (the size of M, C and K).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.shear_building([1.0, 1.0, 1.0], [100.0, 100.0, 100.0]).n_dof
+        3
+        """
         return self.M.shape[0]
 
     def forget(self) -> None:
         """Release everything kept for this system between solves: the SAM's plans (its
         modal forms and per-bin factors on each grid, in its plan store) and the modal data
-        and factorisations computed on demand (they are computed again when needed)."""
+        and factorisations computed on demand (they are computed again when needed).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> system = sd.System(1.0, 0.0, 100.0)
+        >>> float(system.natural_frequencies[0])
+        10.0
+        >>> system.forget()  # the modes go; they are found again when asked for
+        >>> float(system.natural_frequencies[0])
+        10.0
+        """
         plans_of(self).clear()
         for name in _DERIVED:
             self.__dict__.pop(name, None)
 
     @property
     def truncation(self) -> str:
-        """How many modes the modal methods use, and what stands in for the rest."""
+        """How many modes the modal methods use, and what stands in for the rest.
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.shear_building([1.0, 1.0], [100.0, 100.0]).truncation
+        'all 2 modes'
+        """
         if not self.truncated:
             return f"all {self.n_dof} modes"
         modes = self.modes
@@ -457,24 +509,67 @@ class System:
 
     @property
     def natural_frequencies(self) -> NDArray[np.float64]:
-        """Undamped natural frequencies in rad/s, ascending (0 for rigid-body modes)."""
+        """Undamped natural frequencies in rad/s, ascending (0 for rigid-body modes).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.System(1.0, 0.0, 100.0).natural_frequencies
+        array([10.])
+        """
         return self.modes.omega
 
     @property
     def natural_frequencies_hz(self) -> NDArray[np.float64]:
+        """Undamped natural frequencies in Hz (``natural_frequencies / 2 pi``), ascending.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> sd.System(1.0, 0.0, (2 * np.pi) ** 2).natural_frequencies_hz
+        array([1.])
+        """
         return self.modes.omega / (2 * np.pi)
 
     @property
     def damping_ratios(self) -> NDArray[np.float64]:
-        """Modal damping ratios (NaN for rigid-body modes)."""
+        """Modal damping ratios (NaN for rigid-body modes).
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> sd.System(1.0, 0.4, 100.0).damping_ratios  # c / (2 m omega)
+        array([0.02])
+        """
         return self.modes.zeta
 
     @property
     def is_classically_damped(self) -> bool:
+        """Whether the modes of the undamped system diagonalise C too (``Phi^T C Phi``
+        diagonal: classical, or proportional, damping); the modal method needs it.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> M, K = np.eye(2), np.array([[200.0, -100.0], [-100.0, 100.0]])
+        >>> sd.System(M, 0.01 * K, K).is_classically_damped
+        True
+        >>> sd.System(M, np.diag([1.0, 0.0]), K).is_classically_damped
+        False
+        """
         return self.modes.classical
 
     @property
     def n_rigid_modes(self) -> int:
+        """The number of rigid-body modes (zero natural frequency: K singular).
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> K = np.array([[100.0, -100.0], [-100.0, 100.0]])  # two masses, one spring
+        >>> sd.System(np.eye(2), np.zeros((2, 2)), K).n_rigid_modes
+        1
+        """
         return int(np.count_nonzero(self.modes.rigid))
 
     @cached_property
@@ -513,14 +608,47 @@ class System:
 
         Returns
         -------
-        factors, effective_masses : ndarrays (n_modes,)
+        factors : ndarray (n_modes,)
+            ``Gamma_k`` of the mass-normalised modes (their sign follows the sign of each
+            mode shape).
+        effective_masses : ndarray (n_modes,)
+            ``Gamma_k^2``, in units of mass.
+
+        Raises
+        ------
+        ValueError
+            If `direction` does not have n_dof finite entries.
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> system = sd.shear_building([1.0, 1.0], [100.0, 100.0])
+        >>> factors, masses = system.participation()
+        >>> masses.round(4), round(float(masses.sum()), 12)  # they add up to the total mass
+        (array([1.8944, 0.1056]), 2.0)
         """
         r = check.influence_vector(direction, self.n_dof)
         factors = self.modes.shapes.T @ (self.M @ r)
         return factors, factors**2
 
     def summary(self) -> str:
-        """A text table of the modes: what kind of system this is."""
+        """A text table of the modes: what kind of system this is.
+
+        Returns
+        -------
+        str
+            The kind of damping, the rigid-body modes, the modes the modal methods use and,
+            per mode, its frequency, damping ratio, participation and effective mass.
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> print(sd.System(1.0, 0.4, 100.0).summary())  # doctest: +NORMALIZE_WHITESPACE
+        1 dof, viscous damping classical, 0 rigid-body mode(s)
+        modes used by the modal methods: all 1 modes
+        mode  omega [rad/s]   f [Hz]        zeta (modal)  participation  eff. mass (% of total)
+           1  10            1.59155       0.02          1              1 (100 %)
+        """
         return _report.summary(self)
 
     @cached_property
@@ -548,6 +676,23 @@ class System:
         ----------
         f, u, v : ndarray (n_dof, n_t)
             Force, displacement and velocity (a batch goes through as (n_dof, batch * n_t)).
+
+        Returns
+        -------
+        ndarray (n_dof, n_t)
+            The acceleration.
+
+        Raises
+        ------
+        ValueError
+            If the system keeps only some of its modes (``n_modes=``, ``cutoff=``).
+
+        Examples
+        --------
+        >>> import numpy as np, specdyn as sd
+        >>> system = sd.System(2.0, 0.0, 100.0)
+        >>> system.acceleration(np.array([[10.0]]), np.array([[0.1]]), np.array([[0.0]]))
+        array([[0.]])
         """
         return _first_order.acceleration(self._mass_inverse_products, f, u, v)
 

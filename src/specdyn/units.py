@@ -174,6 +174,40 @@ def acceleration_conversion(unit: str, to: str = "m/s^2") -> float:
     return acceleration_factor(unit) / acceleration_factor(target)
 
 
+def acceleration_unit(requested: str | None, length: str) -> tuple[str, float]:
+    """The unit in which to show accelerations computed in `length`/s^2, and the factor to
+    it: `requested` in the table's spelling, or ``length/s^2`` itself (factor 1) when None
+    (the sa and psa of `specdyn spectrum --units`).
+
+    Parameters
+    ----------
+    requested : str or None
+        An acceleration unit of the table (or a length: ``"cm"`` means cm/s^2).
+    length : str
+        The length unit of the computed accelerations.
+
+    Returns
+    -------
+    tuple (str, float)
+        The unit's name and ``acceleration_conversion(length/s^2, requested)``.
+
+    Raises
+    ------
+    UnitError
+        If either unit is unknown.
+
+    Examples
+    --------
+    >>> acceleration_unit("g", "m")
+    ('g', 0.10197162129779283)
+    >>> acceleration_unit(None, "cm")
+    ('cm/s^2', 1.0)
+    """
+    if requested is None:
+        return f"{length}/s^2", 1.0
+    return canonical(requested), acceleration_conversion(f"{length}/s^2", requested)
+
+
 def header_unit(cell: str) -> tuple[str, str | None]:
     """A column header's name and its unit, in brackets or parentheses after the name.
 

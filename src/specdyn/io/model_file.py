@@ -30,7 +30,62 @@ from specdyn.system import System
 
 @dataclass
 class Model:
-    """What a model file asks for: the system, the load on its grid, and the outputs."""
+    """What a model file asks for: the system, the load on its grid, the initial conditions,
+    the method and the outputs (`read_model` returns one).
+
+    Attributes
+    ----------
+    path : Path
+        The model file.
+    system : System or Frame
+        Its [system] (or [frame]).
+    t : ndarray (n_t,)
+        The time grid (the record's, or [analysis] dt and duration of a piecewise load).
+    force : ndarray (n_dof, n_t) or PiecewiseLinear or None
+        The load (for a ground motion -M r a_g; None with [[load.support]]).
+    u0, v0 : ndarray (n_dof,)
+        [initial] displacement and velocity.
+    method : str
+        [analysis] method.
+    options : dict
+        The method's options given in [analysis].
+    output, plot, summary : Path or None
+        [output] file, plot and summary.
+    dofs : list of int or None
+        [output] dofs, 0-based (1-based in the file).
+    units : dict
+        The [units] table as written.
+    base_excitation : bool
+        A ground motion: the response is relative to the ground.
+    inputs : tuple of Path
+        The files it reads (never to be written over).
+    ground : tuple or None
+        (a_g at t, direction r) of a ground motion.
+    notes : tuple of str
+        What was read and converted, one line each (`specdyn info` prints them).
+    drifts : bool
+        [output] drifts.
+    storey_heights : ndarray or None
+        [system] storey_heights.
+    supports : dict or None
+        [[load.support]]: 0-based dof -> `SupportMotion`.
+    load_table : dict
+        The [load] table, to read other records the same way (`load_for_record`).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from specdyn import io
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "m.toml").write_text(
+    ...     "[system]\\nmass = 1.0\\nstiffness = 100.0\\n"
+    ...     "[load]\\npiecewise = { times = [0.0, 1.0], f1 = [1.0, 1.0] }\\n"
+    ...     "[analysis]\\ndt = 0.01\\nduration = 1.0\\n"
+    ...     "[output]\\ndofs = [1]\\n")
+    >>> m = io.read_model(folder / "m.toml")
+    >>> m.method, m.t.size, m.dofs  # dofs 0-based here, 1-based in the file
+    ('sam', 100, [0])
+    """
 
     path: Path
     system: System
@@ -71,8 +126,34 @@ def _read_document(path: Path) -> dict:
 
 
 def read_system_file(path: str | os.PathLike) -> System | Frame:
-    """The [system] (a `System`) or [frame] (a `Frame`) of a model file only (no load
-    needed), e.g. for its FRF."""
+    r"""The [system] (a `System`) or [frame] (a `Frame`) of a model file only (no load
+    needed), e.g. for its FRF.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The model file.
+
+    Returns
+    -------
+    System or Frame
+
+    Raises
+    ------
+    InputError
+        For a file that cannot be read or checked (the message names the file, the
+        section and the key).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from specdyn import io
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "m.toml").write_text(
+    ...     "[system]\nmass = [1.0, 1.0]\nstiffness = [[2.0, -1.0], [-1.0, 1.0]]\n")
+    >>> io.read_system_file(folder / "m.toml").n_dof
+    2
+    """
     path = Path(path)
     document = _read_document(path)
     if "frame" in document:
@@ -91,7 +172,41 @@ def _initial(given: Any, system: Any, names: dict | None, n: int, where: str) ->
 
 
 def read_model(path: str | os.PathLike) -> Model:
-    """Read and check a model file (see the README for the format)."""
+    r"""Read and check a model file: every section and key against the schema
+    (`specdyn.io.schema`; the docs' page "The model file: reference"), the records read and
+    converted to the model's units, before anything is solved.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The model file (TOML); relative file names in it resolve against its folder.
+
+    Returns
+    -------
+    Model
+        Its system, time grid, load, initial conditions, method, options and outputs:
+        ``sd.solve(m.system, m.t, m.force, m.u0, m.v0, method=m.method, **m.options)``.
+
+    Raises
+    ------
+    InputError
+        For anything wrong, with a message that starts with the file's name and names the
+        section and key (``m.toml: [load] scale: 'two' is not a finite number``).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import specdyn as sd
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "m.toml").write_text(
+    ...     "[system]\nmass = 1.0\nstiffness = 100.0\n"
+    ...     "[load]\npiecewise = { times = [0.0, 1.0], f1 = [1.0, 1.0] }\n"
+    ...     "[analysis]\ndt = 0.01\nduration = 1.0\n")
+    >>> m = sd.io.read_model(folder / "m.toml")
+    >>> res = sd.solve(m.system, m.t, m.force, m.u0, m.v0, method=m.method, **m.options)
+    >>> bool(abs(res.u[0, -1] - (1 - __import__("math").cos(10 * m.t[-1])) / 100) < 1e-12)
+    True
+    """
     path = Path(path)
     name = str(path)
     document = _read_document(path)
@@ -296,7 +411,7 @@ def _read_system(table: dict, folder: Path, name: str) -> System:
 
 
 def read_structure(path: str | os.PathLike) -> tuple[System, str, np.ndarray | None, Any]:
-    """What a model file says about its structure, without reading its load: for analyses
+    r"""What a model file says about its structure, without reading its load: for analyses
     that bring their own excitation (a response spectrum, a PSD).
 
     Parameters

@@ -20,7 +20,7 @@ from specdyn.sam.grid import Grid
 from specdyn.sam.modes import SecondOrderModes
 from specdyn.sam.plans import hold_polynomial, second_order_plan
 from specdyn.sam.second_order import add_second_order, transient_numerators
-from specdyn.sam.spectrum import Spectrum, add_modes
+from specdyn.sam.spectrum import Spectrum, add_modes, add_transients
 
 
 @dataclass(frozen=True)
@@ -142,7 +142,7 @@ class _Bank:
         size, dt = grid.n, grid.dt
         # the polynomial's coefficients (m, 2) for u and v, from the hold's one-step terms
         a0, a1, a2 = hold_polynomial(plan.gamma0[block], plan.gamma1[block], plan.adjugate[block])
-        inverse = plan.factors[0][block]  # 1/den (rows, bins)
+        inverse = plan.factors[block]  # 1/den (rows, bins)
         # Eq. (57): the periodic state at t0, (1/N) sum over all bins (the rfft weights)
         rows = inverse.shape[0]
         sums = matmul_new(inverse.view(float), self.weighted, float) / size  # (rows, 3)
@@ -214,10 +214,9 @@ class _BankSpectrum(Spectrum):
     def _on_force_rows(self, projection):
         return projection.sum(axis=1, keepdims=True)  # every oscillator sees the same force
 
-    def project_pair(self, rows, modal, coefficients, factors):
+    def project_pair(self, rows, modal, coefficients, inverse):
         for q in range(2):  # in place: the periodic spectra are not needed afterwards
-            for j in range(coefficients.shape[2]):
-                modal[q, :, 0] += coefficients[q, 0, j][:, None] * factors[j]
+            add_transients(modal[q], coefficients[q], inverse, self.back)
         return modal
 
     def finish_states(self):

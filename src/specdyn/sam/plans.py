@@ -76,8 +76,9 @@ class SecondOrderPlan:
     ----------
     lam1, lam2 : (m,) characteristic values (eq. 42).
     phi : the four entries of Phi = exp(A dt), each (m,).
-    factors : (2, m, bins) 1/den and w/den of the transient, den = (1 - mu1 w)(1 - mu2 w);
-        0 at the resonant pairs.
+    factors : (m, bins) 1/den of the transient, den = (1 - mu1 w)(1 - mu2 w); 0 at the
+        resonant pairs (its other factor, w/den, is this times the grid's `back`, made where
+        it is used: one array of n_t complex values per mode less to keep and to read).
     on_circle : (m, bins) bool or None: the resonant pairs.
     time_domain : (m,) bool: rigid and slow modes (mean force and transient in time).
     slow_gamma0 : (m, 2): the state a unit constant force drives over one step (for the
@@ -114,16 +115,15 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
     (mode, bin) pairs, whose periodic part is taken in the time domain (zero here)."""
     omega_k, c = modes.omega, modes.c
     m = omega_k.size
-    w, back, dt = grid.omega, grid.back, grid.dt
+    w, dt = grid.omega, grid.dt
     lam1, lam2 = characteristic_values(omega_k, c)
     slow = modes.rigid | (np.minimum(np.abs(lam1), np.abs(lam2)) * grid.n * dt < SLOW_MODE)
     phi = tuple(free_response_matrix(omega_k, c, dt))
     p11, p12, p21, p22 = phi
     for entry in phi:
         entry.setflags(write=False)
-    factors = np.empty((2, m, w.size), dtype=complex)
-    on_circle = _inverse_denominator(p11 + p22, np.exp(-c * dt), lam1, lam2, grid, slow, factors[0])
-    np.multiply(factors[0], back, out=factors[1])
+    factors = np.empty((m, w.size), dtype=complex)
+    on_circle = _inverse_denominator(p11 + p22, np.exp(-c * dt), lam1, lam2, grid, slow, factors)
     A, B = second_order_matrices(omega_k, c)
     # closed forms, no matrix exponential (trig needs them for the slow modes only)
     held = slice(None) if interpolation != "trig" else slow
@@ -165,7 +165,7 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
         np.multiply(a1[:, component, None], grid.sin1, out=polynomial.imag)
         polynomial.imag += a2[:, component, None] * grid.sin2
         np.negative(polynomial.imag, out=polynomial.imag)
-        polynomial *= factors[0]
+        polynomial *= factors
     plan = SecondOrderPlan(
         **common,
         multipliers=multipliers,

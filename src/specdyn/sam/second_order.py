@@ -12,7 +12,7 @@ import numpy as np
 from specdyn.sam.formulas import free_response_matrix, transient_constants, transition_matrices
 from specdyn.sam.modes import SecondOrderModes
 from specdyn.sam.plans import SEPARATION, SecondOrderPlan
-from specdyn.sam.spectrum import Spectrum
+from specdyn.sam.spectrum import Spectrum, add_transients
 
 
 def add_second_order(
@@ -42,7 +42,7 @@ def add_second_order(
     if spectrum.drop_force_after_second_order:
         spectrum.force = None
     q0, q0_dot = mu0 @ shapes, mv0 @ shapes  # (batch, m)
-    factors = plan.factors  # 1/den and w/den
+    inverse = plan.factors  # 1/den (w/den: times spectrum.back)
     mean_drive = None
     if spectrum.held:
         mean_drive, resonant = _held_periodic(spectrum, modes, periodic, plan)
@@ -81,11 +81,12 @@ def add_second_order(
         _transient_on_the_unit_circle(spectrum, on_circle, omega_k, c, phi, x0, x0_dot, periodic, p)
     if spectrum.a_needed:
         accel = [-c * num_a_dot - omega_k**2 * num_a, c * num_b_dot + omega_k**2 * num_b]
-        accel_term = spectrum.project(rows, p, np.stack(accel, axis=1), factors, quantity="a")
+        add_transients(p, np.stack(accel, axis=1), inverse, spectrum.back)
+        accel_term = spectrum.project(rows, p, quantity="a")
         spectrum.add_spectra("a", accel_term)
     # the periodic spectra are consumed here (the product may work in their memory)
-    spectrum.add_spectra("uv", spectrum.project_pair(rows, periodic, coefficients, factors))
-    del periodic, periodic_q, periodic_v, factors
+    spectrum.add_spectra("uv", spectrum.project_pair(rows, periodic, coefficients, inverse))
+    del periodic, periodic_q, periodic_v
     if on_circle is not None:
         _resonant_pairs_in_time(spectrum, shapes, omega_k, c, on_circle, resonant)
     if slow.any():
@@ -142,7 +143,7 @@ def _held_periodic(spectrum, modes, periodic, plan):
     ``(g + h z_n) p_n`` (+ exact corrections) at the resonant pairs (pairs, batch, 2) or None.
     """
     slow, n, back = plan.time_domain, spectrum.n, spectrum.back
-    inverse, gamma0, gamma1 = plan.factors[0], plan.gamma0, plan.gamma1
+    inverse, gamma0, gamma1 = plan.factors, plan.gamma0, plan.gamma1
     multipliers = plan.multipliers
     periodic_q, periodic_v = periodic
     p = periodic_v  # the modal force is there on entry

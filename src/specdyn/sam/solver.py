@@ -158,7 +158,10 @@ def solve_sam(
     # a batch goes through in chunks of about CHUNK_BYTES of spectra, which stay in cache
     chunk = max(1, CHUNK_BYTES // (16 * f.shape[1] * t.size))
     if chunk < f.shape[0]:
-        u, velocity, acceleration = (np.empty((f.shape[0], out.size, n_out)) for _ in range(3))
+        # u and v of every case in one array, which each chunk's inverse FFT writes into
+        states = np.empty((f.shape[0], 2, out.size, n_out))
+        u, velocity = states[:, 0], states[:, 1]
+        acceleration = np.empty((f.shape[0], out.size, n_out))
     for start in range(0, f.shape[0], chunk):
         cases = slice(start, start + chunk)
         spectrum = Spectrum(grid, t, f[cases], interpolation, exact_load, out, fft_workers, basis)
@@ -177,7 +180,10 @@ def solve_sam(
         if chunk >= f.shape[0]:
             u, velocity, acceleration = spectrum.finish(system, n_out)
         else:
-            u[cases], velocity[cases], acceleration[cases] = spectrum.finish(system, n_out)
+            into = np.moveaxis(states[cases], 0, 2)  # (2, n_out dofs, cases, n_out)
+            done_u, done_v, acceleration[cases] = spectrum.finish(system, n_out, into)
+            if not np.may_share_memory(done_u, states):  # `finish` could not use `into`
+                u[cases], velocity[cases] = done_u, done_v
         del spectrum
     if system.static_correction is not None:
         # the quasi-static response of the modes left out, at the requested dofs only

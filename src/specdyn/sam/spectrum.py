@@ -23,6 +23,9 @@ PROJECTION_BLOCK = 2**15
 #: matrix has at most this many entries: a larger one is a product the BLAS library's
 #: threads take, whose start costs too much to pay it once per block.
 IN_PLACE_ENTRIES = 2**12
+#: From this many load cases the transients of a mode are added by one product over its
+#: cases (measured: 2.5 times faster for 21 cases, slower for one or two).
+BATCHED_TRANSIENTS = 4
 
 
 class Spectrum:
@@ -141,39 +144,43 @@ class Spectrum:
         target = self.uv if quantity == "uv" else self.uv["uv".index(quantity)]
         target += term
 
-    def project_pair(self, rows, modal, coefficients, factors):
-        """`project` for u and v at once: modal (2, m, batch, bins) periodic spectra and
-        coefficients (2, batch, J, m) (displacement, velocity) of the shared factors
-        (J, m, bins). `modal` is consumed: the transients are added to it (in the modal
-        domain), and the product works in its memory where it is large enough. Returns
-        (2, n_out, batch, bins); or None when there are more output dofs than modes: then
-        the modal spectra are kept for `finish`, which maps them to the dofs after their
-        inverse transform (fewer rows to transform, the same real products)."""
-        add_transients(modal[0], coefficients[0], factors)
-        add_transients(modal[1], coefficients[1], factors)
+    def project_pair(self, rows, modal, coefficients, inverse):
+        """`project` for u and v at once: modal (2, m, batch, bins) periodic spectra of the
+        real normal modes and coefficients (2, batch, 2, m) (displacement, velocity) of the
+        transient ``(c0 + c1 w_n) / den`` (`add_transients`, `inverse` = 1/den (m, bins)).
+        `modal` is consumed: the transients are added to it (in the modal domain), and the
+        product works in its memory where it is large enough. Returns (2, n_out, batch,
+        bins); or None when there are more output dofs than modes: then the modal spectra
+        are kept for `finish`, which maps them to the dofs after their inverse transform
+        (fewer rows to transform, the same real products)."""
+        add_transients(modal[0], coefficients[0], inverse, self.back)
+        add_transients(modal[1], coefficients[1], inverse, self.back)
         if rows.shape[0] > rows.shape[1]:
             self.modal_terms.append(("uv", rows, modal))
             return None
         return project_real(rows, modal, consume=True)
 
     def project(self, rows, modal, coefficients=None, factors=None, quantity=None):
-        """``rows @ modal`` plus, per case, ``sum_k rows[:, k] coefficients[b, j, k] factors[j, k]``.
+        """``rows @ modal`` plus, for complex `rows`, per case
+        ``sum_k rows[:, k] coefficients[b, j, k] factors[j, k]``.
 
         rows (n_out, m) mode shapes at the output dofs; modal (m, batch, bins) spectra of each
         case; coefficients (batch, J, m) and factors (J, m, bins): per-case multiples of
-        per-mode factors shared by all cases (the transient's 1/den and w/den). Returns
-        (n_out, batch, bins). Real `rows`: one real product on the real view of `modal`,
-        to which the transient is added first (`modal` is then changed); with more output
-        dofs than modes and the `quantity` ("u", "v" or "a") it is for, the modal spectra
-        are kept for `finish` instead, as in `project_pair` (None returned). Complex
-        `rows`: `modal` is left as it was, by one complex product for a single case and
-        two for a batch.
+        per-mode factors shared by all cases (the complex modes' transient DFTs). Returns
+        (n_out, batch, bins). Real `rows` (real normal modes, whose transient is added to
+        `modal` beforehand by `add_transients`): one real product on the real view of
+        `modal`; with more output dofs than modes and the `quantity` ("u", "v" or "a") it is
+        for, the modal spectra are kept for `finish` instead, as in `project_pair` (None
+        returned). Complex `rows`: `modal` is left as it was, by one complex product for a
+        single case and two for a batch.
         """
         m, batch, bins = modal.shape
         n_out = rows.shape[0]
+        if coefficients is not None and not np.iscomplexobj(rows):
+            # real rows of complex modes whose vectors happen to be real (all modes
+            # overdamped): the complex product below adds the shared factors
+            rows = rows.astype(complex)
         if not np.iscomplexobj(rows):
-            if coefficients is not None:
-                add_transients(modal, coefficients, factors)
             if n_out > m and quantity is not None:
                 self.modal_terms.append((quantity, rows, modal))
                 return None
@@ -249,16 +256,30 @@ class Spectrum:
         sequence[..., affected] = np.moveaxis(state - linear, 0, -1)
         return scipy.fft.fft(sequence, axis=-1, workers=self.workers)[..., : self.omega.size]
 
-    def finish(self, system, n_out):
+    def finish(self, system, n_out, into=None):
         """Inverse FFTs (eq. 36, 62) plus the time-domain terms; acceleration from the EOM.
 
-        Returns u, v, a as (batch, n_out, n_t) arrays.
+        Returns u, v, a as (batch, n_out, n_t) arrays. u and v are written into `into`
+        (2, n_out dofs, batch, n_t), a view of the caller's arrays, where they need nothing
+        added after their inverse FFT (no time-domain terms, no padding, one FFT thread):
+        then u and v are views of it, and no copy of them is made.
         """
         self.force = None  # the force's spectra are not needed any more
         shape = (self.out.size, self.batch, self.n)
+        direct = (
+            into is not None
+            and self.uv is not None
+            and not self.extras
+            and not self.modal_terms
+            and n_out == self.n
+            and self.workers in (None, 1)
+        )
         # the spectra are not needed after their transform: it may work in their memory
         if self.uv is None:
             uv = np.zeros((2,) + shape)
+        elif direct:
+            # numpy's FFT writes into a strided output (scipy's makes a new array)
+            uv = np.fft.irfft(self.uv, n=self.n, axis=-1, out=into)
         else:
             uv = self._inverse(self.uv)
         self.uv = None
@@ -302,19 +323,32 @@ def add_modes(out, rows, modal):
     gemm_into(out.reshape(out.shape[0], -1), rows, np.ascontiguousarray(modal).reshape(r, -1))
 
 
-def add_transients(modal, coefficients, factors):
-    """modal (m, batch, bins) += ``coefficients[b, j, k] factors[j, k]`` summed over j, for
-    each mode k and case b, in place: a block of modes at a time (a bounded temporary)."""
+def add_transients(modal, coefficients, inverse, back):
+    """modal (m, batch, bins) += ``(c0[b, k] + c1[b, k] w_n) inverse[k, n]`` for each mode
+    k and case b, in place: the transient of the real normal modes over their common
+    denominator (`inverse` = 1/den, `back` = w_n; coefficients (batch, 2, m) = c0, c1).
+
+    For a batch of `BATCHED_TRANSIENTS` cases or more, each mode's cases are one product
+    (batch, 2) @ (2, bins) with its two factors 1/den and w/den, accumulated into `modal`
+    in one pass; for fewer, a block of modes at a time by elementwise passes (a bounded
+    temporary), which is faster than a product with so few rows."""
     m, batch, bins = modal.shape
+    if batch >= BATCHED_TRANSIENTS and modal.flags.c_contiguous:
+        factors = np.empty((2, bins), dtype=complex)
+        for k in range(m):
+            factors[0] = inverse[k]
+            np.multiply(inverse[k], back, out=factors[1])
+            gemm_into(modal[k], np.ascontiguousarray(coefficients[:, :, k]), factors)
+        return
     step = max(1, PROJECTION_BLOCK // (batch * bins))
     scratch = np.empty((min(step, m), batch, bins), dtype=complex)
     for start in range(0, m, step):
         modes = slice(start, min(start + step, m))
         temporary = scratch[: modes.stop - modes.start]
-        for j in range(coefficients.shape[1]):
-            weights = coefficients[:, j, modes].T[:, :, None]  # (modes, batch, 1)
-            np.multiply(weights, factors[j, modes, None, :], out=temporary)
-            modal[modes] += temporary
+        np.multiply(coefficients[:, 1, modes].T[:, :, None], back, out=temporary)
+        temporary += coefficients[:, 0, modes].T[:, :, None]
+        temporary *= inverse[modes, None, :]
+        modal[modes] += temporary
 
 
 def project_real(rows, modal, consume):

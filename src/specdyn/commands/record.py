@@ -1,8 +1,8 @@
 """``specdyn record``: a record's intensity measures, and processing written back to a file.
 
-Kept apart from `specdyn.cli` (which registers it) so that the command line stays thin:
-this module only parses the options into calls of `specdyn.records`,
-`specdyn.intensity` and `specdyn.processing`.
+Its options are defined here too (`add_record_parser`, which `specdyn.cli` calls): this
+module only parses them into calls of `specdyn.records`, `specdyn.intensity` and
+`specdyn.processing`.
 """
 
 from __future__ import annotations

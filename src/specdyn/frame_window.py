@@ -1,0 +1,271 @@
+"""A `specdyn.frame.Frame` in time by the exponential window on its exact D(s), solving for
+the load only: ``D(s)^-1 B(s)`` at every bin of every alias band summed, never D^-1.
+
+Initial conditions. With the members' interiors in the static shape of the nodal u0 and
+v0, ``u0 / s + v0 / s^2`` solves each member's transformed equation away from its ends
+(that shape has no elastic force, its inertia is the initial-value terms), so that exactly
+
+    U(s) = u0 / s + v0 / s^2 + W(s),
+    D(s) W(s) = F(s) - K0 u0 / s - (K0 / s^2 + C0 / s) v0  (+ the ground's load, below),
+
+K0 = D(0) the static stiffness and C0 the dashpots and Kelvin-Voigt damping eta_t K_e (the
+forces of the particular solution at the nodes; a throw-off member's is zero). w starts
+from rest.
+
+Base excitation (``ground``: the supports' acceleration a_g(t) along `direction`). Every
+support (fixed ux, uy) moves with the ground, and so do the far ends of the lumped springs
+and dashpots. Relative to the rigid translation e d_g(t) of the whole frame (which strains
+nothing), each member carries the distributed inertia load -rho A a_g e, whose nodal load is
+``-[D_e(s) e] A_g(s) / s^2``; with ``D_e = (1 + s eta) K_e + s^2 M_e + R_e(s)`` and
+``K_e e = 0`` that is exactly
+
+    B_g(s) = -(M e + sum_k R_k(s) / s^2 P_k e) A_g(s)  (plus the lumped masses' -m e A_g),
+
+frequency dependent (R_k = O(s^4), `specdyn.elements`): M e the consistent masses' share,
+the rest what the members' distributed mass adds beyond it.
+
+The window. The samples w_k e^{-sigma t_k} have the DFT ``(1 / dt) sum_m W(s_n + i m w_s)``
+(Poisson), s_n = sigma + i w_n on the bins of the padded period; F(s) and A_g(s) are the
+exact transforms of the records as read (zoh or foh; `specdyn.sam.laplace.transforms`),
+whose parts P(s) are the same on every band. Band 0 and the pairs of alias bands +-m are
+solved bin by bin (one LU of D per bin, the load's columns only), pair after pair until a
+pair changes u by less than BAND_TOLERANCE of its size (at most MAX_PAIRS). The error
+estimate: the last pair's size extrapolated over the pairs left out (their fall-off m^-p
+from the last two), times ESTIMATE_SAFETY, plus the wrap-around exp(-sigma T) and the
+round-off eps exp(sigma t_end) of the window, each times u's size.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.fft
+from numpy.typing import NDArray
+
+from specdyn.elements import SemiInfinite
+from specdyn.frame_assembly import Assembly, assembly
+from specdyn.sam.laplace.transforms import _held_factors, _held_spectra
+
+#: A `specdyn.frame.Frame` (not imported: the frame imports this module).
+Frame = Any
+
+#: The padded period is at least PAD_FACTOR times the record and MIN_PERIOD samples;
+#: sigma makes exp(-sigma T) = exp(sigma t_end) SPECTRUM_ACCURACY (wrap-around against
+#: round-off growth).
+PAD_FACTOR = 2.0
+MIN_PERIOD = 128
+SPECTRUM_ACCURACY = 1e-15
+#: Pairs of alias bands are added until one changes u by less than BAND_TOLERANCE of its
+#: size, at most MAX_PAIRS.
+BAND_TOLERANCE = 1e-8
+MAX_PAIRS = 64
+ESTIMATE_SAFETY = 2.0
+#: A RuntimeWarning when u's estimate is more than this fraction of u's size.
+WARN_RTOL = 1e-6
+
+
+@dataclass(frozen=True)
+class Ground:
+    """The supports' acceleration `record` (n_t,) along the global vector `direction`."""
+
+    record: NDArray[np.float64]
+    direction: NDArray[np.float64]  # (2,): (x, y)
+
+
+@dataclass(frozen=True)
+class WindowResult:
+    """What `respond` found: u, v, a (batch, n_out, n_t) and the window's numbers."""
+
+    u: NDArray[np.float64]
+    v: NDArray[np.float64]
+    a: NDArray[np.float64]
+    n_pad: int
+    pairs: int
+    estimates: NDArray[np.float64]  # (3,): u, v, a
+
+
+def static_and_damping(frame: Frame, model: Assembly):
+    """K0 = D(0) and C0 (dashpots and eta_t K_e), (n, n) each."""
+    width = model.coefficients.shape[0] - 3
+    static = np.zeros(width + 3)
+    damping = np.zeros(width + 3)
+    start = 0
+    for element in model.elements:
+        count = element.patterns.shape[0]
+        if not isinstance(element, SemiInfinite):  # no static stiffness, no particular force
+            weights = element.static_coefficients()
+            static[start : start + count] = weights
+            damping[start : start + count] = element.eta * weights
+        start += count
+    static[width + 2] = 1.0  # springs
+    damping[width + 1] = 1.0  # dashpots
+    K0, C0 = (np.zeros((model.n, model.n)) for _ in range(2))
+    K0[model.rows, model.columns] = static @ model.coefficients
+    C0[model.rows, model.columns] = damping @ model.coefficients
+    return K0, C0
+
+
+def ground_patterns(frame: Frame, direction: NDArray[np.float64]):
+    """(mass (n,), functions [(element, k)], vectors (count, n)): the ground's effective
+    mass ``M e + sum R_k(s) / s^2 q_k`` (see the module) of a unit acceleration along
+    `direction`, and e itself on the free dofs (n,)."""
+    if frame._throw:
+        raise ValueError(
+            "`ground`: a frame with throw-off (semi-infinite) members cannot move with the "
+            "ground as a whole (their mass is infinite)"
+        )
+    layout = frame._require_dofs()
+    n = int((layout >= 0).sum())
+    e_node = np.array([direction[0], direction[1], 0.0])
+    e_free = np.zeros(n)
+    for d in range(3):
+        carried = layout[:, d] >= 0
+        e_free[layout[carried, d]] = e_node[d]
+    mass = np.zeros(n)
+    vectors: dict = {}
+    for member in frame._members:
+        element = member.element
+        index = frame._indices(layout, member.nodes)
+        keep = index >= 0
+        patterns = member.T.T @ element.patterns @ member.T  # (F, 6, 6) global
+        q = patterns @ np.tile(e_node, 2)  # (F, 6)
+        mass[index[keep]] += (element.mass_coefficients() @ q)[keep]
+        for k in range(q.shape[0]):
+            vector = vectors.setdefault((element, k), np.zeros(n))
+            vector[index[keep]] += q[k, keep]
+    for (node, d), value in frame._lumped["mass"].items():
+        if layout[node, d] >= 0:
+            mass[layout[node, d]] += value * e_node[d]
+    keys = [key for key, vector in vectors.items() if np.any(vector)]
+    stacked = np.array([vectors[key] for key in keys]).reshape(len(keys), n)
+    return mass, keys, stacked, e_free
+
+
+def respond(
+    frame: Frame,
+    t: NDArray[np.float64],
+    forces: NDArray[np.float64] | None,
+    u0: NDArray[np.float64],
+    v0: NDArray[np.float64],
+    rows: NDArray[np.int64],
+    interpolation: str,
+    ground: Ground | None = None,
+    workers: int | None = None,
+) -> WindowResult:
+    """The frame's response at `t` (see the module): `forces` (batch, n, n_t) samples or
+    None, `u0`, `v0` (batch, n), the output `rows`, the reading `interpolation` ('zoh' or
+    'foh') of forces and ground record alike."""
+    model = assembly(frame)
+    n, n_t = model.n, t.size
+    batch = u0.shape[0] if forces is None else forces.shape[0]
+    dt = float(t[1] - t[0]) if n_t > 1 else 1.0
+    n_pad = scipy.fft.next_fast_len(max(MIN_PERIOD, int(np.ceil(PAD_FACTOR * n_t))))
+    n_pad += n_pad % 2
+    period, t_end = n_pad * dt, (n_t - 1) * dt
+    sigma = -np.log(SPECTRUM_ACCURACY) / (period + t_end)
+    bins = n_pad // 2 + 1
+    omega = 2 * np.pi * np.arange(bins) / period
+    omega_s = 2 * np.pi / dt
+    damp = np.exp(-sigma * dt * np.arange(n_t))
+    factors = _held_factors(interpolation, sigma, dt, n_pad, n_t)
+
+    def spectra(samples):  # P_A, P_B (batch, n, bins), constant parts broadcast
+        p_a, p_b = _held_spectra(samples, interpolation, damp, factors, n_pad, workers)
+        return tuple(
+            x[..., :bins] if x.ndim == 3 else np.broadcast_to(x[..., None], x.shape + (bins,))
+            for x in (p_a, p_b)
+        )
+
+    K0, C0 = static_and_damping(frame, model)
+    # the parts of B over s and s^2 that are the same on every band: (bins, n, batch)
+    over_s = np.broadcast_to((-(K0 @ u0.T) - C0 @ v0.T)[None], (bins, n, batch)).astype(complex)
+    over_s2 = np.broadcast_to((-(K0 @ v0.T))[None], (bins, n, batch)).astype(complex)
+    if forces is not None and forces.any():
+        p_a, p_b = spectra(forces)
+        over_s += p_a.transpose(2, 1, 0)
+        over_s2 += p_b.transpose(2, 1, 0)
+    drive = None
+    if ground is not None:
+        mass, keys, vectors, _ = ground_patterns(frame, ground.direction)
+        g_a, g_b = spectra(ground.record[None, None])  # (1, 1, bins)
+        drive = (mass, keys, vectors, g_a[0, 0], g_b[0, 0])
+
+    def band(m):
+        """W at the bins of band m, the output rows: (bins, n_out, batch), and s."""
+        s = sigma + 1j * (omega + m * omega_s)
+        inverse = 1.0 / s
+        rhs = over_s * inverse[:, None, None] + over_s2 * (inverse * inverse)[:, None, None]
+        if drive is not None:
+            mass, keys, vectors, g_a, g_b = drive
+            record = g_a * inverse + g_b * inverse * inverse  # A_g(s)
+            effective = np.broadcast_to(mass, (s.size, n)).copy()
+            if keys:
+                shares = np.empty((s.size, len(keys)), dtype=complex)
+                for j, (element, k) in enumerate(keys):
+                    shares[:, j] = element.remainder(s)[k] * inverse * inverse
+                effective = effective + shares @ vectors
+            rhs = rhs - (effective * record[:, None])[..., None]
+        return model.solve(s, rhs)[:, rows], s
+
+    def samples(spectrum):  # (bins, n_out, batch) -> (batch, n_out, n_t)
+        x = scipy.fft.irfft(spectrum, n=n_pad, axis=0, workers=workers)[:n_t]
+        return x.transpose(2, 1, 0) * (np.exp(sigma * t - sigma * t[0]) / dt)
+
+    W, s = band(0)
+    totals = [W.copy(), W * s[:, None, None], W * (s * s)[:, None, None]]
+    sizes: list[NDArray[np.float64]] = []
+    first = samples(totals[0])
+    scale = np.abs(first).max(initial=0.0) + np.abs(u0).max(initial=0.0)
+    scale += np.abs(v0).max(initial=0.0) * (t_end - 0.0)
+    pairs = 0
+    for pairs in range(1, MAX_PAIRS + 1):
+        change = [np.zeros_like(x) for x in totals]
+        for m in (pairs, -pairs):
+            W, s = band(m)
+            for q in range(3):
+                change[q] += W * s[:, None, None] ** q
+        for q in range(3):
+            totals[q] += change[q]
+        sizes.append(np.array([np.abs(samples(x)).max(initial=0.0) for x in change]))
+        if pairs >= 2 and sizes[-1][0] <= BAND_TOLERANCE * scale:
+            break
+    u, v, a = (samples(x) for x in totals)
+    u += u0[:, rows, None] + v0[:, rows, None] * (t - t[0])
+    v += v0[:, rows, None]
+    estimates = _estimates(sizes, pairs, sigma, period, t_end, u, v, a)
+    return WindowResult(u, v, a, n_pad, pairs, estimates)
+
+
+def _estimates(sizes, pairs, sigma, period, t_end, u, v, a):
+    """u's, v's and a's error estimates (see the module)."""
+    last = sizes[-1]
+    if len(sizes) >= 2:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            p = np.log(sizes[-2] / sizes[-1]) / np.log(pairs / (pairs - 1))
+        p = np.where(np.isfinite(p), p, 8.0)
+    else:
+        p = np.full(3, 1.5)
+    exponent = np.clip(p - 1.0, 0.5, 8.0)
+    tail = ESTIMATE_SAFETY * last * pairs / exponent
+    sizes_now = np.array([np.abs(x).max(initial=0.0) for x in (u, v, a)])
+    eps = np.finfo(float).eps
+    window = 3.0 * np.exp(-sigma * period) + 4.0 * eps * np.exp(sigma * t_end) + 1e-13
+    return tail + window * sizes_now
+
+
+def ground_motion(record: NDArray[np.float64], t: NDArray[np.float64], interpolation: str):
+    """The ground's displacement, velocity and acceleration at `t`, from rest, for its
+    acceleration `record` read as `interpolation` ('foh': straight lines; 'zoh': held)."""
+    dt = t[1] - t[0] if t.size > 1 else 1.0
+    a = record
+    if interpolation == "foh":
+        dv = dt * (a[:-1] + a[1:]) / 2
+        v = np.concatenate([[0.0], np.cumsum(dv)])
+        dd = dt * v[:-1] + dt * dt * (2 * a[:-1] + a[1:]) / 6
+    else:
+        v = np.concatenate([[0.0], np.cumsum(dt * a[:-1])])
+        dd = dt * v[:-1] + dt * dt * a[:-1] / 2
+    d = np.concatenate([[0.0], np.cumsum(dd)])
+    return d, v, a.copy()
