@@ -53,13 +53,7 @@ autosummary_ignore_module_all = False  # a module's __all__ is its public part
 #: the reference (docs/_templates/autosummary/*.rst skip them). tests/test_docs_html.py
 #: reads this table too.
 INTERNAL = {
-    "specdyn.System": [
-        "dense",
-        "refuse_memory",
-        "initial_state",
-        "from_states",
-        "acceleration_from_state",
-    ],
+    "specdyn.System": ["dense"],
     "specdyn.Response": ["with_between", "with_info"],
     "specdyn.Frame": ["solve_with"],
     "specdyn.outputs": [

@@ -82,3 +82,12 @@ def test_no_import_cycle_in_the_package():
     known = module_names()
     graph = {name: imports_of(name, path, known) for name, path in known.items()}
     assert cycles(graph) == []
+
+
+#: "No module over about 600 lines" (issue 24): the bound, with room for a docstring or two.
+MODULE_LINES = 650
+
+
+def test_no_module_is_longer_than_a_reader_can_hold():
+    sizes = {name: len(path.read_text().splitlines()) for name, path in module_names().items()}
+    assert {name: n for name, n in sizes.items() if n > MODULE_LINES} == {}

@@ -13,6 +13,7 @@ import numpy as np
 import scipy.fft
 import scipy.linalg
 
+from specdyn import kernels
 from specdyn._exact import expm_stack, foh_coefficients, group_steps, propagate_piecewise_linear
 from specdyn.loads import PiecewiseLinear, held_piecewise_linear, padded_samples
 
@@ -102,7 +103,7 @@ def _with_internal_variables(between, A, B, x, force):
     """[u; v] at the samples completed with the internal variables of the memory terms,
     propagated exactly under the held force `force` from the relaxed initial state."""
     n = between.system.n_dof
-    x0 = between.system.initial_state(x[:n, 0], x[n : 2 * n, 0])
+    x0 = kernels.initial_state(between.system, x[:n, 0], x[n : 2 * n, 0])
     full = propagate_piecewise_linear(
         np.asarray(A)[np.newaxis],
         np.asarray(B)[np.newaxis],
@@ -195,7 +196,7 @@ class _TrigReading:
         the homogeneous part from the relaxed initial state, propagated exactly step by
         step with the near bins' sinusoids (``[h; xi]' = augmented [h; xi]``)."""
         n, size = between.system.n_dof, self.size
-        x0 = between.system.initial_state(x[:n, 0], x[n : 2 * n, 0])
+        x0 = kernels.initial_state(between.system, x[:n, 0], x[n : 2 * n, 0])
         step = scipy.linalg.expm(self.augmented * self.dt)
         w = np.concatenate([x0 - particular[:, 0], self._xi(np.array([self.t0]))[:, 0]])
         homogeneous = np.empty((size, x.shape[1]))

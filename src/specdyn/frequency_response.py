@@ -80,6 +80,18 @@ RESONANCE_RTOL = 1e-12
 PROJECTOR_RTOL = 1e-12
 
 
+def squeezed(H: Any, omega_ndim: int, n_dof: int, squeeze: bool) -> Any:
+    """The shape rule of the receptances (`System.frf`, `Frame.frf`): H (k, n, n), or (k,)
+    as `receptance` gives it for one dof, returned as (k, n, n) without `squeeze`; with it,
+    (k,) for one dof and no first axis for a scalar omega (`omega_ndim` 0)."""
+    H = np.asarray(H).reshape(H.shape[0], n_dof, n_dof)
+    if not squeeze:
+        return H
+    if n_dof == 1:
+        H = H[:, 0, 0]
+    return H if omega_ndim else H[0]
+
+
 def undamped_resonances(
     omega: NDArray[np.float64], shapes: NDArray[np.float64], w: NDArray[np.float64]
 ) -> tuple[NDArray[np.bool_], Any]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from specdyn import method_options
+from specdyn import kernels, method_options
 from specdyn._exact import propagate_piecewise_linear
 from specdyn.loads import held_piecewise_linear
 from specdyn.response import Response
@@ -71,7 +71,7 @@ def solve_modal(
     >>> round(float(res.u[0, -1]), 12), round(0.01 * float(np.cos(10.0)), 12)
     (-0.008390715291, -0.008390715291)
     """
-    system.refuse_memory("modal")
+    kernels.refuse_memory(system, "modal")
     modes = system.modes
     if not modes.classical:
         raise ValueError(

@@ -9,6 +9,7 @@ modes of dense matrices (`scipy.linalg.eigh`), or the lowest of sparse ones
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -224,3 +225,42 @@ def lowest_modes(M, K, count, cutoff):
     vectors = vectors / norms
     signs = np.sign(vectors[np.argmax(np.abs(vectors), axis=0), np.arange(vectors.shape[1])])
     return values, vectors * signs
+
+
+def static_correction(K: Any, modes: Modes):
+    """The quasi-static response of the modes a truncated model leaves out:
+    ``(f, rows) -> ((K^-1 - Phi Omega^-2 Phi^T) f)[rows]`` (at the dofs `rows`, all by
+    default; f (..., n_dof, n_t)), or None when K is singular (a rigid-body mode).
+
+    Parameters
+    ----------
+    K : sparse matrix or ndarray (n, n)
+        The stiffness.
+    modes : Modes
+        The modes kept (mass-normalised shapes and natural frequencies).
+    """
+    if np.any(modes.rigid):
+        return None
+    try:
+        solve = scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(K)).solve
+    except RuntimeError:
+        return None
+    shapes, inverse_w2 = modes.shapes, 1.0 / modes.omega**2
+
+    def correction(f, rows=None):
+        flat = f.reshape(-1, f.shape[-2], f.shape[-1])
+        every = rows is None or len(rows) == f.shape[-2]
+        if every:
+            out = np.stack([solve(np.ascontiguousarray(case)) for case in flat])
+            phi_rows = shapes
+        else:
+            # rows of K^-1 only (K symmetric: K^-1[rows] = (K^-1 e_rows)^T)
+            unit = np.zeros((f.shape[-2], len(rows)))
+            unit[rows, np.arange(len(rows))] = 1.0
+            inverse_rows = solve(unit).T
+            out = np.matmul(inverse_rows, flat)
+            phi_rows = shapes[rows]
+        out -= phi_rows @ (inverse_w2[:, None] * (shapes.T @ flat))
+        return out.reshape(f.shape[:-2] + out.shape[-2:])
+
+    return correction

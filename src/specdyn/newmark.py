@@ -10,7 +10,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 from numpy.typing import NDArray
 
-from specdyn import method_options
+from specdyn import kernels, method_options
 from specdyn.response import Response
 from specdyn.system import System
 
@@ -169,7 +169,7 @@ def solve_newmark(
     >>> round(float(res.u[0, -1]), 12), round(0.01 * float(np.cos(omega_bar * 1.0)), 12)
     (-0.009307387139, -0.009307387139)
     """
-    system.refuse_memory("newmark")
+    kernels.refuse_memory(system, "newmark")
     check_stability(system, dt, beta, gamma, allow_unstable)
     M, C, K = system.M, system.C, system.K
     f = load.at(t)

@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from specdyn import _validation as check
+from specdyn import kernels
 from specdyn._random_exact import lyapunov_moments, quadratic, transient_moments
 from specdyn._random_problem import Problem, build_problem
 from specdyn._random_quadrature import quadrature_moments
@@ -411,8 +412,8 @@ class RandomResponse:
         if times.ndim != 1 or np.any(times < 0) or np.any(np.diff(times) < 0):
             raise ValueError("`t` must be 1-D, >= 0 and non-decreasing")
         n = problem.n
-        x0 = problem.system.initial_state(
-            check.initial_vector(u0, "u0", n), check.initial_vector(v0, "v0", n)
+        x0 = kernels.initial_state(
+            problem.system, check.initial_vector(u0, "u0", n), check.initial_vector(v0, "v0", n)
         )
         ss = self.info["state_space"]
         A, B, q = ss["A"], ss["B"], ss["q"]

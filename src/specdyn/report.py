@@ -42,6 +42,23 @@ def summary(system: Any) -> str:
     return "\n".join(lines)
 
 
+def truncation(system: Any) -> str:
+    """How many modes the modal methods use of a `System`, and what stands in for the rest
+    (`System.truncation`)."""
+    if not system.truncated:
+        return f"all {system.n_dof} modes"
+    modes = system.modes
+    correction = (
+        "a static correction for the truncated modes"
+        if system.static_correction is not None
+        else "no static correction (K is singular)"
+    )
+    return (
+        f"{modes.omega.size} of {system.n_dof} modes (up to {modes.omega.max():.6g} rad/s), "
+        f"{correction}"
+    )
+
+
 #: At most this many natural frequencies of a frame are listed and used for defaults (a
 #: frame has infinitely many: its discrete dof count of them, up to this, stand for a
 #: discrete model's all).

@@ -6,7 +6,7 @@ import numpy as np
 import scipy.integrate
 from numpy.typing import NDArray
 
-from specdyn import method_options
+from specdyn import kernels, method_options
 from specdyn.response import Response
 from specdyn.system import System
 
@@ -98,13 +98,13 @@ def solve_rk4(
     b = B @ load.at(half_steps)  # (size, 2 n_steps + 1)
     drive = (S0 @ b[:, 0:-1:2] + S1 @ b[:, 1::2] + S2 @ b[:, 2::2]).T
     states = np.empty((t.size, size))
-    state = system.initial_state(u0, v0)
+    state = kernels.initial_state(system, u0, v0)
     states[0] = state
     for j in range(n_steps):
         state = R @ state + drive[j]
         if (j + 1) % substeps == 0:
             states[(j + 1) // substeps] = state
-    u, v, a = system.from_states(states.T, load.at(t))
+    u, v, a = kernels.from_states(system, states.T, load.at(t))
     return Response(t, u, v, a, "rk4", {"dt": dt, "step": h, "substeps": substeps})
 
 
@@ -170,7 +170,7 @@ def solve_rk45(
     A, B = system.state_matrices
     jumps = getattr(load, "jumps", np.empty(0))
     edges = np.concatenate([[t[0]], jumps[(jumps > t[0]) & (jumps < t[-1])], [t[-1]]])
-    state = system.initial_state(u0, v0)
+    state = kernels.initial_state(system, u0, v0)
     pieces = []
     for start, end in zip(edges[:-1], edges[1:]):
 
@@ -190,6 +190,6 @@ def solve_rk45(
         pieces.append(result.y[:, : np.count_nonzero(inside)])
         state = result.y[:, -1]
     states = np.concatenate(pieces, axis=1)
-    u, v, a = system.from_states(states, load.at(t))
+    u, v, a = kernels.from_states(system, states, load.at(t))
     info = {"rtol": rtol, "atol": atol, "ivp_method": ivp_method}
     return Response(t, u, v, a, "rk45", info)

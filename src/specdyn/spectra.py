@@ -52,6 +52,7 @@ def response_spectrum(
     rotd: float | Sequence[float] | None = None,
     angle_step: float | None = None,
     overdamped: bool = False,
+    squeeze: bool = True,
 ) -> ResponseSpectrum | RotatedSpectrum:
     """Response spectra of a ground acceleration, exact for its reading, peaks included.
 
@@ -79,6 +80,10 @@ def response_spectrum(
     overdamped : bool
         Accept damping ratios above 1 (over-critical oscillators). Without it a ratio
         above 1 is refused, as a percentage given for a ratio (5 for 5 %) would be.
+    squeeze : bool
+        True (the default): a scalar `damping` gives spectra of shape (n_periods,) (and
+        (n_angles, n_periods) at the angles of `rotd`). False: always (n_damping,
+        n_periods) (and (n_angles, n_damping, n_periods)), one ratio or several.
 
     Returns
     -------
@@ -151,7 +156,7 @@ def response_spectrum(
     records = _records(ag, times, rotd is not None)
     period = _periods(periods, dt, times.size)
     zetas = check.damping_ratios(damping, "damping", overdamped=overdamped)
-    one_ratio = zetas.ndim == 0
+    one_ratio = zetas.ndim == 0 and squeeze
     zetas = zetas.ravel().copy()  # kept in the result: not the caller's memory
     if zetas.size == 0:
         raise ValueError("`damping` must be non-negative ratios, at least one")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from specdyn import method_options
+from specdyn import kernels, method_options
 from specdyn._exact import propagate_piecewise_linear
 from specdyn.loads import held_piecewise_linear
 from specdyn.response import Response
@@ -75,7 +75,7 @@ def solve_statespace(
     """
     linear, interpolation = held_piecewise_linear(load, t, interpolation)
     A, B = system.state_matrices
-    x0 = system.initial_state(u0, v0)[np.newaxis, :]
+    x0 = kernels.initial_state(system, u0, v0)[np.newaxis, :]
     states = propagate_piecewise_linear(
         A[np.newaxis],
         B[np.newaxis],
@@ -85,5 +85,5 @@ def solve_statespace(
         lambda times: linear.at(times)[np.newaxis],
         linear.breakpoints,
     )[0]
-    u, v, a = system.from_states(states, load.at(t))
+    u, v, a = kernels.from_states(system, states, load.at(t))
     return Response(t, u, v, a, "statespace", {"interpolation": interpolation})

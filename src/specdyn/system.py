@@ -26,6 +26,7 @@ from specdyn import _validation as check
 from specdyn import factories as _factories
 from specdyn import first_order_form as _first_order
 from specdyn import frequency_response as _frequency
+from specdyn import kernels as _kernels
 from specdyn import report as _report
 from specdyn._plans import PlanStore, plans_of
 from specdyn._renamed import former_name
@@ -42,6 +43,7 @@ from specdyn.modal_analysis import (
     normal_modes,
     rigid_modes_free_of_damping,
     rigid_threshold,
+    static_correction,
 )
 
 # Where they were defined before the split (imported from here by other code).
@@ -309,18 +311,22 @@ class System:
         D = _frequency.dynamic_stiffness(M, C, K, self.memory, points)
         return D[0] if scalar else D
 
-    def frf(self, omega: ArrayLike) -> Any:
+    def frf(self, omega: ArrayLike, *, squeeze: bool = True) -> Any:
         """The receptance ``H(i w) = D(i w)^-1`` at the angular frequencies `omega`.
 
         Parameters
         ----------
         omega : float or array_like (k,)
             Angular frequencies (rad/s).
+        squeeze : bool
+            True (the default): a scalar `omega` drops the frequency axis and a 1-dof
+            system drops its two dof axes. False: always (k, n, n), k = 1 for a scalar.
 
         Returns
         -------
         ndarray
-            (k, n, n), or (k,) for one dof; a scalar `omega` drops that axis. At an
+            (k, n, n); with `squeeze`, (k,) for one dof and no first axis for a scalar
+            `omega` (a 1-dof system at a scalar `omega` gives a scalar). At an
             undamped resonance (C = 0, no memory terms; ``|omega_k^2 - w^2| <= 1e-12
             omega_k^2``) H is the modal sum ``sum_k phi_k phi_k^T / (omega_k^2 - w^2)``:
             inf where the resonant modes move both dofs, the other modes' sum where they
@@ -348,55 +354,15 @@ class System:
                 H = np.empty((w1.size, *D.shape[1:]) if D.ndim > 1 else w1.size, complex)
                 H[~resonant] = _frequency.receptance(D, w1[~resonant], stacklevel=2)
                 H[resonant] = H_res if D.ndim > 1 else H_res[:, 0, 0]
-                return H if w.ndim else H[0]
+                return _frequency.squeezed(H, w.ndim, self.n_dof, squeeze)
         D = self.dynamic_stiffness(1j * w1)
         H = _frequency.receptance(D, w1, stacklevel=2)
-        return H if w.ndim else H[0]
+        return _frequency.squeezed(H, w.ndim, self.n_dof, squeeze)
 
     @cached_property
     def branches(self) -> Branches:
         """The Maxwell branches of the rational memory terms (physical coordinates)."""
         return rational_branches(self.memory)
-
-    def initial_state(self, u0: NDArray[np.float64], v0: NDArray[np.float64]):
-        """The first-order state ``[u0, v0, y0]`` relaxed at u0 (each internal variable of a
-        Maxwell branch at ``V_b^T u0``): (2 n + r,).
-
-        Parameters
-        ----------
-        u0, v0 : ndarray (n,)
-            Initial displacement and velocity.
-        """
-        return _first_order.initial_state(self.branches, u0, v0)
-
-    def from_states(self, states: NDArray[np.float64], f: NDArray[np.float64]):
-        """u, v and a = v' (each (n, n_t)) from first-order states.
-
-        Parameters
-        ----------
-        states : ndarray (2 n + r, n_t)
-            First-order states (`state_matrices`).
-        f : ndarray (n, n_t)
-            The force at the same times.
-        """
-        if not self.memory:
-            return _first_order.from_states(states, f, products=self._mass_inverse_products)
-        return _first_order.from_states(states, f, matrices=self.state_matrices)
-
-    def refuse_memory(self, method: str) -> None:
-        """A clear error for a method that does not take memory terms.
-
-        Parameters
-        ----------
-        method : str
-            The method's name (for the message).
-        """
-        if self.memory:
-            works = "'sam' or 'statespace'" if self.rational else "'sam'"
-            raise ValueError(
-                f"method {method!r} does not take memory (frequency-dependent) terms; "
-                f"use method {works}"
-            )
 
     # -- alternate constructors (`specdyn.factories`; as plain functions: `specdyn.build`)
 
@@ -451,52 +417,14 @@ class System:
         >>> sd.shear_building([1.0, 1.0], [100.0, 100.0]).truncation
         'all 2 modes'
         """
-        if not self.truncated:
-            return f"all {self.n_dof} modes"
-        modes = self.modes
-        correction = (
-            "a static correction for the truncated modes"
-            if self.static_correction is not None
-            else "no static correction (K is singular)"
-        )
-        return (
-            f"{modes.omega.size} of {self.n_dof} modes (up to {modes.omega.max():.6g} rad/s), "
-            f"{correction}"
-        )
+        return _report.truncation(self)
 
     @cached_property
     def static_correction(self):
         """For a truncated system: ``(f, rows) -> ((K^-1 - Phi Omega^-2 Phi^T) f)[rows]``, the
         quasi-static response of the modes left out (at the dofs `rows`, all by default);
         None when K is singular (or nothing is left out)."""
-        if not self.truncated:
-            return None
-        modes = self.modes
-        if np.any(modes.rigid):
-            return None
-        try:
-            solve = scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(self.K)).solve
-        except RuntimeError:
-            return None
-        shapes, inverse_w2 = modes.shapes, 1.0 / modes.omega**2
-
-        def correction(f, rows=None):
-            flat = f.reshape(-1, f.shape[-2], f.shape[-1])
-            every = rows is None or len(rows) == f.shape[-2]
-            if every:
-                out = np.stack([solve(np.ascontiguousarray(case)) for case in flat])
-                phi_rows = shapes
-            else:
-                # rows of K^-1 only (K symmetric: K^-1[rows] = (K^-1 e_rows)^T)
-                unit = np.zeros((f.shape[-2], len(rows)))
-                unit[rows, np.arange(len(rows))] = 1.0
-                inverse_rows = solve(unit).T
-                out = np.matmul(inverse_rows, flat)
-                phi_rows = shapes[rows]
-            out -= phi_rows @ (inverse_w2[:, None] * (shapes.T @ flat))
-            return out.reshape(f.shape[:-2] + out.shape[-2:])
-
-        return correction
+        return static_correction(self.K, self.modes) if self.truncated else None
 
     @cached_property
     def modes(self) -> Modes:
@@ -657,7 +585,7 @@ class System:
         with rational memory terms ``x = [u; v; y_1; ...]``: each Maxwell branch
         ``S_b = V_b diag(k_b) V_b^T`` adds internal variables ``tau_b y_b' = V_b^T u - y_b``
         and the force ``V_b diag(k_b) (V_b^T u - y_b)``."""
-        self._require_full("the first-order form")
+        _kernels.require_full(self, "the first-order form")
         if not self.rational:
             raise ValueError(
                 "`system` has non-rational memory terms (Fractional, FrequencyDependent): "
@@ -694,38 +622,7 @@ class System:
         >>> system.acceleration(np.array([[10.0]]), np.array([[0.1]]), np.array([[0.0]]))
         array([[0.]])
         """
-        return _first_order.acceleration(self._mass_inverse_products, f, u, v)
-
-    def acceleration_from_state(
-        self, f: NDArray[np.float64], state: NDArray[np.float64]
-    ) -> NDArray[np.float64]:
-        """``a = M^-1 f - [M^-1 K, M^-1 C] [u; v]``: two products instead of three.
-
-        Parameters
-        ----------
-        f : ndarray (n_dof, n_t)
-            The force.
-        state : ndarray (2 n_dof, n_t)
-            The stacked state [u; v].
-        """
-        return _first_order.acceleration_from_state(self._state_products, f, state)
-
-    @cached_property
-    def _state_products(self):
-        return _first_order.state_products(self._mass_inverse_products)
-
-    def _require_full(self, what: str) -> None:
-        if self.truncated:
-            raise ValueError(
-                f"{what} needs the full matrices; this `system` keeps {self.modes.omega.size} "
-                "modes (n_modes=/cutoff=): use method 'sam', 'modal' or 'newmark', or build the "
-                "System without n_modes="
-            )
-
-    @cached_property
-    def _mass_inverse_products(self):
-        self._require_full("the physical equation of motion")
-        return _first_order.mass_inverse_products(*self.dense("the physical equation of motion"))
+        return _kernels.acceleration(self, f, u, v)
 
     def __repr__(self) -> str:
         kind = "classical" if self.is_classically_damped else "non-classical"
@@ -745,7 +642,5 @@ _DERIVED = (
     "state_eigenvalues",
     "state_matrices",
     "branches",
-    "_mass_inverse_products",
-    "_state_products",
     "_dense",
 )

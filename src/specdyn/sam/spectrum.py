@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 import scipy.fft
 
+from specdyn import kernels
 from specdyn._blas import gemm_into, matmul_new
 from specdyn._exact import expm_stack, foh_coefficients, group_steps
 from specdyn.sam.formulas import hermitian_sum
@@ -306,7 +307,7 @@ class Spectrum:
         if a is None:
             # the equation of motion at the samples, in physical coordinates (all dofs here)
             f = np.moveaxis(self.f, 0, 1)
-            a = system.acceleration_from_state(
+            a = kernels.acceleration_from_state(system,
                 f.reshape(f.shape[0], -1), uv.reshape(2 * u.shape[0], -1)
             ).reshape(u.shape)
         u, v, a = u[..., :n_out], v[..., :n_out], a[..., :n_out]
