@@ -210,6 +210,26 @@ def test_every_public_name_has_a_page(pages, site):
     assert not missing, f"no page (or no entry on it) for {missing}"
 
 
+def _listed_names() -> list[str]:
+    """The dotted names the API pages list (``io.read_model``, ``sam.solve_sam``)."""
+    names = []
+    for page in sorted((DOCS / "api").glob("*.rst")):
+        names += re.findall(r"^   ([A-Za-z_]\w*(?:\.\w+)+)$", page.read_text(), re.MULTILINE)
+    return names
+
+
+def test_every_name_the_api_pages_list_has_a_page(pages, site):
+    listed = _listed_names()
+    assert {"io.read_model", "sam.solve_sam", "supports.solve_supports"} <= set(listed)
+    missing = [
+        name
+        for name in listed
+        if _page_of(site, name) not in pages
+        or f"specdyn.{name}" not in pages[_page_of(site, name)].ids
+    ]
+    assert not missing, f"no page (or no entry on it) for {missing}"
+
+
 def _public_members(cls: type) -> list[str]:
     own = set(vars(cls))
     return sorted(

@@ -1,15 +1,17 @@
-"""The tutorials, the conventions page and the task guides print what they say they print.
+"""The tutorials, the conventions page, Getting started and the task guides print what they
+say they print.
 
-Each page of docs/tutorials (and docs/conventions.rst) runs its ``code-block:: python`` snippets in order, in one
-namespace, from the repository's root (as the pages tell the reader to); what each snippet
-prints must be the ``code-block:: text`` that follows it on the page. A change of the
-library that changes a tutorial's numbers fails here, and the page is then updated with
-the new output (after checking it), so the pages never show stale output.
+Each page of docs/tutorials (and docs/conventions.rst) runs its ``code-block:: python``
+snippets in order, in one namespace, from the repository's root (as the pages tell the
+reader to); what each snippet prints must be the ``code-block:: text`` that follows it on
+the page. A change of the library that changes a tutorial's numbers fails here, and the
+page is then updated with the new output (after checking it), so the pages never show
+stale output.
 
-The guide pages in `GUIDES` are run the same way, in a fresh folder that holds the
-repository's ``examples`` (their snippets write files). A snippet that needs what a page
-cannot give (a cluster, a record that is not in the repository) follows a comment line
-``.. not run: <why>`` and is not run.
+The pages in `GUIDES` (the task guides and docs/getting-started.rst) are run the same way,
+in a fresh folder that holds the repository's ``examples`` (their snippets write files). A
+snippet that needs what a page cannot give (a cluster, a record that is not in the
+repository) follows a comment line ``.. not run: <why>`` and is not run.
 """
 
 from __future__ import annotations
@@ -34,8 +36,20 @@ TUTORIALS = [
 ]
 GUIDES = [
     ROOT / "docs" / "guide" / f"{name}.rst"
-    for name in ("large-models", "methods", "batches", "records", "spectra")
-]
+    for name in (
+        "large-models",
+        "methods",
+        "batches",
+        "records",
+        "spectra",
+        "ground-motion",
+        "rsa",
+        "random",
+        "memory",
+        "systems",
+        "loads",
+    )
+] + [ROOT / "docs" / "getting-started.rst"]
 BLOCK = re.compile(r"^\.\. code-block:: (python|text)\n\n((?:(?:   .*)?\n)+)", re.MULTILINE)
 NOT_RUN = re.compile(r"^\.\. not run: \S.*\n\n\Z", re.MULTILINE)
 

@@ -16,19 +16,47 @@ from numpydoc.docscrape import NumpyDocString
 
 import specdyn
 
-MODULES = [m.name for m in pkgutil.iter_modules(specdyn.__path__, "specdyn.")]
+#: Every module of the package, its subpackages' too (``specdyn.io.model_file``,
+#: ``specdyn.sam.laplace.bands``): each one's examples run.
+MODULES = [m.name for m in pkgutil.walk_packages(specdyn.__path__, "specdyn.")]
 
 
 #: The modules of the public API: each must have examples that run (not merely pass).
+#: Every module that defines an entry of the API reference is here (a test below).
 WITH_EXAMPLES = {
+    "specdyn._rsa_result",
+    "specdyn.build",
+    "specdyn.combination",
+    "specdyn.design_spectra",
+    "specdyn.factories",
+    "specdyn.frame",
+    "specdyn.intensity",
+    "specdyn.io.model_file",
+    "specdyn.lazy",
     "specdyn.loads",
     "specdyn.memory",
+    "specdyn.methods",
+    "specdyn.modal",
+    "specdyn.modal_analysis",
+    "specdyn.newmark",
     "specdyn.outputs",
+    "specdyn.processing",
+    "specdyn.prony",
+    "specdyn.psd",
+    "specdyn.random_vibration",
     "specdyn.records",
     "specdyn.response",
+    "specdyn.rotd",
+    "specdyn.rsa",
+    "specdyn.runge_kutta",
     "specdyn.solve",
     "specdyn.spectra",
+    "specdyn.spectrum_results",
+    "specdyn.statespace",
+    "specdyn.storeys",
+    "specdyn.supports",
     "specdyn.system",
+    "specdyn.units",
 }
 
 
@@ -43,6 +71,10 @@ def test_docstring_examples(name):
 
 def test_every_public_module_is_listed():
     assert WITH_EXAMPLES <= set(MODULES)
+    # the subpackages' modules are walked too
+    assert {"specdyn.io.model_file", "specdyn.sam.solver", "specdyn.sam.laplace.bands"} <= set(
+        MODULES
+    )
 
 
 def test_public_api_has_docstrings():
@@ -104,10 +136,24 @@ def _resolve(dotted: str):
     return obj
 
 
+def _module_public(module) -> list[str]:
+    """What a module's page lists (autosummary's rule): its ``__all__``, or without one the
+    functions and classes it defines whose names do not start with an underscore."""
+    if hasattr(module, "__all__"):
+        return list(module.__all__)
+    return [
+        name
+        for name, value in vars(module).items()
+        if not name.startswith("_")
+        and (inspect.isfunction(value) or inspect.isclass(value))
+        and value.__module__ == module.__name__
+    ]
+
+
 def reference_names() -> list[str]:
     """The names the API reference lists: `specdyn.__all__` and the dotted names of the
     autosummary lists of docs/api/*.rst (``records``, ``sam.solve_sam``), a module's public
-    names (its ``__all__``) less docs/conf.py's INTERNAL ones."""
+    names (`_module_public`) less docs/conf.py's INTERNAL ones."""
     listed = [name for name in specdyn.__all__ if not name.startswith("__")]
     for page in sorted((DOCS / "api").glob("*.rst")):
         listed += re.findall(r"^   ([A-Za-z_]\w*(?:\.\w+)+)$", page.read_text(), re.MULTILINE)
@@ -118,7 +164,7 @@ def reference_names() -> list[str]:
         obj = _resolve(full)
         if inspect.ismodule(obj):
             hidden = internal.get(full, [])
-            names += [f"{full}.{n}" for n in getattr(obj, "__all__", []) if n not in hidden]
+            names += [f"{full}.{n}" for n in _module_public(obj) if n not in hidden]
         else:
             names.append(full)
     return names
@@ -247,3 +293,20 @@ def test_the_check_finds_what_is_missing():
     assert entry_problem("method", Bare.run) == "no Examples"
     assert entry_problem("property", vars(Bare)["size"]) == "no docstring"
     assert entry_problem("function", reference_entries) == "no Examples"
+
+
+def _defining_module(kind: str, obj) -> str:
+    if kind == "attribute":
+        obj = obj[0]
+    if isinstance(obj, property):
+        obj = obj.fget
+    if isinstance(obj, functools.cached_property):
+        obj = obj.func
+    return obj.__module__
+
+
+def test_every_module_of_the_reference_has_examples():
+    """A module that defines an entry of the reference is in WITH_EXAMPLES (so its examples
+    must run), unless all its entries are PENDING."""
+    defining = {_defining_module(kind, obj) for name, kind, obj in ENTRIES if name not in PENDING}
+    assert defining - WITH_EXAMPLES == set()

@@ -27,29 +27,43 @@ PENDING = {
 }
 
 
+def _with_methods(full: str, cls: type) -> list[str]:
+    """The class and its public methods (classmethods and staticmethods too)."""
+    names = [full]
+    for member, value in vars(cls).items():
+        if member.startswith("_"):
+            continue
+        if inspect.isfunction(value) or isinstance(value, (classmethod, staticmethod)):
+            names.append(f"{full}.{member}")
+    return names
+
+
 def public_names():
     names = []
     for name in specdyn.__all__:
         obj = getattr(specdyn, name)
-        if inspect.isclass(obj) or inspect.isfunction(obj):
-            names.append(f"specdyn.{name}")
         if inspect.isclass(obj):
-            for member, value in vars(obj).items():
-                if member.startswith("_"):
-                    continue
-                if inspect.isfunction(value) or isinstance(value, (classmethod, staticmethod)):
-                    names.append(f"specdyn.{name}.{member}")
+            names += _with_methods(f"specdyn.{name}", obj)
+        elif inspect.isfunction(obj):
+            names.append(f"specdyn.{name}")
     for module_name in MODULES:
         module = importlib.import_module(module_name)
         for member, value in vars(module).items():
-            if inspect.isfunction(value) and value.__module__ == module_name:
-                if not member.startswith("_"):
-                    names.append(f"{module_name}.{member}")
-    # the functions of submodules that the API pages list (``sam.solve_sam``)
+            if member.startswith("_") or getattr(value, "__module__", None) != module_name:
+                continue
+            if inspect.isfunction(value):
+                names.append(f"{module_name}.{member}")
+            elif inspect.isclass(value):
+                names += _with_methods(f"{module_name}.{member}", value)
+    # the functions and classes of submodules that the API pages list (``sam.solve_sam``,
+    # ``io.Model``)
     for page in sorted(API_PAGES.glob("*.rst")):
         for dotted in re.findall(r"^   ([a-z_]\w*\.\w+)$", page.read_text(), re.MULTILINE):
-            if inspect.isfunction(_object(f"specdyn.{dotted}")):
+            obj = _object(f"specdyn.{dotted}")
+            if inspect.isfunction(obj):
                 names.append(f"specdyn.{dotted}")
+            elif inspect.isclass(obj):
+                names += _with_methods(f"specdyn.{dotted}", obj)
     return list(dict.fromkeys(names))
 
 

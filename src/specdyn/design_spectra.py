@@ -187,8 +187,8 @@ class DesignSpectrum:
         --------
         >>> import matplotlib.pyplot as plt, specdyn as sd
         >>> fig = sd.design_spectrum("asce7", SDS=1.0, SD1=0.6, TL=8.0).plot()
-        >>> fig.axes[0].get_ylabel()
-        'Sa [g]'
+        >>> fig.axes[0].get_ylabel(), fig.axes[0].lines[0].get_label()
+        ('Sa [g]', 'ASCE 7-22: SDS = 1 g, SD1 = 0.6 g')
         >>> plt.close(fig)
         """
         from specdyn.plotting import _pyplot
@@ -205,13 +205,25 @@ class DesignSpectrum:
             fig, ax = plt.subplots(figsize=(7, 4.5))
         else:
             fig = ax.figure
-        ax.plot(T, self.sa(T, units=units), label=repr(self))
+        ax.plot(T, self.sa(T, units=units), label=self._label())
         ax.set_xlabel("period T [s]")
         ax.set_ylabel(f"Sa [{'g' if units == 'g' else 'm/s²'}]")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="small")
         fig.tight_layout()
         return fig
+
+    def _label(self) -> str:
+        """The legend's name of the spectrum (its code and what sets its level)."""
+        p = self.parameters
+        if self.code == "asce7":
+            return f"ASCE 7-22: SDS = {p['SDS']:g} g, SD1 = {p['SD1']:g} g"
+        if self.code == "ec8":
+            return (
+                f"EN 1998-1 type {p['type']}, ground {p['ground']}: ag = {p['ag']:g} m/s², "
+                f"{100 * self.damping:g} %"
+            )
+        return f"table of {p['periods'].size} points"
 
     def __repr__(self) -> str:
         p = self.parameters

@@ -46,6 +46,22 @@ def ground_motion_outputs(
     ValueError
         If the response is a batch or a subset of dofs, or `ag`, `direction` have the wrong
         shape.
+
+    Examples
+    --------
+    >>> import numpy as np, specdyn as sd
+    >>> building = sd.System.shear_building([1.0e3, 1.0e3], [1.0e6, 1.0e6], damping=0.05)
+    >>> t = np.linspace(0.0, 2.0, 201)
+    >>> ag = np.sin(2 * np.pi * t)                             # m/s^2
+    >>> res = sd.solve(building, t, -building.M @ np.ones((2, 1)) * ag)
+    >>> out = ground_motion_outputs(building, res, ag)
+    >>> sorted(out), out["a_abs"].shape, out["base_shear"].shape
+    (['a_abs', 'base_shear', 'drift'], (2, 201), (201,))
+
+    The base shear balances the floors' inertia forces, ``V = -sum_j m_j a_abs,j``:
+
+    >>> bool(np.allclose(out["base_shear"], -1.0e3 * out["a_abs"].sum(axis=0)))
+    True
     """
     if response.u.ndim != 2 or response.u.shape[0] != system.n_dof:
         raise ValueError(
