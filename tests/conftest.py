@@ -4,7 +4,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.linalg  # noqa: F401  (loads scipy's OpenBLAS, limited below with numpy's)
 from hypothesis import HealthCheck, settings
+from threadpoolctl import ThreadpoolController
 
 sys.path.insert(0, str(Path(__file__).parent))
 
@@ -35,6 +37,26 @@ settings.register_profile(
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
 )
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+# One BLAS thread for the tests: their matrices are small, and an idle OpenBLAS thread
+# spins, which on a loaded 2-core machine made the suite's CPU time vary by half. The tests
+# marked `blas_threads` (what specdyn does to the thread pools) run with the pools as they
+# were; processes the tests start (dask workers, the console script) are not limited.
+_BLAS = ThreadpoolController()  # after scipy.linalg: numpy's and scipy's OpenBLAS
+_ONE_BLAS_THREAD = _BLAS.limit(limits=1, user_api="blas")
+
+
+@pytest.fixture(autouse=True)
+def _blas_threads_as_they_were(request):
+    if request.node.get_closest_marker("blas_threads") is None:
+        yield
+        return
+    _ONE_BLAS_THREAD.restore_original_limits()
+    try:
+        yield
+    finally:
+        _BLAS.limit(limits=1, user_api="blas")
+
 
 PATTERN = np.array([[3.0, -2.0, 0.0], [-2.0, 3.0, -1.0], [0.0, -1.0, 3.0]])
 

@@ -241,13 +241,30 @@ def fine_responses(t, ag, period, zeta, refine, hold):
     E = scipy.linalg.expm(block)
     phi, g0, g1 = E[:2, :2], E[:2, 2], E[:2, 3]
     force = -fine
-    x = np.zeros(2)
-    states = np.empty((fine.size, 2))
-    states[0] = x
-    for r in range(fine.size - 1):
-        ramp = force[r + 1] - force[r] if hold == "foh" else 0.0
-        x = phi @ x + g0 * force[r] + g1 * ramp
-        states[r + 1] = x
+    ramp = np.diff(force) if hold == "foh" else np.zeros(fine.size - 1)
+    # x_(r+1) = phi x_r + g0 f_r + g1 (f_(r+1) - f_r), evaluated in blocks of `block` steps:
+    # within a block, x_(i+k) = phi^k x_i + sum_(j<k) phi^(k-1-j) b_(i+j) (a product with
+    # the powers of phi, for every block at once), and from block to block by that recursion
+    # (the same sums as step by step, to round-off)
+    block = 32
+    steps = fine.size - 1
+    blocks = -(-steps // block)
+    drive = np.zeros((blocks * block, 2))  # b_r, zero after the last step
+    drive[:steps] = force[:-1, None] * g0 + ramp[:, None] * g1
+    powers = np.empty((block + 1, 2, 2))
+    powers[0] = np.eye(2)
+    for k in range(block):
+        powers[k + 1] = phi @ powers[k]
+    lag = np.arange(block + 1)[:, None] - 1 - np.arange(block)[None, :]  # k - 1 - j
+    convolve = np.where((lag >= 0)[..., None, None], powers[np.maximum(lag, 0)], 0.0)
+    convolve = convolve.transpose(0, 2, 1, 3).reshape(2 * (block + 1), 2 * block)
+    within = (drive.reshape(blocks, 2 * block) @ convolve.T).reshape(blocks, block + 1, 2)
+    starts = np.zeros((blocks + 1, 2))  # from rest
+    for r in range(blocks):
+        starts[r + 1] = powers[block] @ starts[r] + within[r, block]
+    states = (starts[:-1] @ powers[:block].reshape(-1, 2).T).reshape(blocks, block, 2)
+    states += within[:, :block]
+    states = np.concatenate([states.reshape(-1, 2), starts[-1:]])[: steps + 1]
     u, v = states[:, 0], states[:, 1]
     return u, v, -(c * v + w * w * u)
 

@@ -80,8 +80,9 @@ def lazy_solve_through(solve, system, t, forces):
     from specdyn.solve import METHODS
 
     options = validated("sam", METHODS["sam"].options, {})
-    return solve_lazy(system, t, forces, None, None, method="sam", dofs=None, options=options,
-                      solve=solve)
+    return solve_lazy(
+        system, t, forces, None, None, method="sam", dofs=None, options=options, solve=solve
+    )
 
 
 def test_one_pass_per_chunk_for_u_v_and_a():
@@ -102,6 +103,7 @@ def test_one_pass_per_chunk_for_u_v_and_a():
     np.testing.assert_allclose(peaks[0], np.abs(sd.solve(system, t, f).u).max(axis=-1), rtol=1e-12)
 
 
+@pytest.mark.blas_threads
 def test_one_blas_thread_per_task_on_the_threaded_scheduler():
     threadpoolctl = pytest.importorskip("threadpoolctl")
     seen = []
@@ -118,6 +120,7 @@ def test_one_blas_thread_per_task_on_the_threaded_scheduler():
     assert len(seen) == 8 and all(all(n == 1 for n in pools) for pools in seen)
 
 
+@pytest.mark.blas_threads
 def test_blas_limits_are_left_as_they_were():
     threadpoolctl = pytest.importorskip("threadpoolctl")
     before = [(p["internal_api"], p["num_threads"]) for p in threadpoolctl.threadpool_info()]
@@ -138,16 +141,21 @@ def test_system_pickles_small_after_solving():
     assert copy.batch_key == system.batch_key if "batch_key" in system.__dict__ else True
 
 
-def test_local_cluster_with_worker_processes():
+@pytest.fixture(scope="module")
+def cluster():
+    """A scheduler in this process and two workers in processes of their own (started once
+    for the tests of this module that need them: each costs a Python start)."""
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        yield cluster
+
+
+def test_local_cluster_with_worker_processes(cluster):
     system = sd.System(M, C, K)
     t, f, u0 = batch(cases=64)
     eager = sd.solve(system, t, f, u0, interpolation="foh")
-    with (
-        LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-        ) as cluster,
-        Client(cluster) as client,
-    ):
+    with Client(cluster) as client:
         lazy = sd.solve(system, t, da.from_array(f, chunks=(8, 3, 512)), u0, interpolation="foh")
         peaks = np.abs(lazy.u).max(axis=-1).compute()
         u = lazy.u.compute()
@@ -252,6 +260,35 @@ def free_port():
         return sock.getsockname()[1]
 
 
+def check_batch_peaks(folder, paths, out):
+    """The peaks file of `specdyn batch` on `paths`: a row a record, in order, each equal
+    to the library's solve of that record, and one to what `specdyn solve` writes."""
+    header, peaks = read_peaks(out)
+    assert list(peaks) == [str(p) for p in paths]
+    model = io.read_model(folder / "frame-elcentro.toml")
+    for record in paths:
+        t, force, ground = io.load_for_record(model, record)
+        res = sd.solve(model.system, t, force, interpolation="foh")
+        for dof in range(3):  # the peaks of the continuous response (exact between samples)
+            assert peaks[str(record)][header.index(f"u{dof + 1}") - 1] == pytest.approx(
+                res.peaks("u")[dof], rel=1e-9
+            )
+    one = solve_one(folder, paths[0])
+    assert peaks[str(paths[0])][header.index("u3") - 1] == pytest.approx(one[("u", 3)], rel=1e-9)
+
+
+def test_batch_against_a_scheduler_address_with_workers_in_other_processes(
+    records, capsys, cluster
+):
+    folder, paths = records
+    out = folder / "peaks.csv"
+    args = ["batch", str(folder / "frame-elcentro.toml"), *map(str, paths)]
+    code = cli.main(args + ["--scheduler", cluster.scheduler_address, "--out", str(out), "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    check_batch_peaks(folder, paths, out)
+
+
+@pytest.mark.slow  # three Python processes started: the `dask scheduler` and `dask worker` CLIs
 def test_batch_against_a_scheduler_and_workers_in_other_processes(records, capsys):
     folder, paths = records
     port = free_port()
@@ -307,18 +344,7 @@ def test_batch_against_a_scheduler_and_workers_in_other_processes(records, capsy
             process.terminate()
         for process in processes:
             process.wait(timeout=30)
-    header, peaks = read_peaks(out)
-    assert list(peaks) == [str(p) for p in paths]
-    model = io.read_model(folder / "frame-elcentro.toml")
-    for record in paths:
-        t, force, ground = io.load_for_record(model, record)
-        res = sd.solve(model.system, t, force, interpolation="foh")
-        for dof in range(3):  # the peaks of the continuous response (exact between samples)
-            assert peaks[str(record)][header.index(f"u{dof + 1}") - 1] == pytest.approx(
-                res.peaks("u")[dof], rel=1e-9
-            )
-    one = solve_one(folder, paths[0])
-    assert peaks[str(paths[0])][header.index("u3") - 1] == pytest.approx(one[("u", 3)], rel=1e-9)
+    check_batch_peaks(folder, paths, out)
 
 
 def test_batch_histories_in_zarr(records, capsys):

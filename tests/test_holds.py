@@ -176,14 +176,18 @@ def relative_error(res, u, v=None):
     return err
 
 
+@pytest.mark.parametrize("n", [2048, pytest.param(16384, marks=pytest.mark.slow)])
 @pytest.mark.parametrize("damping", ["classical", "non-classical"])
-def test_exact_load_with_a_breakpoint_in_every_interval(damping):
+def test_exact_load_with_a_breakpoint_in_every_interval(damping, n):
+    """A breakpoint in every interval: exact, and in memory linear in their number (at most
+    300 MiB for 16384: a matrix of samples by breakpoints would take 16 n^2 bytes, 64 MiB
+    already for 2048, against the 37.5 MiB allowed there). 16384 is marked slow: the
+    statespace reference costs about a millisecond a breakpoint."""
     import tracemalloc
 
     P = np.array([[3.0, -2, 0], [-2, 3, -1], [0, -1, 3]])
     C = 40 * P if damping == "classical" else np.diag([5.0, 0, 0])
     system = sd.System(np.diag([10.0, 10, 5]), C, 1000 * P)
-    n = 16384
     t = np.arange(n) * (5 / n)
     rng = np.random.default_rng(0)
     times = t + rng.uniform(0.1, 0.9, n) * (5 / n)
@@ -194,4 +198,4 @@ def test_exact_load_with_a_breakpoint_in_every_interval(damping):
     tracemalloc.stop()
     exact = sd.solve(system, t, load, [1e-3, 0, 0], method="statespace")
     assert relative_error(res, exact.u, exact.v) < 1e-9
-    assert peak < 300 * 2**20
+    assert peak < 300 * 2**20 * n / 16384

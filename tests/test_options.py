@@ -37,15 +37,23 @@ def test_one_default_reading_for_every_method(kind):
         "piecewise-linear": sd.PiecewiseLinear(t, samples),
     }[kind]
     u0, v0 = np.array([1e-3, 0, 0]), np.array([0, 2e-3, 0])
-    results = {m: sd.solve(system, t, load, u0, v0, method=m) for m in ("sam", "modal", "statespace")}
+    results = {
+        m: sd.solve(system, t, load, u0, v0, method=m) for m in ("sam", "modal", "statespace")
+    }
     expected = "exact" if kind == "piecewise-linear" else "foh"
     assert {r.info["interpolation"] for r in results.values()} == {expected}
-    force = load.at(t) if kind == "piecewise-linear" else (samples if kind == "samples" else load(t))
+    force = (
+        load.at(t) if kind == "piecewise-linear" else (samples if kind == "samples" else load(t))
+    )
     n = 3
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
     B = np.vstack([np.zeros((n, n)), np.linalg.inv(M)])
     _, _, x = scipy.signal.lsim(
-        (A, B, np.eye(2 * n), np.zeros((2 * n, n))), force.T, t, np.concatenate([u0, v0]), interp=True
+        (A, B, np.eye(2 * n), np.zeros((2 * n, n))),
+        force.T,
+        t,
+        np.concatenate([u0, v0]),
+        interp=True,
     )
     scale = np.abs(x[:, :n]).max()
     for method, res in results.items():
@@ -76,7 +84,9 @@ def test_a_step_longer_than_every_natural_period_is_warned_about_in_the_api():
     """The same rule as `specdyn solve` and `specdyn spectrum` (a time column in ms?)."""
     system = sd.System(1.0, 0.1, (2 * np.pi / 0.5) ** 2)  # period 0.5 s
     t = np.arange(64) * 20.0  # a ms column read as s
-    with pytest.warns(UserWarning, match=r"step 20 s is longer than the longest natural period 0\.5 s"):
+    with pytest.warns(
+        UserWarning, match=r"step 20 s is longer than the longest natural period 0\.5 s"
+    ):
         sd.solve(system, t, np.zeros(64), [1.0])
     import warnings
 
@@ -94,7 +104,7 @@ def test_info_has_the_same_documented_keys_on_every_path():
 
     M, C, K = np.diag([10.0, 10.0, 5.0]), 40.0 * PATTERN, 1000.0 * PATTERN
     system = sd.System(M, C, K)
-    t = np.arange(128) * 0.01
+    t = np.arange(32) * 0.01  # short: rk45 at its default tolerance costs most here
     f = np.random.default_rng(0).standard_normal((3, t.size))
     responses = []
     for method in sd.METHODS:
@@ -150,8 +160,13 @@ def test_the_command_line_says_the_reading(tmp_path, capsys):
     from specdyn import cli
 
     t = np.arange(200) * 0.01
-    np.savetxt(tmp_path / "f.csv", np.column_stack([t, np.sin(3 * t)]), delimiter=",",
-               header="t,f1", comments="")
+    np.savetxt(
+        tmp_path / "f.csv",
+        np.column_stack([t, np.sin(3 * t)]),
+        delimiter=",",
+        header="t,f1",
+        comments="",
+    )
     (tmp_path / "m.toml").write_text(
         '[system]\nmass = 1.0\nstiffness = 40.0\ndamping = 0.1\n[load]\nfile = "f.csv"\n'
         '[output]\nsummary = "peaks.csv"\n'

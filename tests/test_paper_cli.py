@@ -1,6 +1,8 @@
 """`specdyn paper`: Table 1 and the figures, through the CLI."""
 
+import contextlib
 import csv
+import io
 import subprocess
 import sys
 from pathlib import Path
@@ -13,10 +15,18 @@ from specdyn import cli
 
 
 @pytest.fixture(scope="module")
-def paper_out(tmp_path_factory):
+def paper_run(tmp_path_factory):
+    """`specdyn paper --quiet` run once for the module: its folder and what it printed."""
     out = tmp_path_factory.mktemp("paper")
-    assert cli.main(["paper", "--out", str(out), "--quiet"]) == 0
-    return out
+    with contextlib.redirect_stdout(io.StringIO()) as stdout:
+        with contextlib.redirect_stderr(io.StringIO()) as stderr:
+            assert cli.main(["paper", "--out", str(out), "--quiet"]) == 0
+    return out, stdout.getvalue(), stderr.getvalue()
+
+
+@pytest.fixture
+def paper_out(paper_run):
+    return paper_run[0]
 
 
 def test_writes_every_file(paper_out):
@@ -82,10 +92,9 @@ def test_markdown_shows_the_published_numbers(paper_out):
     assert "the paper does not define its error" in text
 
 
-def test_quiet_prints_nothing(tmp_path, capsys):
-    assert cli.main(["paper", "--out", str(tmp_path), "--quiet"]) == 0
-    captured = capsys.readouterr()
-    assert captured.out == "" and captured.err == ""
+def test_quiet_prints_nothing(paper_run):
+    _, out, err = paper_run
+    assert out == "" and err == ""
 
 
 def test_out_that_is_a_file_is_refused(tmp_path, capsys):

@@ -30,6 +30,7 @@ def mixed_cases():
     return cases
 
 
+@pytest.mark.blas_threads
 @pytest.mark.parametrize("damping", ["classical", "non-classical"])
 def test_one_system_shared_by_eight_threads(damping):
     C = 40 * P if damping == "classical" else np.diag([40.0, 0, 0]) + 4 * P
@@ -56,6 +57,7 @@ def test_one_system_shared_by_eight_threads(damping):
     assert threadpoolctl.threadpool_info() == before
 
 
+@pytest.mark.blas_threads
 def test_solving_leaves_the_thread_pools_as_they_were():
     before = threadpoolctl.threadpool_info()
     system = sd.System(M3, 40 * P, 1000 * P)
@@ -177,11 +179,12 @@ def chain(n, k=1e4):
 
 
 def test_a_sparse_model_stays_sparse_for_newmark():
-    M, C, K = chain(1500)
+    # 300 dofs: the dense reference's System is the cost (1500 took 17 s of CPU)
+    M, C, K = chain(300)
     system = sd.System(M, C, K)
     assert scipy.sparse.issparse(system.K)
     t = np.arange(200) * 1e-3
-    f = np.zeros((1500, 200))
+    f = np.zeros((300, 200))
     f[-1] = np.sin(30 * t)
     res = sd.solve(system, t, f, method="newmark")
     dense = sd.solve(sd.System(M.toarray(), C.toarray(), K.toarray()), t, f, method="newmark")

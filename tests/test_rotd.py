@@ -84,10 +84,10 @@ def brute_force(t, x, y, periods, zeta, sub, angles=ANGLES, direct=()):
         c = 2 * zeta * w
         components = (u[:, p], v[:, p], -(c * v[:, p] + w * w * u[:, p]))
         for q, history in enumerate(components):
-            rotated = np.abs(history[:, :2] @ rotation)  # (steps + 1, n_angles)
-            samples[q, p] = rotated[::sub].max(axis=0)
+            rotated = np.abs(rotation.T @ history[:, :2].T)  # (n_angles, steps + 1)
+            samples[q, p] = rotated[:, ::sub].max(axis=1)
             for k in range(angles.size):  # a plain loop over the angles
-                exact[q, p, k] = fine_peak(rotated[:, k], sub)
+                exact[q, p, k] = fine_peak(rotated[k], sub)
             for k in range(len(direct)):
                 straight[q, p, k] = fine_peak(np.abs(history[:, 2 + k]), sub)
     return exact, samples, straight
@@ -369,3 +369,9 @@ def test_specdyn_spectrum_rotd_bad_input(tmp_path, capsys, monkeypatch, args, me
     assert code == 2 and err.count("\n") == 1 and "Traceback" not in err
     assert re.search(message, err), err
     assert not (tmp_path / "spectrum.csv").exists()
+
+
+def test_rotd_components_of_different_lengths_are_named():
+    t = np.arange(100) * 0.01
+    with pytest.raises(ValueError, match=r"`ag`: the two components have 100 and 99 samples"):
+        sd.response_spectrum(t, (np.ones(100), np.ones(99)), [0.5], 0.05, rotd=(50, 100))

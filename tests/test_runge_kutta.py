@@ -72,8 +72,8 @@ def test_rk4_converges_at_fourth_order(paper_matrices):
 
 def test_rk45_tight_tolerance_matches_lsim(paper_matrices):
     M, C, K = paper_matrices
-    t = np.arange(120) * 0.025
-    f = np.random.default_rng(5).standard_normal((3, 120))
+    t = np.arange(60) * 0.025  # DOP853 at this tolerance: about 40 ms of CPU a sample
+    f = np.random.default_rng(5).standard_normal((3, 60))
     res = sd.solve(
         sd.System(M, C, K), t, f, U0, V0, method="rk45", rtol=1e-11, atol=1e-14, ivp_method="DOP853"
     )

@@ -2,7 +2,6 @@
 oscillators asked for, periods without a clear answer, a step longer than every period."""
 
 import re
-import time
 import warnings
 
 import numpy as np
@@ -13,9 +12,16 @@ from hypothesis import strategies as st
 import specdyn as sd
 from reference import fine_responses
 from specdyn import cli
+from specdyn._plans import BUDGET
 from specdyn.spectra import LONGEST_PERIOD_LENGTHS, SHORTEST_PERIOD_STEPS
 
 DT = 0.02
+
+
+def oscillator_plans():
+    """The keys of the oscillator banks' plans kept so far: a spectrum solved keeps its
+    bank's (`specdyn.sam.oscillators`), one refused before any solve keeps none."""
+    return set(BUDGET.shared.keys())
 
 
 def record(n=200, seed=3):
@@ -126,10 +132,10 @@ def test_overcritical_oscillators_when_asked_for_match_the_closed_form(zeta, hol
 )
 def test_periods_without_a_clear_answer_are_refused_at_once(periods, message):
     t, ag = record()
-    start = time.process_time()
+    before = oscillator_plans()
     with pytest.raises(ValueError, match=message):
         sd.response_spectrum(t, ag, periods, 0.05)
-    assert time.process_time() - start < 1.0
+    assert oscillator_plans() <= before  # refused before any oscillator was solved
 
 
 @pytest.mark.parametrize("hold", ["foh", "zoh"])
@@ -213,10 +219,10 @@ def test_specdyn_spectrum_warns_and_refuses_like_the_api(tmp_path, capsys, monke
     )
     # the default periods (0.05 to 5 s): refused at once, in one line, no output
     (tmp_path / "spectrum.csv").unlink()
-    start = time.process_time()
+    before = oscillator_plans()
     code = cli.main(["spectrum", "ms.csv"])
     err = capsys.readouterr().err
-    assert time.process_time() - start < 2.0
+    assert oscillator_plans() <= before  # refused before any oscillator was solved
     assert code == 2 and err.count("\n") == 1 and "Traceback" not in err
     assert "smallest accepted period 1 s" in err and "milliseconds?" in err
     assert not (tmp_path / "spectrum.csv").exists()
@@ -316,3 +322,12 @@ def test_spectra_at_the_edges_are_exact_or_refused(case):
             assert said == []
         for j, period in enumerate(periods):
             bracket(t, ag, period, zeta, hold, spectrum, j)
+
+
+@pytest.mark.parametrize("ratio", [1.0000001, 1.000000000001, 5.0, 12.5])
+def test_a_ratio_above_one_is_shown_exactly(ratio):
+    with pytest.raises(ValueError) as caught:
+        sd.response_spectrum(np.arange(64) * 0.01, np.ones(64), [0.5], ratio)
+    found = re.search(r"damping ratio (\S+) > 1: give (\S+) for", str(caught.value))
+    assert found is not None and float(found[1]) == ratio
+    assert float(found[2]) == pytest.approx(ratio / 100, rel=1e-12)

@@ -4,8 +4,11 @@ import re
 
 import numpy as np
 import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
 
 import specdyn as sd
+from reference import sdof_step
 
 I3 = np.eye(3)
 K3 = np.array([[2.0, -1, 0], [-1, 2, -1], [0, -1, 2]])
@@ -178,7 +181,11 @@ def test_complex_input_is_refused(where):
             {"pad": 10**12},
             r"`pad` must be a whole number from 0 to 200 \(4 times the samples\); got",
         ),
-        ("sam", {"fft_workers": 1.5}, r"`fft_workers` must be a whole number from 1 or more; got 1.5"),
+        (
+            "sam",
+            {"fft_workers": 1.5},
+            r"`fft_workers` must be a whole number from 1 or more; got 1.5",
+        ),
         ("rk45", {"rtol": float("nan")}, r"`rtol` must be a finite number"),
         ("rk45", {"rtol": "x"}, r"`rtol` must be a finite number .*got 'x'"),
         ("rk45", {"atol": -1.0}, r"`atol` must be a finite number >= 0"),
@@ -218,3 +225,93 @@ def test_cutoff_must_be_a_number():
         ValueError, match=r"`cutoff` must be a positive frequency in rad/s; got 'x'"
     ):
         sd.System(np.eye(3), np.zeros((3, 3)), np.eye(3), cutoff="x")
+
+
+# --- time grids far from zero (inputs that gave a silent wrong answer: issue 25, item 4)
+
+FAR = r"`t` cannot hold its step in float64: near t=1e\+15 float64 numbers are 0\.125 apart"
+
+
+def test_grid_far_from_zero_refused():
+    # real steps 0 or 0.125: accepted on main with dt = 0.0098 and a 17 % wrong answer
+    t = 1e15 + np.arange(256) * 0.01
+    with pytest.raises(ValueError, match=FAR):
+        sd.solve(sd.System(1.0, 0.1, 100.0), t, np.ones(256))
+
+
+def test_epoch_stamps_in_milliseconds_refused():
+    t = 1.7e9 + np.arange(256) * 0.001
+    message = r"near t=1\.7e\+09 float64 numbers are 2\.38e-07 apart, 0\.000238 of the mean step"
+    with pytest.raises(ValueError, match=message):
+        sd.solve(sd.System(1.0, 0.1, 100.0), t, np.ones(256))
+    with pytest.raises(ValueError, match=message):
+        sd.response_spectrum(t, np.ones(256), [1.0])
+
+
+def test_epoch_stamps_with_a_long_step_are_exact():
+    # 1.7e9 + k * 20 s: float64 holds the step to 2.4e-7 / 20; the answer is the closed form
+    m, c, k = 1.0, 0.002, 4e-4  # a slow oscillator (period 314 s)
+    t = 1.7e9 + np.arange(200) * 20.0
+    response = sd.solve(sd.System(m, c, k), t, np.full(200, 3.0), method="sam")
+    exact = sdof_step(m, c, k, 3.0, np.arange(200) * 20.0)
+    np.testing.assert_allclose(response.u[0], exact, rtol=0, atol=1e-9 * np.abs(exact).max())
+    np.testing.assert_array_equal(response.t, t)  # the stamps as given
+
+
+def test_step_checked_on_the_differences_at_an_offset():
+    t = 1e6 + np.arange(100) * 0.01
+    t[40:] += 1e-5  # one step 0.1 % long
+    with pytest.raises(ValueError, match=r"`t` is not equally spaced: step 39"):
+        sd.solve(sd.System(1.0, 0.1, 100.0), t, np.ones(100))
+
+
+@given(
+    offset=st.one_of(st.just(0.0), st.floats(1.0, 1e17)),
+    sign=st.sampled_from([-1.0, 1.0]),
+    step=st.floats(1e-4, 10.0),
+    n=st.integers(8, 200),
+)
+def test_offset_grids_are_exact_or_refused(offset, sign, step, n):
+    """t0 + k dt: the closed-form step response at k dt, or a refusal naming float64."""
+    m, c, k = 1.0, 0.3, 4.0
+    t = sign * offset + np.arange(n) * step
+    assume(np.all(np.diff(t) > 0))
+    try:
+        response = sd.solve(sd.System(m, c, k), t, np.full(n, 2.0))
+    except ValueError as exc:
+        assert "cannot hold its step in float64" in str(exc)
+        assert np.spacing(np.abs(t).max()) > 1e-7 * step * (1 - 1e-6)
+        return
+    # accepted: float64 holds the step, so the grid is t0 + k dt to a few spacings
+    assert np.spacing(np.abs(t).max()) <= 1e-7 * (t[-1] - t[0]) / (n - 1)
+    exact = sdof_step(m, c, k, 2.0, np.arange(n) * step)
+    drift = 8 * np.spacing(np.abs(t).max()) * 2.0 * 2.0  # time error x |v| max (<= 2 F/sqrt(km))
+    np.testing.assert_allclose(response.u[0], exact, rtol=0, atol=1e-10 + drift)
+
+
+@given(
+    offset=st.floats(0.0, 1e12),
+    step=st.floats(1e-3, 1.0),
+    n=st.integers(8, 100),
+    which=st.integers(0, 6),
+    stretch=st.floats(1e-6, 0.5),
+)
+def test_an_unequal_step_is_refused_at_any_offset(offset, step, n, which, stretch):
+    t = offset + np.arange(n) * step
+    assume(np.all(np.diff(t) > 0))
+    t[which + 1 :] += stretch * step  # step `which` is (1 + stretch) dt
+    with pytest.raises(ValueError, match=r"`t` (cannot hold its step|is not equally spaced)"):
+        sd.solve(sd.System(1.0, 0.1, 4.0), t, np.ones(n))
+
+
+def test_the_jitter_message_shows_the_difference():
+    t = np.arange(256) * 0.01
+    t[100] += 3e-9 * 0.01  # 3e-9 of a step: past TIME_STEP_RTOL = 1e-9
+    with pytest.raises(ValueError) as caught:
+        sd.solve(sd.System(1.0, 0.4, 100.0), t, np.ones(256))
+    message = str(caught.value)
+    found = re.search(r"\) is (\S+), the mean step is (\S+): (\S+) of the step off", message)
+    assert found is not None, message
+    step, mean = float(found[1]), float(found[2])
+    assert step != mean and step == np.diff(t)[99]  # the digits tell them apart
+    assert float(found[3]) == pytest.approx(abs(step - mean) / mean, rel=1e-2)

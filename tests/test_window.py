@@ -21,6 +21,8 @@ from hypothesis import strategies as st
 
 import specdyn as sd
 from specdyn._plans import plans_of
+from specdyn.loads import as_load
+from specdyn.sam.window import WINDOW_CACHE_BYTES, solve_window
 from test_memory import (
     K1,
     U0,
@@ -217,7 +219,16 @@ def test_fractional_two_dof_u_v_a_against_talbot():
     slopes = np.diff(f, axis=1) / 0.02  # foh: the last value holds after the record
     turns = np.diff(np.concatenate([slopes, np.zeros((2, 1))], axis=1), axis=1)
 
+    known: dict = {}
+
     def transform(s, dof, order, at):
+        # Talbot's contour for a time is the same for every dof and order: U(s) made once
+        if (s, at) not in known:
+            known[s, at] = displacements(s, at)
+        U = known[s, at][dof] + u0[dof] / s
+        return [U, s * U - u0[dof], s**2 * U - s * u0[dof] - v0[dof]][order]
+
+    def displacements(s, at):
         # knots after `at` do not act before it (and their e^{-s t_k} would spoil Talbot's
         # contour in the left half-plane)
         after = [k for k in range(t.size - 1) if t[k + 1] < at]
@@ -240,9 +251,7 @@ def test_fractional_two_dof_u_v_a_against_talbot():
         D0u0 = stiffness @ u0
         B = [F[i] + (mass @ v0)[i] - D0u0[i] / s for i in range(2)]
         det = D[0][0] * D[1][1] - D[0][1] * D[1][0]
-        U = [(D[1][1] * B[0] - D[0][1] * B[1]) / det, (D[0][0] * B[1] - D[1][0] * B[0]) / det]
-        U = U[dof] + u0[dof] / s
-        return [U, s * U - u0[dof], s**2 * U - s * u0[dof] - v0[dof]][order]
+        return [(D[1][1] * B[0] - D[0][1] * B[1]) / det, (D[0][0] * B[1] - D[1][0] * B[0]) / det]
 
     pick = np.array([3, 17, 40, 63])
     for order, name in enumerate("uva"):
@@ -520,25 +529,42 @@ def test_general_path_plans_kept_equal_plans_made_afresh():
     assert len(plans_of(shared)) == 0
 
 
-def test_general_path_without_kept_plans_gives_the_same(monkeypatch):
-    """A model too large for its window's plans to be kept (here: none kept) is solved block
-    by block as before: the same answer as with kept plans, to round-off (the check sums its
-    pairs in another order: its estimate agrees to 1e-9)."""
-    import specdyn.sam.window as window
+def _window_alone(system, case, cache_bytes=WINDOW_CACHE_BYTES):
+    """u, v, a (batch, n, n_t) and info of the complex-frequency SAM (`solve_window`) on one
+    of `_window_cases`, its plans kept with the model when band 0's transfer takes at most
+    `cache_bytes`."""
+    t, f, interpolation = case
+    u0 = U0 if np.ndim(f) != 3 else np.stack([U0, -U0])
+    v0 = V0 if np.ndim(f) != 3 else np.stack([V0, V0])
+    return solve_window(
+        system,
+        t,
+        (t[-1] - t[0]) / (t.size - 1),
+        as_load(f, system.n_dof, t),
+        u0,
+        v0,
+        dofs=None,
+        interpolation=interpolation,
+        workers=None,
+        solve_surrogate=lambda base: sd.solve(base, t, f, u0, v0, interpolation=interpolation),
+        cache_bytes=cache_bytes,
+    )
 
-    cases = _window_cases()
-    kept = [_solve_case(_fractional_system(), case) for case in cases]
-    monkeypatch.setattr(window, "WINDOW_CACHE_BYTES", 0)
-    for case, reference in zip(cases, kept):
-        system = _fractional_system()
-        res = _solve_case(system, case)
-        assert not [k for k in plans_of(system).keys() if "window" in k]
-        for q in "uva":
-            assert relative(getattr(res, q), getattr(reference, q)) <= 1e-13
-        assert res.info["bands"] == reference.info["bands"]
-        assert res.info["error_estimate"] == pytest.approx(
-            reference.info["error_estimate"], rel=1e-9
-        )
+
+def test_general_path_without_kept_plans_gives_the_same():
+    """A model too large for its window's plans to be kept (`cache_bytes` 0: none kept) is
+    solved block by block: the same answer as with kept plans, to round-off (the check sums
+    its pairs in another order: its estimate agrees to 1e-9)."""
+    for case in _window_cases():
+        kept_on, fresh_on = _fractional_system(), _fractional_system()
+        kept = _window_alone(kept_on, case)
+        fresh = _window_alone(fresh_on, case, cache_bytes=0)
+        assert [k for k in plans_of(kept_on).keys() if "window" in k]
+        assert not [k for k in plans_of(fresh_on).keys() if "window" in k]
+        for q in range(3):  # u, v, a
+            assert relative(fresh[q], kept[q]) <= 1e-13
+        assert fresh[3]["bands"] == kept[3]["bands"]
+        assert fresh[3]["error_estimate"] == pytest.approx(kept[3]["error_estimate"], rel=1e-9)
 
 
 def test_general_path_one_model_shared_by_eight_threads():

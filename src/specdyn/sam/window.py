@@ -103,9 +103,22 @@ WINDOW_CACHE_BYTES = 2**25
 
 
 def solve_window(
-    system: System, t, dt, load, u0, v0, *, dofs, interpolation, workers, solve_surrogate
+    system: System,
+    t,
+    dt,
+    load,
+    u0,
+    v0,
+    *,
+    dofs,
+    interpolation,
+    workers,
+    solve_surrogate,
+    cache_bytes: int = WINDOW_CACHE_BYTES,
 ):
-    """u, v, a (batch, n_out, n_t) and the info of the complex-frequency SAM (see module)."""
+    """u, v, a (batch, n_out, n_t) and the info of the complex-frequency SAM (see module);
+    the window's plans are kept with the model when band 0's transfer takes at most
+    `cache_bytes` (else made afresh at each solve)."""
     if interpolation == "trig":
         raise ValueError(
             "`interpolation` 'trig' is not available for non-rational memory terms "
@@ -122,7 +135,7 @@ def solve_window(
     coefficients, reading = _force_coefficients(load, f, t, dt, interpolation)
     scale = np.array([np.abs(x).max(initial=0.0) for x in (response.u, response.v, response.a)])
     scale = np.maximum(scale, np.finfo(float).tiny)
-    window = _Window(system, base, coefficients, u0, v0, n_out, dt, workers, reading)
+    window = _Window(system, base, coefficients, u0, v0, n_out, dt, workers, reading, cache_bytes)
     n_pad = scipy.fft.next_fast_len(max(int(np.ceil(PAD_FACTOR * n_out)), MIN_PERIOD), real=True)
     sigma = np.log(1.0 / SPECTRUM_ACCURACY) / ((n_pad + n_out) * dt)
     remainder, decay, bands, stride = window.remainder(sigma, n_pad, scale)
@@ -170,11 +183,11 @@ class _Window:
     """The remainder r, r', r'' by the exponential window (see the module)."""
 
     def __init__(
-        self, system, base, coefficients, u0, v0, n_out, dt, workers, interpolation
+        self, system, base, coefficients, u0, v0, n_out, dt, workers, interpolation, cache_bytes
     ) -> None:
         self.plans = plans_of(system)
         self.model = self.plans.get((dt, "window model"), lambda: _Model(system, base))
-        self.interpolation = interpolation
+        self.interpolation, self.cache_bytes = interpolation, cache_bytes
         self.coefficients, self.u0, self.v0 = coefficients, u0, v0
         self.n_out, self.dt, self.workers = n_out, dt, workers
 
@@ -190,7 +203,7 @@ class _Window:
         bins = n_pad // 2 + 1
         omega = 2 * np.pi * np.arange(bins) / period
         n = self.model.M.shape[0]
-        plans = _WindowPlans(self, sigma, cache=16 * n * n * bins <= WINDOW_CACHE_BYTES)
+        plans = _WindowPlans(self, sigma, cache=16 * n * n * bins <= self.cache_bytes)
         # the window exp(-sigma t) on the samples, and its inverse over dt
         damp, grow = plans.get(
             ("window",),

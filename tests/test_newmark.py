@@ -1,8 +1,15 @@
-"""Newmark against the textbook recursion; large sparse models with truncated modes."""
+"""Newmark (`specdyn.newmark`) against the textbook recursion; large sparse models with
+truncated modes; its stability limits, refused or warned about with the right hint."""
+
+import re
+import warnings
 
 import numpy as np
 import pytest
+import scipy.linalg
 import scipy.sparse
+from hypothesis import given
+from hypothesis import strategies as st
 
 import reference as ref
 import specdyn as sd
@@ -171,3 +178,104 @@ def test_sparse_mass_not_positive_definite():
     bad[3, 3] = -1.0
     with pytest.raises(ValueError, match=r"`M` is not positive definite"):
         sd.System(bad.tocsr(), 0.001 * K, K, n_modes=3)
+
+
+# --- past the stability limit (was a silent wrong answer: issue 25, item 8) ---------------
+
+
+def test_newmark_past_its_stability_limit_refused():
+    # beta = 1/6 with dt w = 10 > sqrt(12): 1.7e136 on main, without a word
+    t = np.arange(200) * 0.1
+    system = sd.System(1.0, 0.0, 1e4)
+    message = (
+        r"`dt` = 0\.1 is past the stability limit of Newmark's method with beta = 0\.166667, "
+        r"gamma = 0\.5: dt \* omega_max = 10 > 3\.464 \(omega_max = 100 rad/s\); use dt <= 0\.03464"
+    )
+    with pytest.raises(ValueError, match=message):
+        sd.solve(system, t, np.ones(200), method="newmark", beta=1 / 6)
+    with pytest.warns(RuntimeWarning, match=message):
+        grown = sd.solve(system, t, np.ones(200), method="newmark", beta=1 / 6, allow_unstable=True)
+    assert np.abs(grown.u).max() > 1e50  # what was asked for: it grows
+
+
+@pytest.mark.parametrize("lumped", [True, False])
+def test_newmark_limit_of_a_sparse_model_uses_its_highest_frequency(lumped):
+    n = 40
+    K = scipy.sparse.diags([2 * np.ones(n), -np.ones(n - 1), -np.ones(n - 1)], [0, 1, -1]) * 1e4
+    masses = np.linspace(1.0, 2.0, n)
+    M = (
+        scipy.sparse.diags(masses)
+        if lumped
+        else scipy.sparse.diags([masses, 0.1 * np.ones(n - 1), 0.1 * np.ones(n - 1)], [0, 1, -1])
+    )
+    system = sd.System(M.tocsr(), 0 * M.tocsr(), K.tocsr(), modes=3)
+    highest = np.sqrt(scipy.linalg.eigh(K.toarray(), M.toarray(), eigvals_only=True)[-1])
+    with pytest.raises(ValueError, match="past the stability limit") as caught:
+        sd.solve(system, np.arange(10) * 0.05, np.zeros((n, 10)), method="newmark", beta=1 / 6)
+    quoted = float(re.search(r"omega_max = ([0-9.e+]+) rad/s", str(caught.value)).group(1))
+    assert quoted == pytest.approx(highest, rel=1e-5)
+
+
+def test_newmark_gamma_below_half_refused():
+    t = np.arange(50) * 0.1
+    system = sd.System(1.0, 0.0, 1.0)
+    with pytest.raises(
+        ValueError,
+        match=r"`gamma` = 0 < 1/2: Newmark's method with beta = 0\.25, gamma = 0 adds negative",
+    ):
+        sd.solve(system, t, np.ones(50), method="newmark", gamma=0.0)
+    with pytest.warns(RuntimeWarning, match=r"`gamma` = 0\.4 < 1/2"):
+        sd.solve(system, t, np.ones(50), method="newmark", gamma=0.4, allow_unstable=True)
+
+
+def test_newmark_conditionally_stable_within_its_limit_is_warned_and_accurate():
+    # linear acceleration within its limit: warned, and the closed form to its own order
+    t = np.arange(400) * 0.01
+    with pytest.warns(
+        RuntimeWarning,
+        match=r"only conditionally stable: dt \* omega_max = 0\.02 here, the limit is 3\.464",
+    ):
+        response = sd.solve(sd.System(1.0, 0.0, 4.0), t, np.ones(400), method="newmark", beta=1 / 6)
+    # period error (w dt)^2 / 24: phase w t (w dt)^2 / 24 = 1.3e-4 at t = 4 s
+    np.testing.assert_allclose(response.u[0], ref.sdof_step(1.0, 0.0, 4.0, 1.0, t), atol=1e-4)
+
+
+@given(
+    beta=st.floats(0.01, 0.5),
+    gamma=st.floats(0.5, 1.0),
+    omega_dt=st.floats(0.01, 20.0),
+)
+def test_newmark_stable_or_refused(beta, gamma, omega_dt):
+    """Any (beta, gamma >= 1/2, dt): the response stays bounded (an undamped oscillator under a
+    step: |u| <= 2 F/k by energy, with Newmark's period error a margin), or it is refused."""
+    w = 10.0
+    dt = omega_dt / w
+    t = np.arange(300) * dt
+    system = sd.System(1.0, 0.0, w * w)
+    limit = np.inf if 2 * beta >= gamma else 1 / np.sqrt(gamma / 2 - beta)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # the conditional-stability note
+        try:
+            response = sd.solve(system, t, np.ones(300), method="newmark", beta=beta, gamma=gamma)
+        except ValueError as exc:
+            assert omega_dt > limit * (1 - 1e-12) and "past the stability limit" in str(exc)
+            return
+    assert omega_dt <= limit * (1 + 1e-12)
+    # stable (within the limit); near it the spectral radius is 1 with growth at most linear
+    assert np.abs(response.u).max() <= 50 * 2 / w**2
+
+
+def test_newmarks_hint_is_right_for_its_gamma():
+    t = np.arange(100) * 0.01
+    system = sd.System(1.0, 0.0, 4.0)
+    # gamma = 1.5: unconditionally stable needs beta >= 0.75, not 1/4
+    with pytest.warns(RuntimeWarning) as caught:
+        sd.solve(system, t, np.ones(100), method="newmark", beta=0.5, gamma=1.5)
+    message = str(caught[0].message)
+    assert "beta >= gamma / 2 = 0.75 (unconditionally stable for this gamma)" in message
+    assert "1/4" not in message
+    with pytest.warns(RuntimeWarning, match=r"beta = 1/4 \(average acceleration"):
+        sd.solve(system, t, np.ones(100), method="newmark", beta=1 / 6)
+    # past the limit at gamma = 0.9: the hint is beta >= 0.45
+    with pytest.raises(ValueError, match=r"or beta >= gamma / 2 = 0\.45 .*allow_unstable=True"):
+        sd.solve(sd.System(1.0, 0.0, 1e5), t, np.ones(100), method="newmark", beta=0.2, gamma=0.9)
