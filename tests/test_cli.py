@@ -272,7 +272,7 @@ BAD_CASES = {
     "mass not positive definite": (
         PAPER_SYSTEM.replace("[0, 0, 5.0]]", "[0, 0, -5.0]]") + GOOD_LOAD,
         FORCE,
-        r"m\.toml: mass is not positive definite",
+        r"m\.toml: \[system\] mass is not positive definite",
     ),
     "not equally spaced": (
         PAPER_SYSTEM + GOOD_LOAD,

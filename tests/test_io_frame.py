@@ -147,3 +147,81 @@ def test_specdyn_frf_of_a_damped_frame_needs_its_range(tmp_path, capsys):
     assert main(args) == 0
     assert main(["info", str(path)]) == 0
     assert "no real natural frequencies" in capsys.readouterr().out
+
+
+def timoshenko_pinned_bending(n_modes, E, G, k, A, I, rho, L):  # noqa: E741
+    """The lower root omega of each n of the pinned-pinned Timoshenko beam: with w = sin(q x),
+    phi = cos(q x), q = n pi / L, the two equations give the determinant
+    (k G A q^2 - rho A w^2)(E I q^2 + k G A - rho I w^2) - (k G A q)^2 = 0."""
+    roots = []
+    for n in range(1, n_modes + 1):
+        q = n * np.pi / L
+        kga = k * G * A
+        # a w^4 + b w^2 + c = 0 in w^2
+        a = rho * A * rho * I
+        b = -(rho * A * (E * I * q**2 + kga) + rho * I * kga * q**2)
+        c = kga * q**2 * E * I * q**2
+        roots.append(np.sqrt((-b - np.sqrt(b * b - 4 * a * c)) / (2 * a)))
+    return np.array(roots)
+
+
+def test_a_timoshenko_beam_from_a_file_has_the_closed_form_frequencies(tmp_path, capsys):
+    # pinned at node 1 (ux uy), a roller at node 2 (uy): bending of a pinned-pinned
+    # Timoshenko beam, and the axial modes of a fixed-free rod; G and shear_factor as read
+    E_, G, k, A_, I_, L_ = 2.1e11, 8.1e10, 5 / 6, 0.03, 2.25e-4, 2.0
+    text = (
+        '[[frame.nodes]]\nx = 0.0\ny = 0.0\nfix = "ux uy"\n'
+        '[[frame.nodes]]\nx = 2.0\ny = 0.0\nfix = "uy"\n'
+        '[[frame.members]]\nkind = "beam"\ntheory = "timoshenko"\nnodes = [1, 2]\n'
+        f"E = {E_}\nG = {G}\nshear_factor = {k!r}\nA = {A_}\nI = {I_}\nrho = {RHO}\n"
+        '[load]\npiecewise = { times = [0.0, 1.0], "f2.ux" = [1.0, 1.0] }\n'
+        "[analysis]\ndt = 1e-5\nduration = 0.001\n"
+    )
+    path = tmp_path / "timoshenko.toml"
+    path.write_text(text)
+    bending = timoshenko_pinned_bending(4, E_, G, k, A_, I_, RHO, L_)
+    axial = (2 * np.arange(1, 4) - 1) * np.pi / (2 * L_) * np.sqrt(E_ / RHO)
+    expected = np.sort(np.concatenate([bending, axial]))[:5]
+    assert expected[-1] < 0.5 * np.sqrt(k * G * A_ / (RHO * I_))  # below the second spectrum
+    frame = io.read_system_file(path)
+    np.testing.assert_allclose(frame.natural_frequencies(5), expected, rtol=1e-8)
+    # an Euler-Bernoulli beam (G and k ignored) would be stiffer: the file's theory is used
+    euler = (np.arange(1, 5) * np.pi / L_) ** 2 * np.sqrt(E_ * I_ / (RHO * A_))
+    assert np.all(euler[1:] > bending[1:] * (1 + 1e-3))
+    assert main(["info", str(path)]) == 0
+    said = capsys.readouterr().out
+    assert "1 Timoshenko beam(s)" in said and "3 free dof" in said
+    for w in expected[:3]:  # info lists as many as the frame has free dofs
+        assert f"{w / (2 * np.pi):.6g}" in said
+
+
+def test_specdyn_solve_of_a_frame_file_writes_the_python_frames_response(tmp_path, capsys):
+    load = (
+        '[initial]\nvelocity = { "3.uy" = 0.01 }\n\n'
+        '[load]\npiecewise = { times = [0.0, 0.01, 0.02], "f3.ux" = [0.0, 20.0, 20.0] }\n\n'
+        "[analysis]\ndt = 0.002\nduration = 0.128\n\n"
+        '[output]\ndofs = ["3.ux", "3.uy"]\n'
+    )
+    path = cantilever_file(tmp_path, 2, load)
+    out = tmp_path / "r.csv"
+    assert main(["solve", str(path), "--out", str(out), "--no-plot", "--quiet"]) == 0
+    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    frame = sd.Frame()
+    ids = [frame.node(0.0, 0.0, fix="ux uy rz")] + [frame.node(0.0, L * k / 2) for k in (1, 2)]
+    for a, b in zip(ids[:-1], ids[1:]):
+        frame.beam(a, b, E=E, A=A, I=I, rho=RHO)
+    tip = [frame.dof(ids[-1], "ux"), frame.dof(ids[-1], "uy")]
+    header = (tmp_path / "r.csv").read_text().splitlines()[0].split(",")
+    assert header == ["t"] + [f"{q}{d + 1}" for q in "uva" for d in tip]
+    t = 0.002 * np.arange(64)
+    values = np.zeros((frame.n_dof, 3))
+    values[tip[0]] = [0.0, 20.0, 20.0]
+    force = sd.PiecewiseLinear([0.0, 0.01, 0.02], values)  # the file's load, read exactly
+    v0 = np.zeros(frame.n_dof)
+    v0[tip[1]] = 0.01
+    theirs = sd.solve(frame, t, force, v0=v0)  # every dof, as the command solves it
+    np.testing.assert_array_equal(table[:, 0], t)
+    for q, column in zip("uva", (1, 3, 5)):
+        expected = getattr(theirs, q)[tip]
+        scale = np.abs(expected).max()
+        np.testing.assert_allclose(table[:, column : column + 2].T, expected, atol=1e-9 * scale)

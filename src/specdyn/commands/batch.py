@@ -23,6 +23,13 @@ def run(args: argparse.Namespace) -> int:
     except ImportError:
         raise UsageError('specdyn batch needs dask: pip install "specdyn[dask]"') from None
     model = io.read_model(args.model)
+    from specdyn.frame import Frame
+
+    if isinstance(model.system, Frame):
+        raise UsageError(
+            f"{args.model}: specdyn batch takes a [system]; solve a [frame] one record at a "
+            "time with specdyn solve"
+        )
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers: need at least 1; got {args.workers}")
     output = default_output(args.out, "peaks.csv", "batch", args.force)

@@ -15,6 +15,8 @@ def run(args: argparse.Namespace) -> int:
     """Run ``specdyn solve``; return the exit code."""
     from specdyn import io
     from specdyn._errors import InputError
+    from specdyn.frame import Frame
+    from specdyn.io.frame_table import FRAME_METHOD
     from specdyn.outputs import model_peak_rows
     from specdyn.solve import method_options, solve
 
@@ -22,6 +24,11 @@ def run(args: argparse.Namespace) -> int:
     progress(f"reading {args.model}")
     model = io.read_model(args.model)
     method = args.method or model.method
+    if isinstance(model.system, Frame) and method != FRAME_METHOD:
+        raise UsageError(
+            f"--method {method}: a [frame] is solved by method {FRAME_METHOD!r} only (its "
+            "members' exact stiffness depends on the frequency)"
+        )
     # options of the model's method that the chosen one also takes
     options = {k: v for k, v in model.options.items() if k in method_options(method)}
     if args.interpolation is not None:

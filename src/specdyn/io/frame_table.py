@@ -11,8 +11,11 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from specdyn._errors import InputError
 from specdyn.frame import DOF_NAMES, Frame
+from specdyn.frame_modes import frequency_scale
 from specdyn.io.schema import (
     FRAME,
     FRAME_DAMPERS,
@@ -32,6 +35,39 @@ MEMBER_KEYS = {
     "rod": {"E", "A", "rho", "eta_t"},
     "beam": {"E", "A", "I", "rho", "theory", "G", "shear_factor", "eta_t"},
 }
+
+
+#: The method that solves a frame (its members' exact stiffness is frequency-dependent).
+FRAME_METHOD = "sam"
+#: The [analysis] options of a frame's sam and the values each may take (None: any that
+#: the method's own check takes); `specdyn.frame_solve.WINDOW_OPTIONS` without the ground.
+FRAME_OPTIONS: dict[str, tuple[str, ...] | None] = {
+    "interpolation": ("foh", "zoh", "exact"),
+    "fft_workers": None,
+}
+
+
+def check_frame_analysis(method: str, options: dict, name: str) -> None:
+    """Refuse, naming ``FILE: [analysis] key``, a method or option that a frame cannot take
+    (they would fail only when solved, in the library's words)."""
+    if method != FRAME_METHOD:
+        raise InputError(
+            f"{name}: [analysis] method {method!r}: a [frame] is solved by method "
+            f"{FRAME_METHOD!r} only (its members' exact stiffness depends on the frequency)"
+        )
+    for key, option in options.items():
+        if key not in FRAME_OPTIONS:
+            raise InputError(
+                f"{name}: [analysis] {key}: a [frame]'s method {FRAME_METHOD!r} takes "
+                + ", ".join(FRAME_OPTIONS)
+                + " only"
+            )
+        choices = FRAME_OPTIONS[key]
+        if choices is not None and option not in choices:
+            raise InputError(
+                f"{name}: [analysis] {key} {option!r} is not available for a [frame]; "
+                f"valid values are {', '.join(map(repr, choices))}"
+            )
 
 
 def _entries(table: dict, section: Section, name: str) -> list[dict]:
@@ -135,7 +171,32 @@ def read_frame(table: dict, name: str) -> Frame:
         raise InputError(f"{name}: [frame]: {exc}") from None
     if n_dof == 0:
         raise InputError(f"{name}: [frame] has no free dof (every dof is fixed)")
+    _check_not_singular(frame, n_nodes, name)
     return frame
+
+
+#: Below this ratio of the smallest to the largest singular value of D(s) at a test
+#: frequency the frame is singular (in a fuzz of 910 frames: mechanisms below 2e-18, every
+#: other frame above 3e-5).
+SINGULAR_RATIO = 1e-13
+
+
+def _check_not_singular(frame: Frame, n_nodes: int, name: str) -> None:
+    """Refuse a frame whose dynamic stiffness is singular: a direction of a node that
+    nothing carries (no stiffness, mass or dashpot: across a rod that meets a node alone),
+    which the solvers would meet as a singular matrix."""
+    s = frequency_scale(frame) * (0.1 + 1j)  # off the imaginary axis: no natural frequency
+    _, values, vectors = np.linalg.svd(frame.dynamic_stiffness(np.array([s]))[0])
+    if values[-1] > SINGULAR_RATIO * values[0]:
+        return
+    loose = int(np.argmax(np.abs(vectors[-1])))
+    dof = next(key for key, index in dof_names(frame, n_nodes).items() if index == loose)
+    raise InputError(
+        f"{name}: [frame] is a mechanism: its dynamic stiffness is singular, free dof {dof} "
+        "moving with nothing to carry it (no member stiffness, mass, spring or dashpot in "
+        "that direction, as across a rod that meets a node alone); hold it (fix) or add a "
+        "member or spring"
+    )
 
 
 def _add_member(frame: Frame, entry: dict, n_nodes: int, where: str) -> None:

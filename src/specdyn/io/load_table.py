@@ -128,8 +128,15 @@ def _read_load(
     kind = given[0]
     if kind in ("file", "ground"):
         value(table, LOAD, kind, name)  # a file name
-    if "direction" in table and kind != "ground":
-        raise InputError(f"{name}: [load] direction goes with ground only")
+    for key in ("direction", "column"):  # read for a ground motion only
+        if key in table and kind != "ground":
+            raise InputError(f"{name}: [load] {key} goes with ground only")
+    if "scale" in table and kind == "piecewise":
+        # a piecewise load is written in the model's units: its values are the load
+        raise InputError(
+            f"{name}: [load] scale goes with a record (file or ground); write the piecewise "
+            "values as they are meant"
+        )
     if kind == "ground" and names is not None:
         raise InputError(
             f"{name}: [load] ground: a frame's ground motion is not read from model files "
@@ -146,6 +153,8 @@ def _read_load(
     skip = value(table, LOAD, "skip_rows", name)
     if skip and (kind == "piecewise" or table[kind].lower().endswith(".at2")):
         raise InputError(f"{name}: [load] skip_rows goes with a CSV record only")
+    if "column" in table and table[kind].lower().endswith(".at2"):
+        raise InputError(f"{name}: [load] column goes with a CSV record only (an AT2 has one)")
     if record_dt is not None and (kind == "piecewise" or table[kind].lower().endswith(".at2")):
         raise InputError(
             f"{name}: [load] dt goes with a CSV record without a time column only (an AT2 "
@@ -154,9 +163,9 @@ def _read_load(
     if kind == "file":
         t, columns = read_record(folder / table["file"], f"{name}: [load] file", record_dt, skip)
         force = np.zeros((n, t.size))
-        for column, values in columns.items():
-            where = f"{name}: [load] file {table['file']!r}"
-            force[_force_dof(column, n, where, names)] = scale * values
+        where = f"{name}: [load] file {table['file']!r}"
+        for column, dof in _force_dofs(columns, n, where, names).items():
+            force[dof] = scale * columns[column]
         notes.append(f"units: force record {table['file']}: forces as written, time in s")
         return t, force, False
     if kind == "ground" and table["ground"].lower().endswith(".at2"):
@@ -235,14 +244,37 @@ def _ground_note(record: str, column: str, header, declared, length: str) -> str
     )
 
 
+def _force_dofs(columns, n: int, where: str, names: dict | None = None) -> dict[str, int]:
+    """The 0-based dof of each force column (`_force_dof`); two columns on one dof (``f1``
+    and ``f01``; on a frame ``f1`` and the ``fN.ux`` of its first free dof) are refused."""
+    dofs: dict[str, int] = {}
+    for column in columns:
+        dof = _force_dof(column, n, where, names)
+        twin = next((other for other, d in dofs.items() if d == dof), None)
+        if twin is not None:
+            raise InputError(
+                f"{where}: columns {twin!r} and {column!r} are both the force on dof {dof + 1}; "
+                "give each dof's force once"
+            )
+        dofs[column] = dof
+    return dofs
+
+
 def _force_dof(column: str, n: int, where: str, names: dict | None = None) -> int:
     """The 0-based dof of a force column ``fK`` (K = 1..n), or of ``fN.ux`` among a frame's
     dof `names` ("N.ux" -> index)."""
     if names is not None and column.startswith("f") and column[1:] in names:
         return names[column[1:]]
-    if not (column.startswith("f") and column[1:].isdigit()):
+    number = column[1:]
+    if names is not None and "." in number:
+        raise InputError(
+            f"{where}: column {column!r}: {number!r} is not a free dof of the frame (free: "
+            + ", ".join(names)
+            + ")"
+        )
+    if not (column.startswith("f") and number.isascii() and number.isdigit()):
         raise InputError(f"{where}: column {column!r} is not a force column fK (K = 1..{n})")
-    dof = int(column[1:])
+    dof = int(number)
     if not 1 <= dof <= n:
         raise InputError(
             f"{where}: column {column!r} is a force on dof {dof}, which does not "
@@ -278,10 +310,9 @@ def _read_piecewise(table, name: str, n: int, dt, duration, names=None):
         )
     times = vector(table["times"], len(table["times"]), f"{where} times")
     values = np.zeros((n, times.size))
-    for key, column in table.items():
-        if key == "times":
-            continue
-        dof = _force_dof(key, n, where, names)
+    dofs = _force_dofs([key for key in table if key != "times"], n, where, names)
+    for key, dof in dofs.items():
+        column = table[key]
         if not isinstance(column, list) or len(column) != times.size:
             raise InputError(f"{where}: {key} needs {times.size} values, one per time")
         values[dof] = vector(column, times.size, f"{where} {key}")

@@ -19,11 +19,11 @@ import numpy as np
 
 from specdyn._errors import InputError
 from specdyn.frame import Frame
-from specdyn.io.frame_table import dof_names, frame_dof, read_frame
+from specdyn.io.frame_table import check_frame_analysis, dof_names, frame_dof, read_frame
 from specdyn.io.load_table import _read_load, _read_supports
 from specdyn.io.schema import ANALYSIS, OUTPUT, TOP_LEVEL, UNITS, value
 from specdyn.io.schema import number as schema_number
-from specdyn.io.system_table import _plain, _read_memory, _read_viscous_system, vector
+from specdyn.io.system_table import _read_system, vector
 from specdyn.method_options import OPTIONS_BY_METHOD
 from specdyn.system import System
 
@@ -168,6 +168,10 @@ def _initial(given: Any, system: Any, names: dict | None, n: int, where: str) ->
         for key, entry in given.items():
             values[frame_dof(key, system, names, where)] = schema_number(entry, f"{where} {key}")
         return values
+    if isinstance(given, dict):
+        raise InputError(
+            f"{where}: a table of named dofs is for a [frame]; give a list of {n} numbers"
+        )
     return vector(given, n, where)
 
 
@@ -243,6 +247,8 @@ def read_model(path: str | os.PathLike) -> Model:
                 option.check(analysis[option.name])
             except (ValueError, TypeError) as exc:
                 raise InputError(f"{name}: [analysis] {option.name}: {exc}") from None
+    if names is not None:
+        check_frame_analysis(method, analysis, name)
     length, unit = _model_units(document.get("units", {}), name)
     notes: list[str] = []
     supports = None
@@ -252,6 +258,8 @@ def read_model(path: str | os.PathLike) -> Model:
             raise InputError(f"{name}: [[load.support]] is for a [system]; a frame takes forces")
         t, supports = _read_supports(document["load"], folder, name, system, length, notes)
         force, ground = None, False
+        given = {"dt": dt, "duration": duration}
+        _check_support_model(name, method, analysis, given, supports, (u0, v0), n, document)
     else:
         t, force, ground = _read_load(
             document.get("load"), folder, name, system, dt, duration, length, unit, notes, names
@@ -285,14 +293,14 @@ def read_model(path: str | os.PathLike) -> Model:
         v0=v0,
         method=method,
         options=analysis,
-        output=_output_path(output.get("file"), folder, name, (".csv", ".npz")),
-        plot=_output_path(output.get("plot"), folder, name, (".png", ".pdf", ".svg")),
+        output=_output_path(output, "file", folder, name, (".csv", ".npz")),
+        plot=_output_path(output, "plot", folder, name, (".png", ".pdf", ".svg")),
         dofs=dofs,
         units=dict(document.get("units", {})),
         base_excitation=base,
         inputs=(path.resolve(),) + _files_named(document, folder),
         ground=ground if base else None,
-        summary=_output_path(output.get("summary"), folder, name, (".csv",)),
+        summary=_output_path(output, "summary", folder, name, (".csv",)),
         drifts=value(output, OUTPUT, "drifts", name),
         storey_heights=_storey_heights(
             document.get("system", {}), n, name, ground if base else None
@@ -301,6 +309,55 @@ def read_model(path: str | os.PathLike) -> Model:
         notes=tuple(notes),
         load_table=dict(document.get("load", {})),
     )
+
+
+#: The methods that solve support motions (exactly, by matrix exponentials).
+SUPPORT_METHODS = ("sam", "modal", "statespace")
+
+
+def _check_support_model(
+    name: str,
+    method: str,
+    options: dict,
+    grid: dict,
+    supports: dict,
+    initial: tuple[np.ndarray, np.ndarray],
+    n: int,
+    document: dict,
+) -> None:
+    """Refuse, naming ``FILE: [section] key``, what a model with [[load.support]] would not
+    use or the solver would refuse: another method, options besides interpolation, a time
+    grid of [analysis] (the records give it), [output] dofs (the free dofs are written),
+    an initial value at a support (it starts from rest), every dof a support."""
+    if method not in SUPPORT_METHODS:
+        raise InputError(
+            f"{name}: [analysis] method {method!r}: support motions are solved by "
+            + ", ".join(map(repr, SUPPORT_METHODS))
+        )
+    for key in sorted(options):
+        if key != "interpolation":
+            raise InputError(
+                f"{name}: [analysis] {key}: with [[load.support]] the method takes "
+                "interpolation only"
+            )
+    for key, given in grid.items():
+        if given is not None:
+            raise InputError(
+                f"{name}: [analysis] {key}: with [[load.support]] the records give the time grid"
+            )
+    if len(supports) == n:
+        raise InputError(f"{name}: [[load.support]]: every dof is a support; none is left free")
+    if "dofs" in document.get("output", {}):
+        raise InputError(
+            f"{name}: [output] dofs: with [[load.support]] the free dofs are written, all of them"
+        )
+    for key, values in zip(("displacement", "velocity"), initial):
+        moving = [dof + 1 for dof in sorted(supports) if values[dof] != 0]
+        if moving:
+            raise InputError(
+                f"{name}: [initial] {key}: dof {moving[0]} is a support (it moves by its "
+                "record, from rest); its initial value must be 0"
+            )
 
 
 def _storey_heights(table: dict, n: int, name: str, ground) -> np.ndarray | None:
@@ -355,12 +412,15 @@ def _files_named(document: dict, folder: Path) -> tuple[Path, ...]:
     return tuple(found)
 
 
-def _output_path(value, folder: Path, name: str, suffixes) -> Path | None:
+def _output_path(table: dict, key: str, folder: Path, name: str, suffixes) -> Path | None:
+    """[output] `key`: a file name ending in one of `suffixes`, in the model's folder."""
+    value = table.get(key)
     if value is None:
         return None
     if not isinstance(value, str) or Path(value).suffix.lower() not in suffixes:
         raise InputError(
-            f"{name}: [output] {value!r} must be a file name ending in " + " or ".join(suffixes)
+            f"{name}: [output] {key} {value!r} must be a file name ending in "
+            + " or ".join(suffixes)
         )
     return folder / value
 
@@ -397,17 +457,6 @@ def _model_units(table: dict, name: str) -> tuple[str, str | None]:
     declared. Times are in s (a record's time column in ms says so in its header)."""
     value(table, UNITS, "time", name)
     return value(table, UNITS, "length", name), value(table, UNITS, "acceleration", name)
-
-
-def _read_system(table: dict, folder: Path, name: str) -> System:
-    system = _read_viscous_system(table, folder, name)
-    if "memory" not in table:
-        return system
-    terms = _read_memory(table["memory"], folder, name)
-    try:
-        return system.replace(memory=terms)
-    except ValueError as exc:
-        raise InputError(f"{name}: [[system.memory]]: {_plain(exc)}") from None
 
 
 def read_structure(path: str | os.PathLike) -> tuple[System, str, np.ndarray | None, Any]:

@@ -24,7 +24,8 @@ def _default(key: Key) -> str:
 def _unit(key: Key) -> str:
     if not key.unit:
         return "—"
-    return key.unit.replace(LENGTH, "*length*")
+    # reST ends an emphasis before a power only after an escaped space: *length*\ ^2
+    return key.unit.replace(LENGTH, "*length*").replace("*^", "*\\ ^")
 
 
 def _cell(text: str) -> str:

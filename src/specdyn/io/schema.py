@@ -388,7 +388,9 @@ SUPPORT_KINDS = ("acceleration", "velocity", "displacement")
 SUPPORT = Section(
     "load.support",
     "A prescribed motion of one dof (multi-support excitation); alone in [load], every "
-    "record on the same time grid.",
+    "record on the same time grid, at least one dof left free. Solved by [analysis] method "
+    "sam, modal or statespace with interpolation as the only option; the free dofs are "
+    "written ([output] dofs not taken) and a support starts from rest ([initial] 0 there).",
     (
         Key("dof", "whole number", "The dof that moves (1-based).", REQUIRED),
         Key(
@@ -503,7 +505,9 @@ FRAME = Section(
     "A planar frame of continuous members with their exact dynamic stiffness (in place of "
     "[system]; see the guide's frame page). Nodes are numbered from 1 in the order of "
     "their tables; a free dof is named 'N.ux', 'N.uy' or 'N.rz' (node N) in the load's "
-    'columns (fN.ux), in [initial] tables ({ "2.ux" = 0.01 }) and in [output] dofs.',
+    'columns (fN.ux), in [initial] tables ({ "2.ux" = 0.01 }) and in [output] dofs. A '
+    "frame is solved by [analysis] method sam, with interpolation foh, zoh or exact and "
+    "fft_workers as its options.",
     (
         Key("nodes", "[[frame.nodes]] tables", "The nodes: see [[frame.nodes]].", REQUIRED),
         Key("members", "[[frame.members]] tables", "Rods and beams: see [[frame.members]]."),

@@ -148,7 +148,9 @@ def _read_viscous_system(table: dict, folder: Path, name: str) -> System:
     except InputError:
         raise
     except ValueError as exc:
-        raise InputError(f"{name}: {_plain(exc)}") from None
+        text = _plain(exc)  # named as the section's key ("[system] damping modal: ...")
+        text = text if text.startswith("[system]") else f"[system] {text}"
+        raise InputError(f"{name}: {text}") from None
 
 
 def _plain(exc: Exception) -> str:
@@ -161,6 +163,8 @@ def _plain(exc: Exception) -> str:
         ("`zetas`", "[system] damping modal"),
         ("`ratios`", "[system] damping rayleigh_ratios ratios"),
         ("overdamped=True", "overdamped = true in [system] damping"),
+        ("`n_modes`", "n_modes"),
+        ("`cutoff`", "cutoff"),
     ):
         text = text.replace(symbol, word)
     return text
@@ -177,12 +181,18 @@ def read_matrix(value, folder: Path, where: str) -> np.ndarray:
             if suffix == ".npy":
                 matrix = np.load(path, allow_pickle=False)
             elif suffix == ".csv":
-                matrix = np.loadtxt(path, delimiter=",", ndmin=2)
+                with warnings.catch_warnings():  # an empty file: refused below, in one line
+                    warnings.simplefilter("ignore", UserWarning)
+                    matrix = np.loadtxt(path, delimiter=",", ndmin=2)
             elif suffix == ".mtx":
                 import scipy.io
                 import scipy.sparse
 
                 matrix = scipy.io.mmread(path)
+                if np.iscomplexobj(matrix):  # float() of it would drop the imaginary part
+                    raise InputError(
+                        f"{where} ({value}): is complex; specdyn takes real values only"
+                    )
                 if scipy.sparse.issparse(matrix):  # kept sparse for a large model
                     matrix = scipy.sparse.csr_matrix(matrix, dtype=float)
                     if matrix.shape[0] != matrix.shape[1]:
@@ -202,6 +212,8 @@ def read_matrix(value, folder: Path, where: str) -> np.ndarray:
         except (ValueError, OSError) as exc:
             raise InputError(f"{where}: cannot read {value!r}: {exc}") from None
         where = f"{where} ({value})"
+        if np.asarray(matrix).dtype == bool:  # as inline true/false: not a number
+            raise InputError(f"{where}: holds true/false, not numbers")
     else:
         if _has_bool(value):  # numpy would read true as 1.0
             raise InputError(f"{where}: true/false is not a number or a matrix")
