@@ -12,18 +12,24 @@ receptance to one load pattern at 4096 frequencies
   code does), timed on every LOOP_STRIDE-th frequency and scaled to all of them;
 
 and ``sd.solve(frame, t, force)`` (the frame's window, `specdyn.frame_window`) on a record
-whose padded period has 4096 bins: its cost over the FRF's, and its error estimate. The
-accuracy of the window is checked on a small frame (2 x 2) against the SAM's general path
-on the frame's System (an independent computation of the same exact response).
+whose padded period has 4096 bins: its cost over the FRF's, the number of band solves it
+made (band 0 and two per pair of alias bands, each as large as the FRF: one banded LU of
+D per bin), and its error estimate. FRF and time response are timed in turn, twice each,
+in the same run (the best of each kept: the machine may be shared). The accuracy of the
+window is checked on a small frame (2 x 2) against the SAM's general path on the frame's
+System (an independent computation of the same exact response).
 
 Run: ``python benchmarks/frame_bench.py [storeys bays]`` (default 10 x 9: 300 dofs).
 """
 
+import os
+import platform
 import sys
 import time
 import warnings
 
 import numpy as np
+import scipy
 import scipy.linalg
 
 import specdyn as sd
@@ -51,13 +57,18 @@ def build(storeys: int, bays: int) -> sd.Frame:
     return frame
 
 
-def best(run, repeat=3):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return min(times)
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as info:
+            names = [line.split(":", 1)[1].strip() for line in info if "model name" in line]
+        cpu = names[0] if names else cpu
+    except OSError:
+        pass
+    return (
+        f"machine: {cpu}, {os.cpu_count()} cores; Python {platform.python_version()}, "
+        f"numpy {np.__version__}, scipy {scipy.__version__}"
+    )
 
 
 def record(n_dof: int, index: int, n_t: int, dt: float):
@@ -89,30 +100,44 @@ def main() -> None:
     start = time.perf_counter()
     reference = looped()
     slow = (time.perf_counter() - start) * LOOP_STRIDE
-    fast = best(vectorised, repeat=2)
     result = vectorised()[::LOOP_STRIDE]
     scale = np.abs(reference).max(axis=1, keepdims=True)
     difference = float((np.abs(result - reference) / scale).max())
+
+    # a time response whose padded period has BINS bins (`frame_window.PAD_FACTOR`)
+    n_t = BINS
+    t, force = record(n, corner, n_t, 2.5e-4)
+
+    def respond():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return sd.solve(frame, t, force, dofs=[corner])
+
+    fast, solve_time, fast_cpu, solve_cpu = (np.inf,) * 4
+    for _ in range(2):  # in turn, the best of each (wall and this process's CPU time)
+        start, cpu = time.perf_counter(), time.process_time()
+        vectorised()
+        fast = min(fast, time.perf_counter() - start)
+        fast_cpu = min(fast_cpu, time.process_time() - cpu)
+        start, cpu = time.perf_counter(), time.process_time()
+        res = respond()
+        solve_time = min(solve_time, time.perf_counter() - start)
+        solve_cpu = min(solve_cpu, time.process_time() - cpu)
+    print(machine())
     print(f"frame: {STOREYS} storeys x {BAYS} bays, {n} dofs, {BINS} frequencies")
     print(
         f"FRF {fast:.3f} s, per-frequency dense loop {slow:.3f} s (timed on {some.size} "
         f"frequencies, scaled): {slow / fast:.1f}x faster; largest difference "
         f"{difference:.1e} of the response's size"
     )
-
-    # a time response whose padded period has BINS bins (`frame_window.PAD_FACTOR`)
-    n_t = BINS
-    t, force = record(n, corner, n_t, 2.5e-4)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        start = time.perf_counter()
-        res = sd.solve(frame, t, force, dofs=[corner])
-        solve_time = time.perf_counter() - start
     peak = np.abs(res.u).max()
+    bands = 1 + 2 * res.info["bands"]
     print(
         f"time response {n_t} samples, {res.info['N'] // 2} bins ({res.info['bands']} "
         f"pairs of alias bands, estimate {res.info['error_estimate'] / peak:.1e} of the "
-        f"peak): {solve_time:.3f} s = {solve_time / fast:.1f}x its FRF"
+        f"peak): {solve_time:.3f} s = {solve_time / fast:.1f}x its FRF; {bands} band "
+        f"solves of the FRF's size, {solve_time / fast / bands:.2f}x the FRF each (CPU "
+        f"time: {solve_cpu:.3f} s = {solve_cpu / fast_cpu:.1f}x the FRF's {fast_cpu:.3f} s)"
     )
 
     # accuracy: the window against the general path on a small frame

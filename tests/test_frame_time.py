@@ -77,10 +77,12 @@ def cantilever_roots(count):
     return roots
 
 
-@pytest.mark.parametrize("members", [1])
+@pytest.mark.parametrize("members", [1, 2])
 def test_cantilever_released_from_a_tip_load_is_its_modal_series(members):
     """Released from the static deflection of a tip load P, the tip moves as
-    sum_n 4 P L^3 / (E I (beta_n L)^4) cos(w_n t) (modes with phi_n(L)^2 / m_n = 4 / (rho A L))."""
+    sum_n 4 P L^3 / (E I (beta_n L)^4) cos(w_n t) (modes with phi_n(L)^2 / m_n = 4 / (rho A L)).
+    Split into two members, each member's interior takes the static shape of its nodal
+    values: the same cubic, so the same series."""
     L, P = 1.0, 1.0
     frame = sd.Frame()
     nodes = [frame.node(0.0, 0.0, fix="ux uy rz")]
