@@ -121,25 +121,24 @@ def test_negative_damping_goes_through_the_exponential():
     m=st.integers(1, 7),
     batch=st.integers(1, 3),
     bins=st.integers(1, 40),
-    consume=st.booleans(),
     seed=st.integers(0, 2**16),
 )
-def test_real_projection_is_the_complex_product(n_out, m, batch, bins, consume, seed):
+def test_real_projection_is_the_complex_product(n_out, m, batch, bins, seed):
     rng = np.random.default_rng(seed)
     rows = rng.standard_normal((n_out, m))
     modal = rng.standard_normal((2, m, batch, bins)) + 1j * rng.standard_normal((2, m, batch, bins))
     plain = np.einsum("ok,qkbn->qobn", rows.astype(complex), modal)
-    fast = project_real(rows, modal.copy(), consume=consume)
+    fast = project_real(rows, modal.copy())
     np.testing.assert_allclose(fast, plain, rtol=1e-13, atol=1e-13 * np.abs(plain).max())
 
 
-def test_real_projection_in_place_over_many_blocks():
+def test_real_projection_of_a_strided_stack():
+    # the modal spectra of one quantity taken from a larger stack (not contiguous)
     rng = np.random.default_rng(1)
     rows = rng.standard_normal((3, 5))
-    modal = rng.standard_normal((2, 5, 2, 9000)) + 1j * rng.standard_normal((2, 5, 2, 9000))
-    plain = np.einsum("ok,qkbn->qobn", rows.astype(complex), modal)
-    fast = project_real(rows, modal, consume=True)
-    assert np.shares_memory(fast, modal)  # the result lives in the modal spectra's memory
+    modal = rng.standard_normal((2, 5, 2, 900)) + 1j * rng.standard_normal((2, 5, 2, 900))
+    plain = np.einsum("ok,qkbn->qobn", rows.astype(complex), modal[:, :, 1:])
+    fast = project_real(rows, modal[:, :, 1:])
     np.testing.assert_allclose(fast, plain, rtol=1e-13, atol=1e-13 * np.abs(plain).max())
 
 

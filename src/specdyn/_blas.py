@@ -32,6 +32,9 @@ from scipy.linalg import cython_blas
 #: BLAS libraries do on the calling thread (SciPy's OpenBLAS starts its threads for zgemm
 #: above 65536, measured; the library's default threshold is four times that).
 THREAD_FREE_SIZE = 2**16 - 2**12
+#: The same for a real product (dgemm), which the library threads from a larger size
+#: (measured: above 2**19 multiply-adds).
+THREAD_FREE_REAL = 2**19 - 2**15
 #: The same for a product with one row (a matrix-vector product for BLAS, which threads it
 #: from a smaller size).
 THREAD_FREE_VECTOR = 2**11
@@ -69,7 +72,10 @@ def gemm_into(out, weights, x, alpha=1.0, beta=1.0):
     x = np.ascontiguousarray(x, dtype=dtype)
     rows, inner = weights.shape
     columns = x.shape[1]
-    size = THREAD_FREE_VECTOR if rows == 1 else THREAD_FREE_SIZE
+    if rows == 1:
+        size = THREAD_FREE_VECTOR
+    else:
+        size = THREAD_FREE_SIZE if dtype is complex else THREAD_FREE_REAL
     work = rows * inner * columns
     if work <= size or work > THREADED_SIZE:
         return _gemm(out, weights, x, alpha, beta)

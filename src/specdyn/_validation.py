@@ -41,8 +41,15 @@ def as_finite_array(value: ArrayLike, name: str, copy: bool = False) -> NDArray[
         array = np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"`{name}` must be numeric: {exc}") from None
-    # max and min are NaN or infinite exactly when some entry is (and need no temporary)
-    if array.size and not (np.isfinite(array.max()) and np.isfinite(array.min())):
+    # the sum is finite only when every entry is (one pass, no temporary); a sum that
+    # overflows is checked again by max and min, which are NaN or infinite exactly then
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = array.sum()
+    if (
+        array.size
+        and not np.isfinite(total)
+        and not (np.isfinite(array.max()) and np.isfinite(array.min()))
+    ):
         bad = np.argwhere(~np.isfinite(array))[0]
         where = f" at index {tuple(int(i) for i in bad)}" if array.ndim else ""
         raise ValueError(f"`{name}` contains NaN or inf{where}")
@@ -109,6 +116,8 @@ def check_scale(matrices: dict[str, Any]) -> None:
                 f"`{name}` has entries of size {largest:.3g}, outside float64's safe range "
                 f"for the solvers ({low:g} to {high:g}); give it in other units"
             )
+    if not size["M"]:  # a zero M: no rates (refused as not positive definite after this)
+        return
     rates = (
         ("K", size["K"] / size["M"], RATE_SCALE[0], "omega^2 ~ max|K| / max|M|"),
         ("C", (size["C"] / size["M"]) ** 2, 0.0, "(max|C| / max|M|)^2"),
@@ -151,13 +160,15 @@ def time_grid(t: ArrayLike) -> tuple[NDArray[np.float64], float]:
             "(e.g. np.arange(n) * dt), not absolute stamps"
         )
     rounding = 8 * np.finfo(float).eps * far
-    steps = np.diff(times)
-    deviation = np.abs(steps - dt)
+    deviation = np.diff(times)  # the steps' deviations from dt, in place: |t_k+1 - t_k - dt|
+    deviation -= dt
+    np.abs(deviation, out=deviation)
     worst = int(np.argmax(deviation))
     if deviation[worst] > TIME_STEP_RTOL * dt + rounding:
+        step = float(times[worst + 1] - times[worst])
         raise ValueError(
             f"`t` is not equally spaced: step {worst} (from t={float(times[worst])!r} to "
-            f"t={float(times[worst + 1])!r}) is {float(steps[worst])!r}, the mean step is "
+            f"t={float(times[worst + 1])!r}) is {step!r}, the mean step is "
             f"{float(dt)!r}: {deviation[worst] / dt:.3g} of the step off (at most "
             f"{TIME_STEP_RTOL:g})"
         )

@@ -84,7 +84,6 @@ def add_second_order(
         add_transients(p, np.stack(accel, axis=1), inverse, spectrum.back)
         accel_term = spectrum.project(rows, p, quantity="a")
         spectrum.add_spectra("a", accel_term)
-    # the periodic spectra are consumed here (the product may work in their memory)
     spectrum.add_spectra("uv", spectrum.project_pair(rows, periodic, coefficients, inverse))
     del periodic, periodic_q, periodic_v
     if on_circle is not None:

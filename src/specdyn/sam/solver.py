@@ -181,7 +181,9 @@ def solve_sam(
             u, velocity, acceleration = spectrum.finish(system, n_out)
         else:
             into = np.moveaxis(states[cases], 0, 2)  # (2, n_out dofs, cases, n_out)
-            done_u, done_v, acceleration[cases] = spectrum.finish(system, n_out, into)
+            done_u, done_v, done_a = spectrum.finish(system, n_out, into, acceleration[cases])
+            if not np.may_share_memory(done_a, acceleration):
+                acceleration[cases] = done_a
             if not np.may_share_memory(done_u, states):  # `finish` could not use `into`
                 u[cases], velocity[cases] = done_u, done_v
         del spectrum

@@ -17,13 +17,8 @@ from specdyn._exact import expm_stack, foh_coefficients, group_steps
 from specdyn.sam.formulas import hermitian_sum
 from specdyn.sam.grid import Grid
 
-#: Elements of the temporaries of `add_transients` and of a projection done in the modal
-#: spectra's memory (`project_real`): small enough to stay in cache.
+#: Elements of the temporaries of `add_transients`: small enough to stay in cache.
 PROJECTION_BLOCK = 2**15
-#: A projection is done in the modal spectra's memory, block by block, only when its
-#: matrix has at most this many entries: a larger one is a product the BLAS library's
-#: threads take, whose start costs too much to pay it once per block.
-IN_PLACE_ENTRIES = 2**12
 #: From this many load cases the transients of a mode are added by one product over its
 #: cases (measured: 2.5 times faster for 21 cases, slower for one or two).
 BATCHED_TRANSIENTS = 4
@@ -123,7 +118,10 @@ class Spectrum:
     def _on_force_rows(self, projection):
         """`projection` (k, n_dof) as it acts on the rows of `force` (loaded dofs or modes)."""
         if self.basis is not None:
-            return projection @ self.basis
+            # a small product (k x n_dof x m), made on this thread: the BLAS library's threads
+            # for it cost up to 100 ms each on a busy machine (measured)
+            dtype = complex if np.iscomplexobj(projection) else float
+            return matmul_new(projection, self.basis, dtype)
         return projection[:, self.loaded]
 
     def add_spectra(self, quantity, term):
@@ -149,8 +147,7 @@ class Spectrum:
         """`project` for u and v at once: modal (2, m, batch, bins) periodic spectra of the
         real normal modes and coefficients (2, batch, 2, m) (displacement, velocity) of the
         transient ``(c0 + c1 w_n) / den`` (`add_transients`, `inverse` = 1/den (m, bins)).
-        `modal` is consumed: the transients are added to it (in the modal domain), and the
-        product works in its memory where it is large enough. Returns (2, n_out, batch,
+        The transients are added to `modal` (in the modal domain). Returns (2, n_out, batch,
         bins); or None when there are more output dofs than modes: then the modal spectra
         are kept for `finish`, which maps them to the dofs after their inverse transform
         (fewer rows to transform, the same real products)."""
@@ -159,7 +156,7 @@ class Spectrum:
         if rows.shape[0] > rows.shape[1]:
             self.modal_terms.append(("uv", rows, modal))
             return None
-        return project_real(rows, modal, consume=True)
+        return project_real(rows, modal)
 
     def project(self, rows, modal, coefficients=None, factors=None, quantity=None):
         """``rows @ modal`` plus, for complex `rows`, per case
@@ -185,7 +182,7 @@ class Spectrum:
             if n_out > m and quantity is not None:
                 self.modal_terms.append((quantity, rows, modal))
                 return None
-            return project_real(rows, modal[None], consume=False)[0]
+            return project_real(rows, modal[None])[0]
         term = matmul_new(rows, modal.reshape(m, batch * bins), complex)
         if coefficients is not None:
             blocks = coefficients.shape[1]
@@ -257,13 +254,15 @@ class Spectrum:
         sequence[..., affected] = np.moveaxis(state - linear, 0, -1)
         return scipy.fft.fft(sequence, axis=-1, workers=self.workers)[..., : self.omega.size]
 
-    def finish(self, system, n_out, into=None):
+    def finish(self, system, n_out, into=None, a_into=None):
         """Inverse FFTs (eq. 36, 62) plus the time-domain terms; acceleration from the EOM.
 
         Returns u, v, a as (batch, n_out, n_t) arrays. u and v are written into `into`
         (2, n_out dofs, batch, n_t), a view of the caller's arrays, where they need nothing
         added after their inverse FFT (no time-domain terms, no padding, one FFT thread):
-        then u and v are views of it, and no copy of them is made.
+        then u and v are views of it, and no copy of them is made. An acceleration from the
+        physical equation of motion is written into `a_into` (batch, n_out dofs, n_t) when
+        it is given.
         """
         self.force = None  # the force's spectra are not needed any more
         shape = (self.out.size, self.batch, self.n)
@@ -304,14 +303,20 @@ class Spectrum:
             add_modes(v, rows, q_dot)
             if a is not None:
                 add_modes(a, rows, q_ddot)
-        if a is None:
-            # the equation of motion at the samples, in physical coordinates (all dofs here)
-            f = np.moveaxis(self.f, 0, 1)
-            a = kernels.acceleration_from_state(system,
-                f.reshape(f.shape[0], -1), uv.reshape(2 * u.shape[0], -1)
-            ).reshape(u.shape)
-        u, v, a = u[..., :n_out], v[..., :n_out], a[..., :n_out]
-        return tuple(np.moveaxis(x, 0, 1) for x in (u, v, a))
+        u, v = u[..., :n_out], v[..., :n_out]
+        u, v = np.moveaxis(u, 0, 1), np.moveaxis(v, 0, 1)
+        if a is not None:
+            return u, v, np.moveaxis(a[..., :n_out], 0, 1)
+        # the equation of motion at the samples, in physical coordinates (all dofs here),
+        # case by case: each case's force and state rows are contiguous (no strided copies)
+        if self.batch == 1 and a_into is None:
+            state = uv[:, :, 0].reshape(2 * shape[0], -1)
+            return u, v, kernels.acceleration_from_state(system, self.f[0], state)[None, :, :n_out]
+        a = np.empty((self.batch, shape[0], n_out)) if a_into is None else a_into
+        for case in range(self.batch):
+            state = uv[:, :, case].reshape(2 * shape[0], -1)
+            a[case] = kernels.acceleration_from_state(system, self.f[case], state)[:, :n_out]
+        return u, v, a
 
     def _inverse(self, spectra):
         """irfft over the last axis, in the spectra's memory where it can."""
@@ -352,32 +357,16 @@ def add_transients(modal, coefficients, inverse, back):
         modal[modes] += temporary
 
 
-def project_real(rows, modal, consume):
+def project_real(rows, modal):
     """``rows @ modal[q]`` for q = 0 .. Q-1: real rows (n_out, m) on complex spectra
     (Q, m, batch, bins), each a real product on the interleaved real view (no complex
-    product, no zero blocks). With `consume`, n_out <= m and a small `rows`
-    (`IN_PLACE_ENTRIES`) the result is written in the memory of `modal`, a block of
-    columns at a time (its first rows hold the result: (Q, n_out, batch, bins), a view);
-    else into a new array."""
+    product, no zero blocks), into a new array (Q, n_out, batch, bins). (A product in the
+    modal spectra's own memory, block by block, measured 1.5 to 1.7 times slower.)"""
     count, m, batch, bins = modal.shape
     n_out = rows.shape[0]
-    # (the reshape of a non-contiguous array would be a copy)
-    consume = consume and modal.flags.c_contiguous and rows.size <= IN_PLACE_ENTRIES
+    modal = np.ascontiguousarray(modal)  # (the reshape of a non-contiguous array is a copy)
     flat = modal.reshape(count, m, batch * bins).view(np.float64)  # (Q, m, 2 batch bins)
-    if not consume or n_out > m:
-        term = np.empty((count, n_out, batch, bins), dtype=complex)
-        for q in range(count):
-            gemm_into(term[q].reshape(n_out, -1).view(np.float64), rows, flat[q], beta=0.0)
-        return term
-    # in the modal spectra's own memory, a block of columns at a time: each block's
-    # products are made (from all m rows) before their results overwrite its first rows
-    width = flat.shape[2]
-    step = max(2, 2 * (PROJECTION_BLOCK // (count * m)))
-    results = np.empty((count, n_out, min(step, width)))
-    for start in range(0, width, step):
-        block = slice(start, min(start + step, width))
-        size = block.stop - block.start
-        for q in range(count):
-            gemm_into(results[q, :, :size], rows, flat[q, :, block], beta=0.0)
-        flat[:, :n_out, block] = results[:, :, :size]
-    return modal[:, :n_out]
+    term = np.empty((count, n_out, batch, bins), dtype=complex)
+    for q in range(count):
+        gemm_into(term[q].reshape(n_out, -1).view(np.float64), rows, flat[q], beta=0.0)
+    return term
