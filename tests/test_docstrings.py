@@ -30,6 +30,7 @@ WITH_EXAMPLES = {
     "specdyn.design_spectra",
     "specdyn.factories",
     "specdyn.frame",
+    "specdyn.frame_parts",
     "specdyn.intensity",
     "specdyn.io.model_file",
     "specdyn.lazy",
@@ -94,21 +95,6 @@ from attribute_docs import described_attribute  # noqa: E402  (docs/_ext, the pa
 #: came in (frame.py, io, response_peaks.py, sam/): what they still lack. Each one must still
 #: lack it (a test below), so the list only shrinks.
 PENDING = {
-    "specdyn.Frame.beam": "no Examples",
-    "specdyn.Frame.count": "no Examples",
-    "specdyn.Frame.dashpot": "no Examples",
-    "specdyn.Frame.dof": "no Examples",
-    "specdyn.Frame.dynamic_stiffness": "no Examples",
-    "specdyn.Frame.frf": "no Examples",
-    "specdyn.Frame.mass": "no Examples",
-    "specdyn.Frame.member_response": "no Examples",
-    "specdyn.Frame.mode_shapes": "no Examples",
-    "specdyn.Frame.natural_frequencies": "no Examples",
-    "specdyn.Frame.node": "no Examples",
-    "specdyn.Frame.rod": "no Examples",
-    "specdyn.Frame.semi_infinite": "no Examples",
-    "specdyn.Frame.spring": "no Examples",
-    "specdyn.Frame.system": "no Examples",
     "specdyn.response_peaks.continuous_peaks": "no Examples",
     "specdyn.sam.solve_sam": "no Examples",
 }

@@ -147,7 +147,7 @@ def test_rod_receptance(w):
     frame.rod(a, b, E=E, A=A, rho=RHO)
     kl = w / np.sqrt(E / RHO) * 1.5
     expected = 1.5 / (E * A) * np.tan(kl) / kl
-    H = frame.frf([w])[0, 0, 0]
+    H = frame.frf([w], squeeze=False)[0, 0, 0]
     assert abs(H - expected) <= 1e-12 * abs(expected) * max(
         1.0, abs(np.tan(kl)) + 1 / abs(np.tan(kl))
     )
@@ -278,3 +278,53 @@ def test_frf_to_a_load_pattern():
     np.testing.assert_allclose(frame.frf(omega) @ load, expected, rtol=1e-10)
     with pytest.raises(ValueError, match=r"`load` has shape \(2,\)"):
         frame.frf(omega, [1.0, 2.0])
+
+
+def one_dof_rod():
+    frame = sd.Frame()
+    a = frame.node(0.0, 0.0, fix="ux uy rz")
+    b = frame.node(1.5, 0.0, fix="uy")
+    frame.rod(a, b, E=E, A=A, rho=RHO, eta_t=1e-3)
+    return frame
+
+
+@pytest.mark.parametrize("make", [one_dof_rod, mixed_frame])
+@pytest.mark.parametrize("omega", [0.7, [0.0, 0.7, 3.0]])
+def test_frf_shapes_by_squeeze(make, omega):
+    """As System.frf: squeeze drops the frequency axis of a scalar omega and the dof axes
+    of one dof; squeeze=False is always (k, n, n), or (k, n) with a load."""
+    frame = make()
+    n = frame.n_dof
+    w = np.atleast_1d(omega)
+    inverse = np.linalg.inv(frame.dynamic_stiffness(1j * w))  # (k, n, n)
+    load = np.linspace(1.0, 2.0, n)
+    loaded = inverse @ load  # (k, n)
+    full = frame.frf(omega, squeeze=False)
+    assert full.shape == (w.size, n, n)
+    np.testing.assert_allclose(full, inverse, rtol=1e-12, atol=0)
+    assert frame.frf(omega, load, squeeze=False).shape == (w.size, n)
+    np.testing.assert_allclose(frame.frf(omega, load, squeeze=False), loaded, rtol=1e-12)
+    want, want_loaded = inverse, loaded
+    if n == 1:
+        want, want_loaded = want[:, 0, 0], want_loaded[:, 0]
+    if np.ndim(omega) == 0:
+        want, want_loaded = want[0], want_loaded[0]
+    squeezed, squeezed_loaded = frame.frf(omega), frame.frf(omega, load)
+    assert np.shape(squeezed) == want.shape and np.shape(squeezed_loaded) == want_loaded.shape
+    np.testing.assert_allclose(squeezed, want, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(squeezed_loaded, want_loaded, rtol=1e-12, atol=0)
+
+
+def test_mode_shapes_of_a_one_dof_node_at_its_frequency():
+    """A rod of length 2 L held at both ends, a node in the middle (one dof, whose D(i w)
+    vanishes at the odd modes): modes j pi c / (2 L), the middle moving (|shape| = 1) in
+    the odd ones and at rest (0) in the even ones."""
+    frame = sd.Frame()
+    a = frame.node(0.0, 0.0, fix="ux uy rz")
+    b = frame.node(1.0, 0.0, fix="uy")
+    c = frame.node(2.0, 0.0, fix="ux uy rz")
+    frame.rod(a, b, E=E, A=A, rho=RHO)
+    frame.rod(b, c, E=E, A=A, rho=RHO)
+    omega, shapes = frame.mode_shapes(4)
+    np.testing.assert_allclose(omega, np.arange(1, 5) * np.pi * np.sqrt(E / RHO) / 2, rtol=1e-12)
+    np.testing.assert_allclose(np.abs(shapes[0]), [1.0, 0.0, 1.0, 0.0], atol=1e-12)

@@ -18,43 +18,30 @@ rest (`specdyn.frame_window`).
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from specdyn import _validation as check
-from specdyn import frame_assembly, frame_modes, frame_solve, frame_system
-from specdyn.elements import Beam, Rod, SemiInfinite, rotation
+from specdyn import frame_assembly, frame_dofs, frame_modes, frame_solve, frame_system
+from specdyn.frame_parts import DOF_NAMES as DOF_NAMES  # the io reads them from here
+from specdyn.frame_parts import FrameParts, _dof_index
+from specdyn.frequency_response import squeezed
 from specdyn.response import Response
 from specdyn.system import System
-from specdyn.timoshenko import TimoshenkoBeam
-
-DOF_NAMES = ("ux", "uy", "rz")
 
 
-@dataclass(frozen=True)
-class _Member:
-    element: Rod | Beam | TimoshenkoBeam
-    nodes: tuple[int, int]
-    T: NDArray[np.float64]  # (6, 6) global -> local
-
-
-@dataclass(frozen=True)
-class _ThrowOff:
-    element: SemiInfinite
-    node: int
-    T: NDArray[np.float64]  # (3, 3)
-
-
-class Frame:
+class Frame(FrameParts):
     """A planar frame: nodes with dofs ``ux``, ``uy``, ``rz``; members between them; lumped
     masses, springs and dashpots; throw-off (semi-infinite) members.
 
     Dofs that are fixed, and dofs that nothing in the frame carries (the rotation of a node
     where only rods meet), are left out; `dof` gives the index of a free dof in the
-    response arrays (node by node, in the order ux, uy, rz).
+    response arrays (node by node, in the order ux, uy, rz). A frame with a free direction
+    that nothing carries (across a rod that meets a node alone) is a mechanism, its D(s)
+    singular at every s: `frf`, `natural_frequencies` and ``sd.solve`` refuse it, naming
+    the node and dof (`specdyn.frame_dofs`).
 
     Examples
     --------
@@ -70,252 +57,21 @@ class Frame:
     True
     """
 
-    def __init__(self) -> None:
-        self._nodes: list[tuple[float, float, frozenset[str]]] = []
-        self._members: list[_Member] = []
-        self._throw: list[_ThrowOff] = []
-        self._lumped: dict[str, dict[tuple[int, int], float]] = {
-            "mass": {},
-            "spring": {},
-            "dashpot": {},
-        }
-
-    # -- building ------------------------------------------------------------------------
-
-    def node(self, x: float, y: float, fix: str = "") -> int:
-        """Add a node at (x, y); `fix` names its restrained dofs ("ux uy rz", any of them).
-
-        Parameters
-        ----------
-        x, y : float
-            Coordinates.
-        fix : str
-            Space-separated dof names to hold at zero.
-
-        Returns
-        -------
-        int
-            The node's id.
-        """
-        x = check.number(x, "x", low=-np.inf)
-        y = check.number(y, "y", low=-np.inf)
-        if not isinstance(fix, str):
-            raise TypeError(f"`fix` must be a string of dof names; got {type(fix).__name__}")
-        names = frozenset(fix.split())
-        unknown = names - set(DOF_NAMES)
-        if unknown:
-            raise ValueError(
-                f"`fix` names unknown dofs {sorted(unknown)}; valid names are ux, uy, rz"
-            )
-        self._nodes.append((x, y, names))
-        return len(self._nodes) - 1
-
-    def _node(self, i: Any, name: str = "i") -> int:
-        if isinstance(i, bool) or not isinstance(i, (int, np.integer)):
-            raise TypeError(f"`{name}` must be a node id (int); got {type(i).__name__}")
-        if not 0 <= int(i) < len(self._nodes):
-            raise ValueError(f"`{name}` = {i} is not a node (the frame has {len(self._nodes)})")
-        return int(i)
-
-    def _direction(self, i: int, j: int) -> tuple[float, float, float]:
-        (x1, y1, _), (x2, y2, _) = self._nodes[i], self._nodes[j]
-        length = float(np.hypot(x2 - x1, y2 - y1))
-        if i == j or length == 0.0:
-            raise ValueError(f"nodes {i} and {j} coincide: a member needs a length")
-        return length, (x2 - x1) / length, (y2 - y1) / length
-
-    def rod(self, i: int, j: int, *, E: float, A: float, rho: float, eta_t: float = 0.0) -> int:
-        """Add a rod (axial only) from node `i` to node `j`.
-
-        Parameters
-        ----------
-        i, j : int
-            Node ids.
-        E, A, rho : float
-            Young's modulus, area, density (> 0).
-        eta_t : float
-            Kelvin-Voigt time constant (s): modulus E (1 + s eta_t).
-
-        Returns
-        -------
-        int
-            The member's id.
-        """
-        i, j = self._node(i, "i"), self._node(j, "j")
-        length, c, s = self._direction(i, j)
-        modulus, area, density = _positive(E=E, A=A, rho=rho)
-        element = Rod(modulus, area, density, L=length, eta=_eta(eta_t))
-        self._members.append(_Member(element, (i, j), rotation(c, s)))
-        return len(self._members) - 1
-
-    def beam(
-        self,
-        i: int,
-        j: int,
-        *,
-        E: float,
-        A: float,
-        I: float,  # noqa: E741
-        rho: float,
-        theory: str = "euler-bernoulli",
-        G: float | None = None,
-        shear_factor: float | None = None,
-        eta_t: float = 0.0,
-    ) -> int:
-        """Add a beam (axial and bending) from node `i` to node `j`.
-
-        Parameters
-        ----------
-        i, j : int
-            Node ids.
-        E, A, I, rho : float
-            Young's modulus, area, second moment of area, density (> 0).
-        theory : {"euler-bernoulli", "timoshenko"}
-            Beam theory: Timoshenko's adds shear deformation and rotary inertia.
-        G, shear_factor : float, optional
-            Shear modulus and shear coefficient k (Timoshenko only, then both required).
-        eta_t : float
-            Kelvin-Voigt time constant (s), on E (and G) alike.
-
-        Returns
-        -------
-        int
-            The member's id.
-        """
-        if theory not in ("euler-bernoulli", "timoshenko"):
-            raise ValueError(
-                f"`theory` {theory!r} is not available; valid theories are "
-                "'euler-bernoulli' and 'timoshenko'"
-            )
-        i, j = self._node(i, "i"), self._node(j, "j")
-        length, c, s = self._direction(i, j)
-        E, A, I, rho = _positive(E=E, A=A, I=I, rho=rho)  # noqa: E741
-        element: Beam | TimoshenkoBeam
-        if theory == "timoshenko":
-            if G is None or shear_factor is None:
-                raise ValueError("a Timoshenko beam needs `G` and `shear_factor`")
-            G, k = _positive(G=G, shear_factor=shear_factor)
-            element = TimoshenkoBeam(E, G, A, I, rho, length, k, _eta(eta_t))
-        else:
-            if G is not None or shear_factor is not None:
-                raise ValueError(
-                    "`G` and `shear_factor` belong to theory 'timoshenko'; an "
-                    "Euler-Bernoulli beam takes neither"
-                )
-            element = Beam(E, A, I, rho, L=length, eta=_eta(eta_t))
-        self._members.append(_Member(element, (i, j), rotation(c, s)))
-        return len(self._members) - 1
-
-    def semi_infinite(
-        self,
-        i: int,
-        *,
-        E: float,
-        A: float,
-        rho: float,
-        angle: float,
-        I: float | None = None,  # noqa: E741
-        eta_t: float = 0.0,
-    ) -> int:
-        """Add a throw-off member at node `i`: a semi-infinite rod (or beam, with `I`)
-        along `angle` (radians from the x axis) that carries waves away, never reflecting.
-
-        Parameters
-        ----------
-        i : int
-            Node id.
-        E, A, rho : float
-            Young's modulus, area, density (> 0).
-        angle : float
-            Its direction away from the node (rad).
-        I : float, optional
-            Second moment of area: a beam; a rod without.
-        eta_t : float
-            Kelvin-Voigt time constant (s).
-
-        Returns
-        -------
-        int
-            Its id among the throw-off members.
-        """
-        i = self._node(i, "i")
-        angle = check.number(angle, "angle", low=-np.inf)
-        E, A, rho = _positive(E=E, A=A, rho=rho)
-        inertia = None if I is None else _positive(I=I)[0]
-        element = SemiInfinite(E, A, rho, inertia, _eta(eta_t))
-        T = rotation(float(np.cos(angle)), float(np.sin(angle)), nodes=1)
-        self._throw.append(_ThrowOff(element, i, T))
-        return len(self._throw) - 1
-
-    def mass(self, i: int, m: float, J: float = 0.0) -> None:
-        """Add a lumped mass `m` (on ux and uy) and rotary inertia `J` (on rz) at node `i`.
-
-        Parameters
-        ----------
-        i : int
-            Node id.
-        m, J : float
-            Mass and rotary inertia (>= 0).
-        """
-        i = self._node(i, "i")
-        m = check.number(m, "m", low=0.0)
-        J = check.number(J, "J", low=0.0)
-        for d, value in ((0, m), (1, m), (2, J)):
-            if value:
-                key = (i, d)
-                self._lumped["mass"][key] = self._lumped["mass"].get(key, 0.0) + value
-
-    def spring(self, i: int, dof: str, k: float) -> None:
-        """Add a spring `k` from dof `dof` of node `i` to the ground.
-
-        Parameters
-        ----------
-        i : int
-            Node id.
-        dof : {"ux", "uy", "rz"}
-        k : float
-            Stiffness (>= 0).
-        """
-        self._add_lumped("spring", i, dof, check.number(k, "k", low=0.0))
-
-    def dashpot(self, i: int, dof: str, c: float) -> None:
-        """Add a dashpot `c` from dof `dof` of node `i` to the ground.
-
-        Parameters
-        ----------
-        i : int
-            Node id.
-        dof : {"ux", "uy", "rz"}
-        c : float
-            Damping coefficient (>= 0).
-        """
-        self._add_lumped("dashpot", i, dof, check.number(c, "c", low=0.0))
-
-    def _add_lumped(self, kind: str, i: int, dof: str, value: float) -> None:
-        key = (self._node(i, "i"), _dof_index(dof))
-        self._lumped[kind][key] = self._lumped[kind].get(key, 0.0) + value
+    # -- building (`specdyn.frame_parts`): the frame's own methods, so that its page and
+    # its reference list them with the rest
+    node = FrameParts.node
+    rod = FrameParts.rod
+    beam = FrameParts.beam
+    semi_infinite = FrameParts.semi_infinite
+    mass = FrameParts.mass
+    spring = FrameParts.spring
+    dashpot = FrameParts.dashpot
 
     # -- dofs ----------------------------------------------------------------------------
 
     def _layout(self) -> NDArray[np.int64]:
         """(n_nodes, 3): the index of each node's dof among the free dofs, or -1."""
-        carried = np.zeros((len(self._nodes), 3), dtype=bool)
-        for member in self._members:
-            used = np.abs(member.T[_carried_local(member.element)]).sum(axis=0) > 0
-            for end, node in enumerate(member.nodes):
-                carried[node] |= used[3 * end : 3 * end + 3]
-        for throw in self._throw:
-            rows = [0] if throw.element.I is None else [0, 1, 2]
-            carried[throw.node] |= np.abs(throw.T[rows]).sum(axis=0) > 0
-        for parts in self._lumped.values():
-            for (node, d), value in parts.items():
-                carried[node, d] |= value > 0
-        for node, (_, _, fixed) in enumerate(self._nodes):
-            for name in fixed:
-                carried[node, DOF_NAMES.index(name)] = False
-        layout = np.full(carried.shape, -1, dtype=np.int64)
-        layout[carried] = np.arange(int(carried.sum()))
-        return layout
+        return frame_dofs.layout(self)
 
     @property
     def n_dof(self) -> int:
@@ -334,11 +90,26 @@ class Frame:
         Returns
         -------
         int
+            Its row in D(s), H and the response arrays.
 
         Raises
         ------
+        TypeError
+            If `i` is not a node id.
         ValueError
-            If the dof is fixed, or nothing in the frame carries it.
+            If `i` is not a node, `name` another name, or the dof is fixed or nothing in
+            the frame carries it.
+
+        Examples
+        --------
+        >>> import specdyn as sd
+        >>> frame = sd.Frame()
+        >>> a = frame.node(0.0, 0.0, fix="ux uy rz")
+        >>> b = frame.node(1.0, 0.0)
+        >>> frame.beam(a, b, E=1.0, A=1.0, I=1.0, rho=1.0)
+        0
+        >>> frame.n_dof, frame.dof(b, "uy"), frame.dof(b, "rz")
+        (3, 1, 2)
         """
         node, d = self._node(i, "i"), _dof_index(name)
         index = int(self._layout()[node, d])
@@ -364,6 +135,27 @@ class Frame:
         -------
         ndarray of complex
             (k, n, n), or (n, n) for a scalar `s`.
+
+        Raises
+        ------
+        ValueError
+            If `s` is not a scalar or 1-D, or not finite; or the frame has no nodes.
+
+        Examples
+        --------
+        A fixed-free rod: D(i w) = EA k cot(k L), k = w / c.
+
+        >>> import numpy as np, specdyn as sd
+        >>> frame = sd.Frame()
+        >>> a = frame.node(0.0, 0.0, fix="ux uy rz")
+        >>> b = frame.node(1.0, 0.0, fix="uy")
+        >>> frame.rod(a, b, E=4.0, A=1.0, rho=1.0)
+        0
+        >>> D = frame.dynamic_stiffness([0.0, 1j])  # c = 2
+        >>> D.shape
+        (2, 1, 1)
+        >>> bool(np.allclose(D[:, 0, 0], [4.0, 4.0 * 0.5 / np.tan(0.5)], rtol=1e-14))
+        True
         """
         values = np.asarray(s, dtype=complex)
         if values.ndim > 1:
@@ -373,7 +165,7 @@ class Frame:
         D = frame_assembly.assembly(self).dense(np.atleast_1d(values))
         return D if values.ndim else D[0]
 
-    def frf(self, omega: ArrayLike, load: ArrayLike | None = None) -> NDArray[np.complex128]:
+    def frf(self, omega: ArrayLike, load: ArrayLike | None = None, *, squeeze: bool = True) -> Any:
         """The receptance ``H(i w) = D(i w)^-1`` at the angular frequencies `omega`, or
         with `load` the response ``H(i w) load`` to a nodal load pattern (solved for that
         column only: batched dense, or banded for a large frame; see
@@ -384,29 +176,63 @@ class Frame:
         omega : float or array_like (k,)
             Angular frequencies (rad/s).
         load : array_like (n_dof,), optional
-            A load pattern: the result is then ``H load``, (k, n_dof).
+            A load pattern: the result is then ``H load``.
+        squeeze : bool
+            True (the default): a scalar `omega` drops the frequency axis and a 1-dof
+            frame its dof axes (as `System.frf`). False: always (k, n, n), or (k, n) with
+            `load` (k = 1 for a scalar `omega`).
 
         Returns
         -------
         ndarray of complex
-            (k, n, n) (or (k, n) with `load`); the first axis dropped for a scalar `omega`.
+            (k, n, n), or (k, n) with `load`; with `squeeze`, (k,) for one dof and no
+            first axis for a scalar `omega`.
+
+        Raises
+        ------
+        ValueError
+            If `omega` is not a scalar or 1-D or not finite, `load` has another shape, or
+            the frame is a mechanism: a free direction that nothing carries (across a rod
+            that meets a node alone), its D(s) singular at every s; the message names the
+            node and dof.
+
+        Examples
+        --------
+        The tip of a fixed-free rod: H = tan(k L) / (EA k), k = w / c.
+
+        >>> import numpy as np, specdyn as sd
+        >>> frame = sd.Frame()
+        >>> a = frame.node(0.0, 0.0, fix="ux uy rz")
+        >>> b = frame.node(1.0, 0.0, fix="uy")
+        >>> frame.rod(a, b, E=4.0, A=1.0, rho=1.0)
+        0
+        >>> H = frame.frf([0.0, 1.0])  # c = 2
+        >>> bool(np.allclose(H, [1 / 4.0, np.tan(0.5) / (4.0 * 0.5)], rtol=1e-14))
+        True
+        >>> H.shape, frame.frf(1.0).shape, frame.frf(1.0, squeeze=False).shape
+        ((2,), (), (1, 1, 1))
         """
         w = check.as_finite_array(omega, "omega")
         if w.ndim > 1:
             raise ValueError(f"`omega` must be a scalar or 1-D; got shape {w.shape}")
         model = frame_assembly.assembly(self)
+        frame_dofs.require_no_mechanism(self)
         s = 1j * np.atleast_1d(w)
         if load is None:
             H = np.empty((s.size, model.n, model.n), dtype=complex)
             step = max(1, frame_assembly.DENSE_BLOCK // max(model.n**2, 1))
             for first in range(0, s.size, step):
                 H[first : first + step] = np.linalg.inv(model.dense(s[first : first + step]))
-        else:
-            pattern = check.as_finite_array(load, "load")
-            if pattern.shape != (model.n,):
-                raise ValueError(f"`load` has shape {pattern.shape}; expected ({model.n},)")
-            H = model.solve(s, pattern[:, None].astype(complex))[..., 0]
-        return H if w.ndim else H[0]
+            return squeezed(H, w.ndim, model.n, squeeze)
+        pattern = check.as_finite_array(load, "load")
+        if pattern.shape != (model.n,):
+            raise ValueError(f"`load` has shape {pattern.shape}; expected ({model.n},)")
+        response = model.solve(s, pattern[:, None].astype(complex))[..., 0]
+        if not squeeze:
+            return response
+        if model.n == 1:
+            response = response[:, 0]
+        return response if w.ndim else response[0]
 
     def count(self, omega: ArrayLike) -> NDArray[np.int64]:
         """The Wittrick-Williams count: the number of natural frequencies below each
@@ -421,6 +247,24 @@ class Frame:
         Returns
         -------
         ndarray of int (k,)
+
+        Raises
+        ------
+        ValueError
+            For a damped frame or one with throw-off members, or `omega` not finite.
+
+        Examples
+        --------
+        A fixed-free rod (c = L = 1) has its natural frequencies at (2 j - 1) pi / 2:
+
+        >>> import specdyn as sd
+        >>> frame = sd.Frame()
+        >>> a = frame.node(0.0, 0.0, fix="ux uy rz")
+        >>> b = frame.node(1.0, 0.0, fix="uy")
+        >>> frame.rod(a, b, E=1.0, A=1.0, rho=1.0)
+        0
+        >>> frame.count([1.0, 2.0, 5.0, 8.0]).tolist()
+        [0, 1, 2, 3]
         """
         return frame_modes.count(self, omega)
 
@@ -441,7 +285,22 @@ class Frame:
         Raises
         ------
         ValueError
-            For a damped frame or one with throw-off members (no real natural frequencies).
+            For a damped frame or one with throw-off members (no real natural
+            frequencies), a mechanism (see `frf`), or `n` below 1.
+
+        Examples
+        --------
+        A fixed-free rod: (2 j - 1) pi c / (2 L).
+
+        >>> import numpy as np, specdyn as sd
+        >>> frame = sd.Frame()
+        >>> a = frame.node(0.0, 0.0, fix="ux uy rz")
+        >>> b = frame.node(2.0, 0.0, fix="uy")
+        >>> frame.rod(a, b, E=9.0, A=1.0, rho=1.0)
+        0
+        >>> w = frame.natural_frequencies(3)  # c = 3, L = 2
+        >>> bool(np.allclose(w, np.array([1, 3, 5]) * np.pi * 3 / 4, rtol=1e-13))
+        True
         """
         return frame_modes.natural_frequencies(self, n)
 
@@ -458,7 +317,32 @@ class Frame:
         Returns
         -------
         omega : ndarray (n,)
+            The natural frequencies (rad/s), as `natural_frequencies`.
         shapes : ndarray (n_dof, n)
+            Unit nodal mode shapes (columns), of arbitrary sign.
+
+        Raises
+        ------
+        ValueError
+            As `natural_frequencies`.
+
+        Examples
+        --------
+        A rod of length 2 held at both ends, with a node in the middle: the modes j pi c /
+        2; the middle moves in the odd ones and stands still in the even ones.
+
+        >>> import numpy as np, specdyn as sd
+        >>> frame = sd.Frame()
+        >>> a = frame.node(0.0, 0.0, fix="ux uy rz")
+        >>> b = frame.node(1.0, 0.0, fix="uy")
+        >>> c = frame.node(2.0, 0.0, fix="ux uy rz")
+        >>> frame.rod(a, b, E=1.0, A=1.0, rho=1.0), frame.rod(b, c, E=1.0, A=1.0, rho=1.0)
+        (0, 1)
+        >>> omega, shapes = frame.mode_shapes(2)
+        >>> bool(np.allclose(omega, [np.pi / 2, np.pi], rtol=1e-13))
+        True
+        >>> np.abs(shapes).round(12)
+        array([[1., 0.]])
         """
         return frame_modes.mode_shapes(self, n)
 
@@ -490,8 +374,30 @@ class Frame:
 
         Raises
         ------
+        TypeError
+            If `member` is not a member id.
         ValueError
-            If `res` does not come from this frame, or an x is outside the member.
+            If `res` does not come from this frame (or is a batch), `member` is not a
+            member, or an x is outside the member.
+
+        Examples
+        --------
+        At t = 0 a (damped) fixed-free rod released from a tip displacement u0 is in its
+        static shape u0 x / L:
+
+        >>> import numpy as np, specdyn as sd
+        >>> frame = sd.Frame()
+        >>> a = frame.node(0.0, 0.0, fix="ux uy rz")
+        >>> b = frame.node(2.0, 0.0, fix="uy")
+        >>> frame.rod(a, b, E=1.0, A=1.0, rho=1.0, eta_t=0.2)
+        0
+        >>> t = np.linspace(0.0, 1.0, 21)
+        >>> res = sd.solve(frame, t, np.zeros((1, 21)), u0=[0.1])
+        >>> u = frame.member_response(res, 0, [0.5, 1.0])
+        >>> u.shape
+        (2, 3, 21)
+        >>> u[:, 0, 0].round(6)  # 0.1 x / 2
+        array([0.025, 0.05 ])
         """
         return frame_solve.member_response(self, res, member, x)
 
@@ -510,7 +416,22 @@ class Frame:
         Raises
         ------
         ValueError
-            If a free dof has no mass (M must be positive definite).
+            If a free dof has no mass (M must be positive definite), or the frame has no
+            nodes.
+
+        Examples
+        --------
+        A fixed-free rod: K = EA / L and M its consistent mass rho A L / 3 at the tip.
+
+        >>> import specdyn as sd
+        >>> frame = sd.Frame()
+        >>> a = frame.node(0.0, 0.0, fix="ux uy rz")
+        >>> b = frame.node(2.0, 0.0, fix="uy")
+        >>> frame.rod(a, b, E=1.0, A=1.5, rho=1.0)
+        0
+        >>> system = frame.system()
+        >>> system.static_stiffness.round(12), system.M.round(12)  # 1.5 / 2, 1.5 * 2 / 3
+        (array([[0.75]]), array([[1.]]))
         """
         return frame_system.system(self)
 
@@ -573,22 +494,3 @@ class Frame:
         return frame_solve.solve(
             self, solver, t, force, u0, v0, method=method, dofs=dofs, **options
         )
-
-
-def _positive(**values: float) -> list[float]:
-    return [check.number(v, name, low=0.0, low_open=True) for name, v in values.items()]
-
-
-def _eta(value: float) -> float:
-    return check.number(value, "eta_t", low=0.0)
-
-
-def _dof_index(name: object) -> int:
-    if name not in DOF_NAMES:
-        raise ValueError(f"`dof` must be one of 'ux', 'uy', 'rz'; got {name!r}")
-    return DOF_NAMES.index(str(name))
-
-
-def _carried_local(element) -> list[int]:
-    """The local dofs an element carries: a rod's axial ones, a beam's all six."""
-    return [0, 3] if isinstance(element, Rod) else list(range(6))

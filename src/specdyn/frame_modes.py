@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from specdyn import _validation as check
+from specdyn import frame_assembly, frame_dofs
 from specdyn.elements import Rod
 
 #: A `specdyn.frame.Frame` (not imported: the frame imports this module).
@@ -70,6 +71,7 @@ def natural_frequencies(frame: Frame, n: int) -> NDArray[np.float64]:
     """
     n = check.whole_number(n, "n", low=1)
     require_undamped(frame)
+    frame_dofs.require_no_mechanism(frame)
     hi = frequency_scale(frame)
     while count(frame, [hi])[0] < n:
         hi *= 2.0
@@ -142,15 +144,24 @@ def mode_shapes(frame: Frame, n: int) -> tuple[NDArray[np.float64], NDArray[np.f
     """
     omega = frame.natural_frequencies(n)
     shapes = np.zeros((frame.n_dof, n))
+    model = frame_assembly.assembly(frame)
     k = 0
     while k < n:
         group = np.flatnonzero(np.abs(omega - omega[k]) <= 1e-9 * max(omega[k], 1e-300))
         D = frame.dynamic_stiffness(1j * omega[k]).real
         values, vectors = np.linalg.eigh(D)
         order = np.argsort(np.abs(values))[: group.size]
-        scale = np.abs(values).max(initial=0.0)
+        scale = _term_scale(model, omega[k])
         for column, index in zip(group, order):
             if abs(values[index]) <= 1e-6 * scale:
                 shapes[:, column] = vectors[:, index]
         k = group[-1] + 1
     return omega, shapes
+
+
+def _term_scale(model, w: float) -> float:
+    """The size of the terms that D(i w) sums, at i w and at 0 (a stiffness scale that
+    does not vanish where D does: a one-dof frame at its natural frequency)."""
+    s = np.array([1j * w, 0.0])
+    terms = np.abs(model.functions(s)) @ np.abs(model.coefficients)
+    return float(terms.max(initial=0.0))

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from specdyn import _validation as check
-from specdyn import frame_assembly, frame_window
+from specdyn import frame_assembly, frame_dofs, frame_window
 from specdyn._info import standard_info
 from specdyn.lazy import is_dask_array
 from specdyn.loads import PiecewiseLinear, as_load, default_reading
@@ -124,6 +124,7 @@ def solve(
     the exponential window on its D(s) (`specdyn.frame_window`), or by `solver` on its
     System where the window does not apply, the members' interiors in the static shape of
     u0 and v0."""
+    frame_dofs.require_no_mechanism(frame)
     response = solve_once(frame, solver, t, force, u0, v0, method, dofs, dict(options))
     # what `member_response` needs to solve the frame again with nodes inside a member
     problem = _Problem(frame, solver, response.t, force, u0, v0, method, dict(options))

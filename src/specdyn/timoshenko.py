@@ -197,12 +197,40 @@ class TimoshenkoBeam:
         scale = np.array([ei / L**3, ei / L**2, ei / L**3, ei / L**2, ei / L, ei / L])
         return _entries(D) / scale[:, None]
 
+    def piece_bound(self, length: ArrayLike) -> NDArray[np.float64]:
+        """A lower bound of w^2 for the first clamped-clamped frequency of a piece of the
+        beam `length` long, from Rayleigh's quotient: with ``(w' - psi)^2 >= (1 - e) w'^2
+        - (1 / e - 1) psi^2`` (any 0 < e < 1) and Poincare's ``int f'^2 >= (pi / l)^2 int
+        f^2``, ``w^2 >= min(a t, b - c t / (1 - t))`` (t = 1 - e; a = kGA (pi / l)^2 /
+        rho A, b = EI (pi / l)^2 / rho I, c = kGA / rho I), largest where both are equal:
+        the smaller root of ``a t^2 - (a + b + c) t + b = 0``. It is positive for every
+        piece and tends to Euler-Bernoulli's pi^4 EI / (rho A l^4) for a slender one
+        (a fixed e = 1/2 instead is negative for every piece longer than pi sqrt(EI /
+        kGA), which forced the count into hundreds of pieces at any frequency).
+
+        Parameters
+        ----------
+        length : float or array_like
+            Piece lengths (> 0).
+
+        Returns
+        -------
+        ndarray of float
+        """
+        kga, ei = self.shear_factor * self.G * self.A, self.E * self.I
+        wave = (np.pi / np.asarray(length, dtype=float)) ** 2
+        a = kga * wave / (self.rho * self.A)
+        b = ei * wave / (self.rho * self.I)
+        c = kga / (self.rho * self.I)
+        total = a + b + c
+        # a t = 2 a b / (total + sqrt(total^2 - 4 a b)): no cancellation
+        return 2 * a * b / (total + np.sqrt(total * total - 4 * a * b))
+
     def clamped_count(self, omega: ArrayLike) -> NDArray[np.int64]:
         """J0: natural frequencies of the member with both ends held below `omega`: axial
         in closed form; bending as the Wittrick-Williams count of the member cut into
-        pieces short enough that each piece has none below `omega` (a lower bound of a
-        piece's first clamped frequency from Rayleigh's quotient: min(kGA (pi / l)^2 /
-        (2 rho A), (EI (pi / l)^2 - kGA) / (rho I))).
+        pieces short enough that each piece has none below `omega` (`piece_bound`, a
+        lower bound of a piece's first clamped frequency).
 
         Parameters
         ----------
@@ -214,14 +242,9 @@ class TimoshenkoBeam:
         """
         w = np.atleast_1d(np.asarray(omega, dtype=float))
         total = self.rod.clamped_count(w)
-        kga, ei = self.shear_factor * self.G * self.A, self.E * self.I
         pieces = np.ones(w.shape, dtype=np.int64)
         while True:
-            wave = (np.pi * pieces / self.L) ** 2
-            bound = np.minimum(
-                kga * wave / (2 * self.rho * self.A), (ei * wave - kga) / (self.rho * self.I)
-            )
-            short = w * w < bound
+            short = w * w < self.piece_bound(self.L / pieces)
             if short.all():
                 break
             pieces[~short] *= 2
