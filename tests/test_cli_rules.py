@@ -160,7 +160,7 @@ def test_a_dependency_warning_is_one_line_and_the_filters_are_restored(capsys):
             "0.5",
             'method = "newmark"\ngamma = 0.0',
             "",
-            r"m\.toml: `gamma` = 0 < 1/2: Newmark's method",
+            r"m\.toml: \[analysis\] gamma = 0 < 1/2: Newmark's method",
         ),
     ],
 )

@@ -212,7 +212,8 @@ def test_specdyn_solve_of_a_frame_file_writes_the_python_frames_response(tmp_pat
         frame.beam(a, b, E=E, A=A, I=I, rho=RHO)
     tip = [frame.dof(ids[-1], "ux"), frame.dof(ids[-1], "uy")]
     header = (tmp_path / "r.csv").read_text().splitlines()[0].split(",")
-    assert header == ["t"] + [f"{q}{d + 1}" for q in "uva" for d in tip]
+    # named by the file's dof names (u3.ux), as in [output] dofs: not by 1-based numbers
+    assert header == ["t", "u3.ux", "u3.uy", "v3.ux", "v3.uy", "a3.ux", "a3.uy"]
     t = 0.002 * np.arange(64)
     values = np.zeros((frame.n_dof, 3))
     values[tip[0]] = [0.0, 20.0, 20.0]

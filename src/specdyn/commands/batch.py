@@ -73,8 +73,12 @@ def run(args: argparse.Namespace) -> int:
 
     if rows:
         io.write_all([(output, write_csv)])
-    for name, message in errors:
-        print(f"specdyn: error: {name}: {message}", file=sys.stderr)
+    for name, message in errors:  # the record named once, as given
+        resolved = str(Path(name).resolve())
+        if message.startswith(resolved + " ("):  # a record that cannot be read
+            print(f"specdyn: error: {name}{message[len(resolved) :]}", file=sys.stderr)
+        else:  # one that cannot be solved
+            print(f"specdyn: error: {name}: {message}", file=sys.stderr)
     if not args.quiet and rows:
         print(f"batch: {len(rows)} of {len(args.records)} records -> {output}")
     return 2 if errors else 0

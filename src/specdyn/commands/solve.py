@@ -17,6 +17,8 @@ def run(args: argparse.Namespace) -> int:
     from specdyn._errors import InputError
     from specdyn.frame import Frame
     from specdyn.io.frame_table import FRAME_METHOD
+    from specdyn.io.model_checks import SUPPORT_METHODS
+    from specdyn.loads import PiecewiseLinear
     from specdyn.outputs import model_peak_rows
     from specdyn.solve import method_options, solve
 
@@ -28,6 +30,17 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(
             f"--method {method}: a [frame] is solved by method {FRAME_METHOD!r} only (its "
             "members' exact stiffness depends on the frequency)"
+        )
+    if model.supports is not None and method not in SUPPORT_METHODS:
+        raise UsageError(
+            f"--method {method}: [[load.support]] motions are solved by "
+            + ", ".join(map(repr, SUPPORT_METHODS))
+            + " only"
+        )
+    if args.interpolation == "exact" and not isinstance(model.force, PiecewiseLinear):
+        raise UsageError(
+            "--interpolation exact: is for a [load] piecewise; this load has samples only "
+            "(foh: straight lines between them, zoh: held values)"
         )
     # options of the model's method that the chosen one also takes
     options = {k: v for k, v in model.options.items() if k in method_options(method)}
@@ -73,7 +86,10 @@ def run(args: argparse.Namespace) -> int:
     except (ValueError, TypeError) as exc:
         if not raised_by_specdyn(exc):
             raise  # not the model's fault: an internal error
-        raise UsageError(f"{args.model}: {str(exc).splitlines()[0]}") from exc
+        message = in_file_words(
+            str(exc).splitlines()[0], method_options(method), args.interpolation
+        )
+        raise UsageError(f"{args.model}: {message}") from exc
     dofs = model.dofs if model.dofs is not None else list(range(model.system.n_dof))
     writers = []
     extra = None
@@ -85,7 +101,10 @@ def run(args: argparse.Namespace) -> int:
         if model.storey_heights is not None:  # and the storeys' drifts, shears, moments
             extra |= storey_columns(model.system, response, model.storey_heights, model.ground)
     if output is not None:
-        writers.append((output, lambda target: io.write_response(target, response, dofs, extra)))
+        labels = model.dof_labels  # a frame's dofs by name, a system's by number
+        writers.append(
+            (output, lambda target: io.write_response(target, response, dofs, extra, labels))
+        )
     if plot is not None:
         writers.append(
             (
@@ -103,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
             raise
         except ValueError as exc:  # no exact peaks between samples for this response
             raise UsageError(f"{args.model}: {exc} (or --samples-only-peaks)") from None
-        writers.append((summary, lambda target: io.write_peaks(target, rows)))
+        writers.append((summary, lambda target: io.write_peaks(target, rows, model.dof_labels)))
     progress("writing " + ", ".join(str(path) for path, _ in writers))
     io.write_all(writers)
     if not args.quiet:
@@ -161,6 +180,17 @@ def _run_supports(args, model, method, options, output, plot, summary, progress)
             f"{model.t.size} samples -> {written}"
         )
     return 0
+
+
+def in_file_words(message: str, names, interpolation: str | None) -> str:
+    """A solver's message with the method's option `names` (`pad`) as the model file's keys
+    ([analysis] pad) or, for an interpolation given on the command line, --interpolation."""
+    for key in names:
+        said = (
+            "--interpolation" if key == "interpolation" and interpolation else f"[analysis] {key}"
+        )
+        message = message.replace(f"`{key}`", said)
+    return message
 
 
 def warn_about_the_step(model) -> None:

@@ -11,11 +11,9 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
 from specdyn._errors import InputError
 from specdyn.frame import DOF_NAMES, Frame
-from specdyn.frame_modes import frequency_scale
+from specdyn.frame_dofs import loose_dof
 from specdyn.io.schema import (
     FRAME,
     FRAME_DAMPERS,
@@ -175,22 +173,14 @@ def read_frame(table: dict, name: str) -> Frame:
     return frame
 
 
-#: Below this ratio of the smallest to the largest singular value of D(s) at a test
-#: frequency the frame is singular (in a fuzz of 910 frames: mechanisms below 2e-18, every
-#: other frame above 3e-5).
-SINGULAR_RATIO = 1e-13
-
-
 def _check_not_singular(frame: Frame, n_nodes: int, name: str) -> None:
     """Refuse a frame whose dynamic stiffness is singular: a direction of a node that
-    nothing carries (no stiffness, mass or dashpot: across a rod that meets a node alone),
-    which the solvers would meet as a singular matrix."""
-    s = frequency_scale(frame) * (0.1 + 1j)  # off the imaginary axis: no natural frequency
-    _, values, vectors = np.linalg.svd(frame.dynamic_stiffness(np.array([s]))[0])
-    if values[-1] > SINGULAR_RATIO * values[0]:
+    nothing carries (`specdyn.frame_dofs.loose_dof`), which the solvers would meet as a
+    singular matrix."""
+    loose = loose_dof(frame)
+    if loose is None:
         return
-    loose = int(np.argmax(np.abs(vectors[-1])))
-    dof = next(key for key, index in dof_names(frame, n_nodes).items() if index == loose)
+    dof = f"{loose[0] + 1}.{loose[1]}"
     raise InputError(
         f"{name}: [frame] is a mechanism: its dynamic stiffness is singular, free dof {dof} "
         "moving with nothing to carry it (no member stiffness, mass, spring or dashpot in "

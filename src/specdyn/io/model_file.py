@@ -21,6 +21,12 @@ from specdyn._errors import InputError
 from specdyn.frame import Frame
 from specdyn.io.frame_table import check_frame_analysis, dof_names, frame_dof, read_frame
 from specdyn.io.load_table import _read_load, _read_supports
+from specdyn.io.model_checks import (  # SUPPORT_METHODS: read here by tests and users
+    SUPPORT_METHODS,  # noqa: F401
+    check_reading,
+    check_support_model,
+    check_used,
+)
 from specdyn.io.schema import ANALYSIS, OUTPUT, TOP_LEVEL, UNITS, value
 from specdyn.io.schema import number as schema_number
 from specdyn.io.system_table import _read_system, vector
@@ -71,6 +77,9 @@ class Model:
         [[load.support]]: 0-based dof -> `SupportMotion`.
     load_table : dict
         The [load] table, to read other records the same way (`load_for_record`).
+    dof_labels : tuple of str or None
+        A [frame]'s free dofs by name ("N.ux"), in the order of its dofs (the columns of
+        its response file); None for a [system] (its dofs are numbered).
 
     Examples
     --------
@@ -108,6 +117,7 @@ class Model:
     storey_heights: np.ndarray | None = None  # [system] storey_heights: storey quantities
     supports: dict | None = None  # [[load.support]]: 0-based dof -> SupportMotion
     load_table: dict = field(default_factory=dict)  # the [load] table, for other records
+    dof_labels: tuple[str, ...] | None = None  # a frame's dofs by name ("N.ux"), in order
 
 
 def _read_document(path: Path) -> dict:
@@ -259,13 +269,15 @@ def read_model(path: str | os.PathLike) -> Model:
         t, supports = _read_supports(document["load"], folder, name, system, length, notes)
         force, ground = None, False
         given = {"dt": dt, "duration": duration}
-        _check_support_model(name, method, analysis, given, supports, (u0, v0), n, document)
+        check_support_model(name, method, analysis, given, supports, (u0, v0), n, document)
     else:
         t, force, ground = _read_load(
             document.get("load"), folder, name, system, dt, duration, length, unit, notes, names
         )
+        check_reading(name, method, analysis, system, force, t.size)
     base = ground is not False
     output = document.get("output", {})
+    check_used(name, document, unit, supports, names)
     dofs = output.get("dofs")
     if dofs is not None and names is not None:
         if not isinstance(dofs, list) or not dofs:
@@ -308,56 +320,16 @@ def read_model(path: str | os.PathLike) -> Model:
         supports=supports,
         notes=tuple(notes),
         load_table=dict(document.get("load", {})),
+        dof_labels=_labels(names, n),
     )
 
 
-#: The methods that solve support motions (exactly, by matrix exponentials).
-SUPPORT_METHODS = ("sam", "modal", "statespace")
-
-
-def _check_support_model(
-    name: str,
-    method: str,
-    options: dict,
-    grid: dict,
-    supports: dict,
-    initial: tuple[np.ndarray, np.ndarray],
-    n: int,
-    document: dict,
-) -> None:
-    """Refuse, naming ``FILE: [section] key``, what a model with [[load.support]] would not
-    use or the solver would refuse: another method, options besides interpolation, a time
-    grid of [analysis] (the records give it), [output] dofs (the free dofs are written),
-    an initial value at a support (it starts from rest), every dof a support."""
-    if method not in SUPPORT_METHODS:
-        raise InputError(
-            f"{name}: [analysis] method {method!r}: support motions are solved by "
-            + ", ".join(map(repr, SUPPORT_METHODS))
-        )
-    for key in sorted(options):
-        if key != "interpolation":
-            raise InputError(
-                f"{name}: [analysis] {key}: with [[load.support]] the method takes "
-                "interpolation only"
-            )
-    for key, given in grid.items():
-        if given is not None:
-            raise InputError(
-                f"{name}: [analysis] {key}: with [[load.support]] the records give the time grid"
-            )
-    if len(supports) == n:
-        raise InputError(f"{name}: [[load.support]]: every dof is a support; none is left free")
-    if "dofs" in document.get("output", {}):
-        raise InputError(
-            f"{name}: [output] dofs: with [[load.support]] the free dofs are written, all of them"
-        )
-    for key, values in zip(("displacement", "velocity"), initial):
-        moving = [dof + 1 for dof in sorted(supports) if values[dof] != 0]
-        if moving:
-            raise InputError(
-                f"{name}: [initial] {key}: dof {moving[0]} is a support (it moves by its "
-                "record, from rest); its initial value must be 0"
-            )
+def _labels(names: dict | None, n: int) -> tuple[str, ...] | None:
+    """A frame's dof names in the order of its dofs (None for a [system], or if a dof has
+    no name: then the dofs are numbered)."""
+    if names is None or sorted(names.values()) != list(range(n)):
+        return None
+    return tuple(sorted(names, key=names.__getitem__))
 
 
 def _storey_heights(table: dict, n: int, name: str, ground) -> np.ndarray | None:
@@ -384,13 +356,30 @@ def load_for_record(model: Model, record: str | os.PathLike):
             f"{model.path}: a batch of records needs a [load] ground or file (the records "
             "take its place)"
         )
-    table[kind] = str(Path(record).resolve())
+    resolved = str(Path(record).resolve())
+    table[kind] = resolved
     length, unit = _model_units(model.units, str(model.path))
     folder = model.path.resolve().parent
-    t, force, ground = _read_load(
-        table, folder, str(record), model.system, None, None, length, unit
-    )
+    try:
+        t, force, ground = _read_load(
+            table, folder, resolved, model.system, None, None, length, unit
+        )
+    except InputError as exc:  # the record named once, then what is wrong with it
+        detail = _record_detail(str(exc), resolved, kind)
+        raise InputError(f"{record} ([load] {kind} of {model.path}): {detail}") from None
     return t, force, (ground if ground is not False else None)
+
+
+def _record_detail(message: str, resolved: str, kind: str) -> str:
+    """What `_read_load` says is wrong with the record at `resolved`, without the record's
+    name (it says it in several ways: resolved, by its file name, quoted or not)."""
+    import re
+
+    base = Path(resolved).name
+    message = message.removeprefix(f"{resolved}: ")
+    message = message.replace(f"file {base!r} not found ({resolved})", "file not found")
+    named = "|".join(re.escape(repr(x)) for x in (resolved, base))
+    return re.sub(rf"^\[load\] {kind}(?: (?:{named}))?:? (?:{re.escape(resolved)}: )?", "", message)
 
 
 def _files_named(document: dict, folder: Path) -> tuple[Path, ...]:

@@ -451,14 +451,20 @@ OUTPUT = Section(
     "output",
     "What to write (paths relative to the model file's folder).",
     (
-        Key("file", "file name", "The response: .csv (t,u1..,v1..,a1..) or .npz.", None),
+        Key(
+            "file",
+            "file name",
+            "The response: .csv (t,u1..,v1..,a1..; a [frame]'s by dof name: t,u4.ux,..) or .npz.",
+            None,
+        ),
         Key("plot", "file name", "A plot: .png, .pdf or .svg.", None),
         Key("dofs", "list of whole numbers", "The dofs to write (1-based; all by default).", None),
         Key("summary", "file name", "A table of peaks (.csv).", None),
         Key(
             "drifts",
             "true or false",
-            "Also the storey drifts under a ground motion.",
+            "Also the storey drifts u_i - u_i-1 in the table of peaks (needs [output] summary; "
+            "a [system] only, not with [[load.support]]).",
             False,
             "",
             flag,
@@ -489,9 +495,8 @@ UNITS = Section(
         Key(
             "acceleration",
             "string",
-            "The unit of ground-acceleration records without one in their header: "
-            + ", ".join(units.ACCELERATION_UNITS)
-            + ".",
+            "The unit of a CSV [load] ground record without one in its header (refused with "
+            "any other load; an AT2 record is in g): " + ", ".join(units.ACCELERATION_UNITS) + ".",
             None,
             "",
             one_of(tuple(units.ACCELERATION_UNITS), spelling=True),

@@ -188,6 +188,11 @@ def read_matrix(value, folder: Path, where: str) -> np.ndarray:
                 import scipy.io
                 import scipy.sparse
 
+                if scipy.io.mminfo(path)[4] == "pattern":  # mmread gives it ones
+                    raise InputError(
+                        f"{where} ({value}): a pattern matrix has no values (only where its "
+                        "entries are); write it with field real"
+                    )
                 matrix = scipy.io.mmread(path)
                 if np.iscomplexobj(matrix):  # float() of it would drop the imaginary part
                     raise InputError(

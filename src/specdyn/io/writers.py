@@ -13,23 +13,32 @@ import numpy as np
 from specdyn._errors import InputError
 
 
-def write_peaks(path: Path, rows) -> None:
-    """peaks.csv: quantity,dof,peak,time (dof 1-based; 0 for the base shear)."""
+def write_peaks(path: Path, rows, labels=None) -> None:
+    """peaks.csv: quantity,dof,peak,time (dof 1-based, or its name in `labels` (by 0-based
+    dof: a frame's "N.ux"); 0 for the base shear)."""
     with open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["quantity", "dof", "peak", "time"])
         for quantity, dof, peak, time in rows:
-            writer.writerow([quantity, dof, repr(peak), repr(time)])
+            named = labels[dof - 1] if labels is not None and dof > 0 else dof
+            writer.writerow([quantity, named, repr(peak), repr(time)])
 
 
-def output_columns(response, dofs, extra=None) -> tuple[list[str], np.ndarray]:
-    """Header t,u1..,v1..,a1.. (1-based dof numbers), then any `extra` quantities
-    (name -> (n_dof, n_t), e.g. a_abs1..), and the matching (n_t, columns) data."""
+def dof_label(dof: int, labels=None) -> str:
+    """The name of 0-based `dof` in a response file's columns: its number from 1, or its
+    name in `labels` (a frame's "N.ux")."""
+    return str(dof + 1) if labels is None else labels[dof]
+
+
+def output_columns(response, dofs, extra=None, labels=None) -> tuple[list[str], np.ndarray]:
+    """Header t,u1..,v1..,a1.. (1-based dof numbers, or a frame's dof names from `labels`:
+    t,u4.ux,..), then any `extra` quantities (name -> (n_dof, n_t), e.g. a_abs1..), and
+    the matching (n_t, columns) data."""
     header = ["t"]
     columns = [response.t]
     quantities = {q: getattr(response, q) for q in "uva"} | dict(extra or {})
     for quantity, values in quantities.items():
-        header += [f"{quantity}{d + 1}" for d in dofs]
+        header += [f"{quantity}{dof_label(d, labels)}" for d in dofs]
         columns += [values[d] for d in dofs]
     return header, np.column_stack(columns)
 
@@ -108,9 +117,10 @@ def _keep_old(path: Path) -> Path | None:
     return backup
 
 
-def write_response(path: Path, response, dofs, extra=None) -> None:
+def write_response(path: Path, response, dofs, extra=None, labels=None) -> None:
     """The response as CSV (header t,u1..,v1..,a1.., then `extra` such as a_abs1.., full
-    precision) or NPZ, by suffix."""
+    precision) or NPZ (arrays t, u, v, a at `dofs`, and dofs: their 1-based numbers), by
+    suffix; with `labels` (by 0-based dof: a frame's "N.ux") the dofs by those names."""
     if path.suffix.lower() == ".npz":
         arrays = {name: values[dofs] for name, values in (extra or {}).items()}
         with open(path, "wb") as handle:
@@ -120,10 +130,10 @@ def write_response(path: Path, response, dofs, extra=None) -> None:
                 u=response.u[dofs],
                 v=response.v[dofs],
                 a=response.a[dofs],
-                dofs=np.array(dofs) + 1,
+                dofs=np.array(dofs) + 1 if labels is None else np.array([labels[d] for d in dofs]),
                 method=np.array(response.method),
                 **arrays,
             )
         return
-    header, data = output_columns(response, dofs, extra)
+    header, data = output_columns(response, dofs, extra, labels)
     np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
