@@ -24,6 +24,7 @@ MODULES = [m.name for m in pkgutil.walk_packages(specdyn.__path__, "specdyn.")]
 #: The modules of the public API: each must have examples that run (not merely pass).
 #: Every module that defines an entry of the API reference is here (a test below).
 WITH_EXAMPLES = {
+    "specdyn.model_protocol",
     "specdyn._rsa_result",
     "specdyn.build",
     "specdyn.combination",

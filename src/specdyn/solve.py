@@ -10,11 +10,11 @@ from numpy.typing import ArrayLike
 
 from specdyn import _validation as check
 from specdyn._info import standard_info
-from specdyn.frame import Frame
 from specdyn.lazy import is_dask_array, solve_lazy
 from specdyn.loads import as_load
 from specdyn.methods import METHODS as METHODS  # re-exported: specdyn.solve.METHODS
 from specdyn.methods import Method, Problem, method_named
+from specdyn.model_protocol import SolvesItself
 from specdyn.response import Response
 from specdyn.response_peaks import between_samples
 from specdyn.system import System
@@ -111,10 +111,13 @@ def solve(
     >>> bool(abs(res.u[0, 0] - 1.0) < 1e-12)
     True
     """
-    if isinstance(system, Frame):  # a model known by its D(s): solved on its System
-        return system.solve_with(solve, t, force, u0, v0, method=method, dofs=dofs, **options)
     if not isinstance(system, System):
-        raise TypeError(f"`system` must be a specdyn.System; got {type(system).__name__}")
+        if isinstance(system, SolvesItself):  # a model known by its D(s) (a Frame)
+            return system.solve_with(solve, t, force, u0, v0, method=method, dofs=dofs, **options)
+        raise TypeError(
+            "`system` must be a specdyn.System or a model that solves itself (a Frame: "
+            f"specdyn.model_protocol.SolvesItself); got {type(system).__name__}"
+        )
     chosen = method_named(method)
     method = chosen.name
     if supports is not None:
