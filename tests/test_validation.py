@@ -128,7 +128,7 @@ def test_bad_substeps():
 
 
 def test_system_must_be_a_system():
-    with pytest.raises(TypeError, match=r"`system` must be a specdyn.System; got tuple"):
+    with pytest.raises(TypeError, match=r"`system` must be a specdyn.System or .*; got tuple"):
         sd.solve((I3, I3, I3), T, F)
 
 
