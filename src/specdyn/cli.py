@@ -80,8 +80,9 @@ def build_parser() -> argparse.ArgumentParser:
         "solve",
         help="solve a model file: response as CSV/NPZ and a plot",
         description="Read MODEL.toml (system, initial conditions, load, analysis, output; see "
-        "the README), solve it, and write the response (CSV with header t,u1..,v1..,a1.. or "
-        "NPZ) and a PNG plot. Options given here override the model file's.",
+        "docs/guide/model-file), solve it, and write the response (CSV with header "
+        "t,u1..,v1..,a1.., a frame's dofs by name: t,u3.ux,..; or NPZ) and a PNG plot. "
+        "Options given here override the model file's.",
     )
     solve.add_argument("model", type=Path, metavar="MODEL.toml", help="the model file")
     solve.add_argument(
