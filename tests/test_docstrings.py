@@ -24,6 +24,8 @@ MODULES = [m.name for m in pkgutil.walk_packages(specdyn.__path__, "specdyn.")]
 #: The modules of the public API: each must have examples that run (not merely pass).
 #: Every module that defines an entry of the API reference is here (a test below).
 WITH_EXAMPLES = {
+    "specdyn.response_peaks",
+    "specdyn.sam.solver",
     "specdyn.model_protocol",
     "specdyn._rsa_result",
     "specdyn.build",
@@ -95,10 +97,7 @@ from attribute_docs import described_attribute  # noqa: E402  (docs/_ext, the pa
 #: Members whose docstrings live in modules other engineers were rewriting when the rule
 #: came in (frame.py, io, response_peaks.py, sam/): what they still lack. Each one must still
 #: lack it (a test below), so the list only shrinks.
-PENDING = {
-    "specdyn.response_peaks.continuous_peaks": "no Examples",
-    "specdyn.sam.solve_sam": "no Examples",
-}
+PENDING: dict[str, str] = {}  # empty: every entry documented
 
 
 def _internal() -> dict[str, list[str]]:

@@ -21,10 +21,7 @@ MODULES = ("specdyn.outputs", "specdyn.records")
 API_PAGES = Path(__file__).resolve().parent.parent / "docs" / "api"
 #: Functions on the API pages whose modules other engineers were rewriting when this check
 #: came in, and what they still lack (each must still lack it: the list only shrinks).
-PENDING = {
-    "specdyn.response_peaks.continuous_peaks": "PR07",
-    "specdyn.sam.solve_sam": "PR01",
-}
+PENDING: dict[str, str] = {}  # empty: every entry documented
 
 
 def _with_methods(full: str, cls: type) -> list[str]:

@@ -395,15 +395,31 @@ def continuous_peaks(
     Parameters
     ----------
     between : BetweenSamples
-        The system and the load (one case).
+        The system and the load (one case): ``response.between`` of a solve.
     u, v : ndarray (n_dof, n_t)
         The response at the samples.
     E : ndarray (rows, 2 n_dof)
+        The outputs' weights on the state ``[u; v]``.
     D : ndarray (rows, n_dof)
+        The outputs' weights on the force.
 
     Returns
     -------
     peaks, times : ndarray (rows,)
+        Each output's largest absolute value and a time where it is reached.
+
+    Examples
+    --------
+    Released with a unit velocity, ``u = sin(10 t) / 10`` peaks at 0.1 between the samples
+    (0.0841 and 0.0909 at the samples beside the first peak):
+
+    >>> import numpy as np, specdyn as sd
+    >>> t = np.arange(11) * 0.1
+    >>> res = sd.solve(sd.System(1.0, 0.0, 100.0), t, np.zeros(11), v0=[1.0])
+    >>> E, D = np.array([[1.0, 0.0]]), np.zeros((1, 1))
+    >>> peaks, times = continuous_peaks(res.between, res.u, res.v, E, D)
+    >>> round(float(peaks[0]), 9), bool(np.isclose(np.sin(10 * times[0]) ** 2, 1.0))
+    (0.1, True)
     """
     E, D = _in_state(between, E, D)
     x = between.state(u, v)

@@ -77,8 +77,23 @@ def solve_sam(
 ) -> Response:
     """The spectral analysis method (SAM): the paper's, for any viscous damping and mode.
 
+    What ``sd.solve(..., method="sam")`` calls once it has checked and wrapped its inputs.
+
     Parameters
     ----------
+    system : System
+        The model.
+    t : ndarray (n_t,)
+        Equally spaced times; the initial conditions hold at ``t[0]``.
+    dt : float
+        The step of `t`.
+    load : object
+        The load as `specdyn.solve` wraps it (`specdyn.loads.as_load`: samples, a
+        callable, a `PiecewiseLinear`).
+    u0, v0 : ndarray (n_dof,) or (batch, n_dof)
+        Initial displacement and velocity.
+    dofs : sequence of int, optional
+        0-based dofs to return (all by default).
     interpolation : {"foh", "zoh", "trig", "exact"}, optional
         How the force is read between samples: ``"foh"`` / ``"zoh"``, linear / held
         constant between samples (the readings of ``scipy.signal.lsim``; ``"foh"`` is the
@@ -119,6 +134,18 @@ def solve_sam(
     from the spectra; acceleration from the equation of motion at the samples (in modal
     coordinates, through the spectra, when only some dofs are asked for or the modes are
     truncated). A batch of forces (B, n_dof, n_t) is solved in one vectorised pass.
+
+    Examples
+    --------
+    Free vibration from u0 = 1 of ``u'' + 100 u = 0``: ``u = cos(10 t)`` at every sample.
+
+    >>> import numpy as np, specdyn as sd
+    >>> from specdyn.loads import as_load
+    >>> t = np.arange(64) * 0.05
+    >>> load = as_load(np.zeros((1, 64)), 1, t)
+    >>> res = solve_sam(sd.System(1.0, 0.0, 100.0), t, 0.05, load, np.ones(1), np.zeros(1))
+    >>> bool(np.abs(res.u[0] - np.cos(10 * t)).max() < 1e-12)
+    True
     """
     if interpolation is None:
         interpolation = default_reading(load)
