@@ -234,7 +234,7 @@ def between_samples(
         rows = None if all_dofs else np.array(info["dofs"])
         interpolation = info["interpolation"]
         return _refined(
-            response, system, load, method, options, initial, solve, rows, interpolation
+            response, system, load, method, options, initial, solve, rows, interpolation, force
         )
     reason = unavailable(system, method, all_dofs)
     if reason is not None:
@@ -247,13 +247,7 @@ def between_samples(
     kept: Any = load  # a PiecewiseLinear: its arrays are private and read-only
     if not isinstance(load, PiecewiseLinear):
         samples = getattr(load, "samples", None)
-        # a new array of its own (not a view of anyone's memory) is private
-        callers = (
-            samples is None
-            or not samples.flags.owndata
-            or (isinstance(force, np.ndarray) and np.may_share_memory(samples, force))
-        )
-        if not callers:
+        if not _callers(samples, force):
             kept = samples  # converted from the caller's argument: private already
             kept.setflags(write=False)
         elif samples is not None and not system.memory and not system.truncated:
@@ -272,14 +266,29 @@ def between_samples(
     return between
 
 
-def _refined(response, system, load, method, options, initial, solve, rows, interpolation):
-    """The `RefinedBetween` of a response without a finite state (private copies)."""
+def _callers(samples, force) -> bool:
+    """Whether the load's `samples` may be the caller's memory (None: no samples): a new
+    array of its own, not a view of `force`, is private (converted from the caller's list
+    or dtype) and can be kept as it is, read-only."""
+    return (
+        samples is None
+        or not samples.flags.owndata
+        or (isinstance(force, np.ndarray) and np.may_share_memory(samples, force))
+    )
+
+
+def _refined(response, system, load, method, options, initial, solve, rows, interpolation, force):
+    """The `RefinedBetween` of a response without a finite state (private copies, or the
+    load's own private samples)."""
     from specdyn.refined_peaks import RefinedBetween
 
     kept: Any = load
     if not isinstance(load, PiecewiseLinear):
         samples = getattr(load, "samples", None)
-        kept = np.array(samples if samples is not None else load.at(response.t))
+        if _callers(samples, force):
+            kept = np.array(samples if samples is not None else load.at(response.t))
+        else:
+            kept = samples
         kept.setflags(write=False)
     u0, v0 = (np.array(x, dtype=float) for x in initial)
     for x in (u0, v0):
