@@ -189,9 +189,11 @@ def solve_sam(
         states = np.empty((f.shape[0], 2, out.size, n_out))
         u, velocity = states[:, 0], states[:, 1]
         acceleration = np.empty((f.shape[0], out.size, n_out))
+    carried = np.zeros(system.n_dof, dtype=bool)  # the dofs that carry a force, any case
     for start in range(0, f.shape[0], chunk):
         cases = slice(start, start + chunk)
         spectrum = Spectrum(grid, t, f[cases], interpolation, exact_load, out, fft_workers, basis)
+        carried[spectrum.loaded] = True
         if system.truncated or system.memory:
             # the physical equation of motion needs every mode (or the internal variables)
             spectrum.a_needed = True
@@ -216,7 +218,7 @@ def solve_sam(
         del spectrum
     if system.static_correction is not None:
         # the quasi-static response of the modes left out, at the requested dofs only
-        u += _static_correction(system, f[..., :n_out], out)
+        u += _static_correction(system, f[..., :n_out], out, np.flatnonzero(carried))
     if not batched:
         u, velocity, acceleration = u[0], velocity[0], acceleration[0]
     modes = system.modes
@@ -278,11 +280,13 @@ def _times(matrix, x):
     return matrix @ x
 
 
-def _static_correction(system: System, f, out):
-    """``system.static_correction(f, out)``; for a force on a few dofs, by the correction's
-    columns at those dofs (built once per model and set of loaded dofs, in its plan
-    store): one product, no solve with K per load."""
-    loaded = np.flatnonzero(np.any(f, axis=(0, 2)))
+def _static_correction(system: System, f, out, loaded=None):
+    """``system.static_correction(f, out)``; for a force on a few dofs (`loaded`: those
+    that carry a force, as the spectra found them), by the correction's columns at those
+    dofs (built once per model and set of loaded dofs, in its plan store): one product, no
+    solve with K per load."""
+    if loaded is None:
+        loaded = np.flatnonzero(np.any(f, axis=(0, 2)))
     if loaded.size == 0:
         return np.zeros((f.shape[0], out.size, f.shape[2]))
     if loaded.size > STATIC_CORRECTION_COLUMNS:
