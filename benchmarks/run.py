@@ -450,7 +450,7 @@ def structure_cases(quick: bool) -> dict:
     bare = median_time(bare_loop, repeats=3)
     results["newmark sparse"] = newmark_time / bare
     say(
-        f"newmark, 1500-dof sparse chain without modes=, 2000 steps: {newmark_time:.3f} s; a bare "
+        f"newmark, 1500-dof sparse chain without n_modes=, 2000 steps: {newmark_time:.3f} s; a bare "
         f"sparse-LU loop of the same steps {bare:.3f} s; ratio {newmark_time / bare:.1f}"
     )
     say()
