@@ -10,6 +10,7 @@ released by `System.forget()` or when the System goes.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 from typing import cast
 
@@ -127,7 +128,10 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
     A, B = second_order_matrices(omega_k, c)
     # closed forms, no matrix exponential (trig needs them for the slow modes only)
     held = slice(None) if interpolation != "trig" else slow
-    gamma0, gamma1 = oscillator_holds(omega_k[held], c[held], dt)
+    if interpolation == "trig" and not slow.any():  # (no call on empty arrays)
+        gamma0 = gamma1 = np.zeros((0, 2))
+    else:
+        gamma0, gamma1 = oscillator_holds(omega_k[held], c[held], dt)
     slow_gamma0 = gamma0[slow[held]]
     common = dict(
         lam1=lam1,
@@ -249,12 +253,13 @@ def bins_near(lam, w, dt, radius):
     bins: only a characteristic value within `radius` of the unit circle can come close,
     and then only at the bins whose angle w_n dt is within about `radius` of its own."""
     n_bins = w.size
-    step = w[1] * dt if n_bins > 1 else np.pi  # 2 pi / N
-    for k in np.flatnonzero(np.abs(lam.real) * dt < radius):
-        angle = np.mod(lam[k].imag * dt + np.pi, 2 * np.pi) - np.pi  # in (-pi, pi]
-        centre = abs(angle) / step
-        half = int(np.ceil(2 * radius / step)) + 2
-        bins = np.arange(max(0, int(centre) - half), min(n_bins, int(centre) + half + 1))
+    step = float(w[1] * dt) if n_bins > 1 else math.pi  # 2 pi / N
+    half = math.ceil(2 * radius / step) + 2
+    # Python floats for the scalars (numpy's scalar calls cost more than the bins' work)
+    for k in np.flatnonzero(np.abs(lam.real) * dt < radius).tolist():
+        angle = (float(lam[k].imag) * dt + math.pi) % (2 * math.pi) - math.pi  # in (-pi, pi]
+        centre = int(abs(angle) / step)
+        bins = np.arange(max(0, centre - half), min(n_bins, centre + half + 1))
         if bins.size == 0:
             continue
         bins = bins[np.abs(unit_circle_factor(lam[k], w[bins], dt)) < radius]
