@@ -13,12 +13,10 @@ from typing import Any
 
 import numpy as np
 import scipy.linalg
-import scipy.linalg.lapack
 import scipy.sparse
 import scipy.sparse.linalg
 from numpy.typing import NDArray
 
-from specdyn._blas import matmul_new
 from specdyn.matrices import stiffness_shift
 
 #: Damping is classical when the modal damping Phi^T C Phi, in a basis of real modes chosen
@@ -91,10 +89,8 @@ def normal_modes(M, C, K, request: tuple | None = None) -> Modes:
         omega2, shapes = lowest_modes(M, K, *request)
         modal_c = shapes.T @ (C @ shapes)
     else:
-        omega2, shapes = _dense_modes(M, K)
-        # products on the calling thread (`specdyn._blas`): BLAS's threads on a busy machine
-        # cost more than these small products
-        modal_c = matmul_new(matmul_new(shapes.T, C, float), shapes, float)
+        omega2, shapes = scipy.linalg.eigh(K, M)
+        modal_c = shapes.T @ C @ shapes
     omega2[np.abs(omega2) <= rigid_threshold(omega2, M.shape[0])] = 0.0
     shapes, modal_c = _diagonalise_in_repeated_groups(omega2, shapes, modal_c)
     classical = _is_diagonal(modal_c)
@@ -105,30 +101,6 @@ def normal_modes(M, C, K, request: tuple | None = None) -> Modes:
     for array in (omega, shapes, modal_c, zeta):
         array.setflags(write=False)
     return Modes(omega, shapes, modal_c, zeta, classical)
-
-
-def _dense_modes(M: NDArray[np.float64], K: NDArray[np.float64]):
-    """All the eigenpairs of (K, M), M-orthonormal, ascending.
-
-    A diagonal (lumped) M is scaled away, ``M^-1/2 K M^-1/2``, and the standard problem goes
-    to LAPACK's MRRR driver (dsyevr). The generalised driver's triangular solves and
-    divide-and-conquer products go to OpenBLAS's threads already at tens of dofs (measured on
-    a 2-core machine under load: a 100-dof ``eigh(K, M)`` took 1 ms alone and 40-120 ms
-    waiting for its threads; dsyevr on the scaled matrix stayed on the calling thread).
-    M and K are already checked (finite, symmetric), so no finiteness check here.
-    """
-    mass = np.diag(M)
-    if np.count_nonzero(M) == np.count_nonzero(mass):
-        scale = 1.0 / np.sqrt(mass)
-        scaled = K * scale[:, None] * scale[None, :]
-        # LAPACK's dsyevr itself: scipy.linalg.eigh's wrappers cost 4x its work at 3 dofs
-        omega2, vectors, _, _, info = scipy.linalg.lapack.dsyevr(
-            scaled, compute_v=1, range="A", lower=1
-        )
-        if info != 0:
-            raise np.linalg.LinAlgError(f"the eigenvalues of (K, M) did not converge ({info})")
-        return omega2, vectors * scale[:, None]
-    return scipy.linalg.eigh(K, M, check_finite=False)
 
 
 def rigid_modes_free_of_damping(modes: Modes, C) -> bool:
@@ -178,8 +150,9 @@ def _diagonalise_in_repeated_groups(omega2, shapes, modal_c):
     group (never modes of different frequencies in a stiff model), and each group is
     rotated by the eigenvectors of its block of the symmetric part of the modal damping;
     whether the result is diagonal (skew, gyroscopic parts are not) is `_is_diagonal`'s
-    question. Works in place on `omega2`, `shapes` and `modal_c` (the caller's own arrays).
+    question.
     """
+    rotation = np.eye(omega2.size)
     start = 0
     floor = rigid_threshold(omega2, omega2.size)
     while start < omega2.size:
@@ -189,16 +162,11 @@ def _diagonalise_in_repeated_groups(omega2, shapes, modal_c):
         ):
             stop += 1
         if stop - start > 1:
-            # the rotation is the identity outside the group: only its columns and rows change
-            group = slice(start, stop)
-            block = modal_c[group, group]
-            _, rotation = np.linalg.eigh((block + block.T) / 2)
-            omega2[group] = omega2[group].mean()
-            shapes[:, group] = shapes[:, group] @ rotation
-            modal_c[:, group] = modal_c[:, group] @ rotation
-            modal_c[group, :] = rotation.T @ modal_c[group, :]
+            block = modal_c[start:stop, start:stop]
+            _, rotation[start:stop, start:stop] = np.linalg.eigh((block + block.T) / 2)
+            omega2[start:stop] = omega2[start:stop].mean()
         start = stop
-    return shapes, modal_c
+    return shapes @ rotation, rotation.T @ modal_c @ rotation
 
 
 def mode_request(modes, cutoff, n_dof):
