@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from specdyn.model_protocol import SolvesItself
+
 
 def summary(system: Any) -> str:
     """A text table of the modes of `system` (a `System`): what kind of system it is."""
@@ -79,8 +81,7 @@ def frame_frequencies(frame: Any) -> Any:
 def elastic_frequencies(system: Any) -> Any:
     """The elastic (nonzero) natural frequencies (rad/s) of a `System`, or of a `Frame` its
     `frame_frequencies`; None where there are none to give (a damped frame)."""
-    # a System has its modes; a Frame (whose module needs this one) has none of that kind
-    omega = system.modes.omega if hasattr(system, "modes") else frame_frequencies(system)
+    omega = frame_frequencies(system) if isinstance(system, SolvesItself) else system.modes.omega
     return None if omega is None else omega[omega > 0]
 
 
@@ -114,18 +115,25 @@ def frame_summary(frame: Any) -> str:
     return "\n".join(lines)
 
 
+def _record(t: Any) -> tuple[Any, float, str]:
+    """The record's times as an array, its step, and the line that reports them."""
+    t = np.asarray(t, dtype=float)
+    dt = float((t[-1] - t[0]) / (t.size - 1))
+    return (
+        t,
+        dt,
+        f"record: {t.size} samples, dt = {dt:.6g} s, period T = N dt = {t.size * dt:.6g} s",
+    )
+
+
 def frame_advice(frame: Any, t: Any) -> str:
     """`advice` for a `Frame`: the record's step against the Nyquist frequency, and how many
     of the frame's natural frequencies lie below it (the Wittrick-Williams count)."""
     from specdyn.frame_modes import is_undamped
 
-    t = np.asarray(t, dtype=float)
-    dt = (t[-1] - t[0]) / (t.size - 1)
+    t, dt, line = _record(t)
     nyquist = np.pi / dt
-    lines = [
-        f"record: {t.size} samples, dt = {dt:.6g} s, period T = N dt = {t.size * dt:.6g} s",
-        f"Nyquist frequency pi/dt = {nyquist:.6g} rad/s",
-    ]
+    lines = [line, f"Nyquist frequency pi/dt = {nyquist:.6g} rad/s"]
     if is_undamped(frame):
         below = int(frame.count([nyquist])[0])
         lines.append(
@@ -161,14 +169,13 @@ def advice(system: Any, t: Any) -> str:
     >>> print(advice(system, np.linspace(0.0, 9.9, 100)).splitlines()[0])
     record: 100 samples, dt = 0.1 s, period T = N dt = 10 s
     """
-    if not hasattr(system, "modes"):  # a Frame
+    if isinstance(system, SolvesItself):  # a Frame
         return frame_advice(system, t)
-    t = np.asarray(t, dtype=float)
+    t, dt, line = _record(t)
     modes = system.modes
-    dt = (t[-1] - t[0]) / (t.size - 1)
     period = t.size * dt
     nyquist = np.pi / dt
-    lines = [f"record: {t.size} samples, dt = {dt:.6g} s, period T = N dt = {period:.6g} s"]
+    lines = [line]
     highest = modes.omega.max()
     ratio = highest / nyquist
     verdict = (
