@@ -52,15 +52,13 @@ def add_first_order(
     spectral_constants = np.where(zero, 0.0, constants)
     rows = modes.shapes[spectrum.out]
     if not spectrum.a_needed:
-        # u = rows V[:e] (Y_periodic + c X), v likewise with V[e:]: one product each, over
-        # the modes, of the per-case periodic spectra and the plan's transient DFTs X (eq. 46)
-        for quantity, part in (("u", vectors[:e]), ("v", vectors[e : 2 * e])):
-            spectrum.add_spectra(
-                quantity,
-                spectrum.project(
-                    rows @ part, periodic, spectral_constants[:, None, :], plan.transient[None]
-                ),
-            )
+        # Y = Y_periodic + c X per mode, in place (the plan's transient DFTs X, eq. 46), then
+        # u = rows V[:e] Y and v = rows V[e:] Y by one product (u and v stacked)
+        for mode in range(size):
+            periodic[mode] += spectral_constants[:, mode, None] * plan.transient[mode]
+        pair = np.concatenate([rows @ vectors[:e], rows @ vectors[e : 2 * e]])  # (2 n_out, s)
+        term = matmul_new(pair, periodic.reshape(size, -1), complex)
+        spectrum.add_spectra("uv", term.reshape((2, rows.shape[0]) + periodic.shape[1:]))
     else:
         # the modal acceleration needs q and q' themselves: of the state z = V y (periodic
         # part and transient) only q, q' and the restoring force (of q, q' and the internal
