@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -36,6 +36,52 @@ MARGIN = 0.1
 
 
 @dataclass(frozen=True)
+class ReducedForce:
+    """What a truncated model's response needs of its force, kept instead of the force:
+    the response to ``basis @ coefficients``, plus `static` added to u at the output rows,
+    is the response to f (`specdyn.peak_forms`: ``u = Phi q + S f``, q driven by
+    ``Phi^T f`` alone).
+
+    - More loaded dofs than modes: ``basis = M Phi``, ``coefficients = Phi^T f`` (since
+      ``Phi^T M Phi = I`` the modal forces are the same, and since ``S M Phi = 0`` the
+      static correction of ``basis @ coefficients`` is nil) and ``static = (S f)[rows]``,
+      all as the SAM formed them for the response itself.
+    - Otherwise: the identity columns of the loaded dofs, a copy of those rows of f, and no
+      `static` (the solve makes the correction itself).
+
+    Both readings the finer grid takes (foh, zoh) commute with these linear maps: S f is
+    linear between samples where f is, and held where f is held.
+
+    Attributes
+    ----------
+    basis : ndarray (n_dof, r)
+        The force's columns (read-only).
+    coefficients : ndarray (r, n_t) or (batch, r, n_t)
+        Their samples at the record's times (private, read-only).
+    static : ndarray (n_out, n_t) or (batch, n_out, n_t), or None
+        The static correction at the output rows (private, read-only).
+    """
+
+    basis: NDArray[np.float64]
+    coefficients: NDArray[np.float64]
+    static: NDArray[np.float64] | None = None
+
+    def case(self, index: int) -> ReducedForce:
+        """One load case of a batch."""
+        if self.coefficients.ndim == 2:
+            return self
+        static = None if self.static is None else self.static[index]
+        return ReducedForce(self.basis, self.coefficients[index], static)
+
+    def on(self, fine, t, interpolation: str):
+        """(force (..., n_dof, n_fine), static (..., n_out, n_fine) or None) on the grid
+        `fine`, for `interpolation` ("foh" or "zoh")."""
+        force = np.matmul(self.basis, read_on(fine, t, self.coefficients, interpolation))
+        static = None if self.static is None else read_on(fine, t, self.static, interpolation)
+        return force, static
+
+
+@dataclass(frozen=True)
 class RefinedBetween:
     """What a response without a finite state needs for its peaks between samples: the
     problem as `specdyn.solve` saw it (private, read-only copies) and `solve` itself.
@@ -46,8 +92,9 @@ class RefinedBetween:
         The model.
     t : ndarray (n_t,)
         The output times.
-    load : ndarray (n_dof, n_t) or PiecewiseLinear
-        The force's samples at `t` (a private copy), or the exact load.
+    load : ndarray (n_dof, n_t), ReducedForce or PiecewiseLinear
+        The force's samples at `t` (a private copy), what a truncated model's response
+        needs of them (`ReducedForce`), or the exact load.
     interpolation : str
         ``"foh"``, ``"zoh"`` or ``"exact"``.
     u0, v0 : ndarray (n_dof,)
@@ -84,12 +131,24 @@ class RefinedBetween:
 
     def case(self, index: int) -> RefinedBetween:
         """The same for one case of a batch."""
-        load = self.load if isinstance(self.load, PiecewiseLinear) else self.load[index]
+        load: Any = self.load
+        if isinstance(self.load, ReducedForce):
+            load = self.load.case(index)
+        elif not isinstance(self.load, PiecewiseLinear):
+            load = self.load[index]
         u0 = self.u0[index] if self.u0.ndim == 2 else self.u0
         v0 = self.v0[index] if self.v0.ndim == 2 else self.v0
         return RefinedBetween(
-            self.system, self.t, load, self.interpolation, u0, v0, self.options, self.method,
-            self.solve, self.dofs,
+            self.system,
+            self.t,
+            load,
+            self.interpolation,
+            u0,
+            v0,
+            self.options,
+            self.method,
+            self.solve,
+            self.dofs,
         )
 
     def fine_response(self):
@@ -98,8 +157,11 @@ class RefinedBetween:
         dt = (t[-1] - t[0]) / (t.size - 1)
         fine = t[0] + (dt / k) * np.arange((t.size - 1) * k + 1)
         fine[-1] = t[-1]
+        static = None
         if isinstance(self.load, PiecewiseLinear):
             load: Any = self.load
+        elif isinstance(self.load, ReducedForce):
+            load, static = self.load.on(fine, t, self.interpolation)
         else:
             load = read_on(fine, t, np.asarray(self.load), self.interpolation)
         options = {
@@ -108,10 +170,20 @@ class RefinedBetween:
             if key not in ("pad", "jump_average") or value
         }
         options["interpolation"] = self.interpolation
-        return self.solve(
-            self.system, fine, load, self.u0, self.v0, method=self.method, dofs=self.dofs,
+        response = self.solve(
+            self.system,
+            fine,
+            load,
+            self.u0,
+            self.v0,
+            method=self.method,
+            dofs=self.dofs,
             **options,
         )
+        if static is None:
+            return response
+        # u = Phi q + S f: the correction at the rows, read on the fine grid as f is
+        return replace(response, u=np.asarray(response.u) + static)
 
 
 def read_on(fine: NDArray[np.float64], t: NDArray[np.float64], samples, interpolation: str):
@@ -159,8 +231,9 @@ def polynomial_peaks(t: NDArray[np.float64], values: NDArray[np.float64], per_st
     The search stays inside each step of the record (where a held or linear load makes the
     response smooth; at the samples themselves an acceleration may jump or kink): around
     the largest fine sample inside a step, the polynomial of degree 4 through five fine
-    samples of that step; at the step's end, the same polynomial through its last five
-    samples, evaluated there (the left limit at a jump)."""
+    samples of that step; over its last fine step, up to the step's end (the left limit
+    at a jump), the polynomial through its last five fine samples (a maximum there, just
+    before a kink or a jump at the sample, is found too)."""
     size = np.abs(values)
     rows, n = size.shape
     k = per_step
@@ -176,7 +249,7 @@ def polynomial_peaks(t: NDArray[np.float64], values: NDArray[np.float64], per_st
         for j in np.flatnonzero(best[row] >= (1 - MARGIN) * top):
             y = inner[row, j]
             i = int(y.argmax())
-            for low, x_lo, x_hi in ((min(max(i - 2, 0), k - 5), None, None), (k - 5, k, k)):
+            for low, x_lo, x_hi in ((min(max(i - 2, 0), k - 5), None, None), (k - 5, k - 1, k)):
                 x = np.arange(low, low + 5, dtype=float)
                 coefficients = np.polyfit(x - low, y[low : low + 5], 4)
                 lo = (x[0] if x_lo is None else x_lo) - low

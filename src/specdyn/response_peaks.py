@@ -219,7 +219,9 @@ def between_samples(
     response's u, v, a when the peaks are asked for); otherwise a read-only copy. A system
     without a finite state (non-rational memory terms) keeps the problem, its `initial`
     conditions (u0, v0) and `solve`, to solve it again on a finer grid
-    (`specdyn.refined_peaks`).
+    (`specdyn.refined_peaks`); so do some rows of a model, those of a truncated model's
+    SAM response with the `ReducedForce` the solver hands over as the response's `between`
+    (the modal forces and the static correction at the rows it formed) for the force.
     """
     if method in SAMPLED_METHODS:
         return response.between
@@ -279,11 +281,15 @@ def _callers(samples, force) -> bool:
 
 def _refined(response, system, load, method, options, initial, solve, rows, interpolation, force):
     """The `RefinedBetween` of a response without a finite state (private copies, or the
-    load's own private samples)."""
-    from specdyn.refined_peaks import RefinedBetween
+    load's own private samples), or of some rows only: of a truncated model's SAM
+    response, the `ReducedForce` the solver hands over as its `between` (the modal forces
+    and the static correction at the rows it formed) instead of a copy of the force."""
+    from specdyn.refined_peaks import ReducedForce, RefinedBetween
 
     kept: Any = load
-    if not isinstance(load, PiecewiseLinear):
+    if isinstance(response.between, ReducedForce) and not isinstance(load, PiecewiseLinear):
+        kept = response.between  # what the SAM formed of the force anyway: no copy of it
+    elif not isinstance(load, PiecewiseLinear):
         samples = getattr(load, "samples", None)
         if _callers(samples, force):
             kept = np.array(samples if samples is not None else load.at(response.t))
@@ -345,6 +351,8 @@ def response_peaks(response, quantity: str, samples_only: bool):
     """(peaks, times) of `quantity` of `response` (see `Response.peaks`)."""
     values = history(response, quantity)
     between = response.between
+    if _handed_over(between):  # a method's own response, not one of `specdyn.solve`
+        between = None
     if samples_only or (between is None and response.method in SAMPLED_METHODS):
         size = np.abs(values)
         return size.max(axis=-1), response.t[size.argmax(axis=-1)]
@@ -379,6 +387,14 @@ def response_peaks(response, quantity: str, samples_only: bool):
         E, D = output_matrices(between.system, quantity)
     peaks, times = continuous_peaks(between, np.asarray(response.u), np.asarray(response.v), E, D)
     return at_least_the_samples(peaks, times, values, response.t)
+
+
+def _handed_over(between) -> bool:
+    """Whether `between` is what a solver hands `specdyn.solve` (a `ReducedForce`), not a
+    continuation."""
+    from specdyn.refined_peaks import ReducedForce
+
+    return isinstance(between, ReducedForce)
 
 
 def at_least_the_samples(peaks, times, values, t):

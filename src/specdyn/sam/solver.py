@@ -16,6 +16,7 @@ from specdyn import method_options
 from specdyn._blas import matmul_new
 from specdyn._plans import plans_of
 from specdyn.loads import PiecewiseLinear, default_reading, padded_samples
+from specdyn.refined_peaks import ReducedForce
 from specdyn.response import Response
 from specdyn.sam.first_order import add_first_order
 from specdyn.sam.grid import Grid
@@ -117,7 +118,11 @@ def solve_sam(
     -------
     Response
         ``info`` adds ``N`` and ``period`` (of the padded record), ``pad``,
-        ``natural_frequencies``, ``damping_ratios``, ``classical`` and ``modes``.
+        ``natural_frequencies``, ``damping_ratios``, ``classical`` and ``modes``. Its
+        `between`, for some rows of a truncated model read by 'foh' or 'zoh', is what
+        their peaks between samples need of the force (a
+        `specdyn.refined_peaks.ReducedForce`: the modal forces and the static correction
+        formed here), which `specdyn.solve` replaces by the continuation itself.
 
     Raises
     ------
@@ -190,10 +195,14 @@ def solve_sam(
         u, velocity = states[:, 0], states[:, 1]
         acceleration = np.empty((f.shape[0], out.size, n_out))
     carried = np.zeros(system.n_dof, dtype=bool)  # the dofs that carry a force, any case
+    keep = _keeps_reduced_force(system, load, interpolation, out)
+    modal_samples = []  # Phi^T f of each chunk (m, cases, n_t), for the peaks between samples
     for start in range(0, f.shape[0], chunk):
         cases = slice(start, start + chunk)
         spectrum = Spectrum(grid, t, f[cases], interpolation, exact_load, out, fft_workers, basis)
         carried[spectrum.loaded] = True
+        if keep:
+            modal_samples.append(_modal_samples(spectrum, shapes, f[cases]))
         if system.truncated or system.memory:
             # the physical equation of motion needs every mode (or the internal variables)
             spectrum.a_needed = True
@@ -218,7 +227,13 @@ def solve_sam(
         del spectrum
     if system.static_correction is not None:
         # the quasi-static response of the modes left out, at the requested dofs only
-        u += _static_correction(system, f[..., :n_out], out, np.flatnonzero(carried))
+        static = _static_correction(system, f[..., :n_out], out, np.flatnonzero(carried))
+        u += static
+    else:
+        static = None
+    kept = None
+    if keep:
+        kept = _reduced_force(basis[1], f, carried, modal_samples, static, batched)
     if not batched:
         u, velocity, acceleration = u[0], velocity[0], acceleration[0]
     modes = system.modes
@@ -232,7 +247,53 @@ def solve_sam(
         "classical": modes.classical and not system.memory,
         "modes": system.truncation,
     }
-    return Response(t[:n_out], u, velocity, acceleration, "sam", info)
+    # `between` hands what the force's peaks between samples need to `specdyn.solve`
+    # (`specdyn.response_peaks`), which replaces it by the response's continuation
+    return Response(t[:n_out], u, velocity, acceleration, "sam", info, kept)
+
+
+def _keeps_reduced_force(system: System, load, interpolation: str, out) -> bool:
+    """Whether the response hands a `ReducedForce` over: a truncated model's rows under a
+    reading the finer grid of its peaks takes (`specdyn.refined_peaks`), for samples."""
+    return (
+        system.truncated
+        and not system.memory
+        and interpolation in ("foh", "zoh")
+        and not isinstance(load, PiecewiseLinear)
+        and out.size < system.n_dof
+    )
+
+
+def _modal_samples(spectrum: Spectrum, shapes, f):
+    """Phi^T f (m, cases, n_t) of a chunk: as its spectrum formed it, or (a chunk loaded
+    on fewer dofs than modes) from those rows alone."""
+    if spectrum.modal_samples is not None:
+        return spectrum.modal_samples
+    loaded = spectrum.loaded
+    return np.moveaxis(np.matmul(shapes[loaded].T, f[:, loaded]), 0, 1)
+
+
+def _reduced_force(mass_shapes, f, carried, modal_samples, static, batched) -> ReducedForce:
+    """The `ReducedForce` of the force `f` (batch, n_dof, n_t): the modal forces and the
+    static correction at the rows when more dofs carry a force than there are modes, else
+    a copy of the loaded rows; never a view of `f`."""
+    n_t = static.shape[-1] if static is not None else f.shape[-1]
+    loaded = np.flatnonzero(carried)
+    if loaded.size > mass_shapes.shape[1]:
+        modal = np.concatenate(modal_samples, axis=1)[..., :n_t]  # (m, batch, n_t)
+        basis = np.asarray(mass_shapes)
+        coefficients = np.ascontiguousarray(np.moveaxis(modal, 0, 1))
+    else:
+        basis = np.zeros((f.shape[1], loaded.size))
+        basis[loaded, np.arange(loaded.size)] = 1.0
+        coefficients, static = f[:, loaded, :n_t], None  # a copy (fancy indexing)
+    if not batched:
+        coefficients = coefficients[0]
+        static = None if static is None else static[0]
+    for array in (basis, coefficients, static):
+        if array is not None and array.flags.writeable:
+            array.setflags(write=False)
+    return ReducedForce(basis, coefficients, static)
 
 
 def _solve_non_rational(system, t, dt, load, u0, v0, dofs, interpolation, fft_workers):
@@ -289,6 +350,19 @@ def _static_correction(system: System, f, out, loaded=None):
         loaded = np.flatnonzero(np.any(f, axis=(0, 2)))
     if loaded.size == 0:
         return np.zeros((f.shape[0], out.size, f.shape[2]))
+    if loaded.size > STATIC_CORRECTION_COLUMNS and out.size <= STATIC_CORRECTION_COLUMNS:
+        # a few rows of a force on many dofs: the correction's rows at them (S symmetric:
+        # S[out] = (S e_out)^T, built once per model and set of rows), one product
+        def build_rows():
+            unit = np.zeros((system.n_dof, out.size))
+            unit[out, np.arange(out.size)] = 1.0
+            rows = np.ascontiguousarray(system.static_correction(unit).T)  # (out, n_dof)
+            rows.setflags(write=False)
+            return rows
+
+        key = ("static correction rows", np.asarray(out, dtype=np.int64).tobytes())
+        rows = plans_of(system).get(key, build_rows)
+        return np.matmul(rows, f)
     if loaded.size > STATIC_CORRECTION_COLUMNS:
         return system.static_correction(f, out)
 

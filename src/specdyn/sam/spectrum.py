@@ -48,6 +48,7 @@ class Spectrum:
         self.loaded = np.flatnonzero(carries)
         self.batch = f.shape[0]
         self.basis = None
+        self.modal_samples = None  # Phi^T f in time (m, batch, n_t), when formed
         if basis is not None and basis[0].shape[1] < self.loaded.size:
             # more loaded dofs than modes: transform the modal forces Phi^T f instead (every
             # projection the modes make lies in the span of Phi^T: P = (P M Phi) Phi^T)
@@ -56,6 +57,7 @@ class Spectrum:
             by_dof = (shapes.T @ by_dof.reshape(by_dof.shape[0], -1)).reshape(
                 (shapes.shape[1],) + by_dof.shape[1:]
             )
+            self.modal_samples = by_dof  # kept for the peaks between samples (small)
         elif self.loaded.size < carries.size:
             by_dof = by_dof[self.loaded]
         # (loaded dofs or modes, batch, bins)
