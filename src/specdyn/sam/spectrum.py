@@ -160,42 +160,22 @@ class Spectrum:
             return None
         return project_real(rows, modal)
 
-    def project(self, rows, modal, coefficients=None, factors=None, quantity=None):
-        """``rows @ modal`` plus, for complex `rows`, per case
-        ``sum_k rows[:, k] coefficients[b, j, k] factors[j, k]``.
-
-        rows (n_out, m) mode shapes at the output dofs; modal (m, batch, bins) spectra of each
-        case; coefficients (batch, J, m) and factors (J, m, bins): per-case multiples of
-        per-mode factors shared by all cases (the complex modes' transient DFTs). Returns
-        (n_out, batch, bins). Real `rows` (real normal modes, whose transient is added to
-        `modal` beforehand by `add_transients`): one real product on the real view of
-        `modal`; with more output dofs than modes and the `quantity` ("u", "v" or "a") it is
-        for, the modal spectra are kept for `finish` instead, as in `project_pair` (None
-        returned). Complex `rows`: `modal` is left as it was, by one complex product for a
-        single case and two for a batch.
+    def project(self, rows, modal, quantity=None):
+        """``rows @ modal``: rows (n_out, m) mode shapes at the output dofs, modal (m, batch,
+        bins) spectra of each case; returns (n_out, batch, bins). Real `rows` (real normal
+        modes): one real product on the real view of `modal`; with more output dofs than
+        modes and the `quantity` ("u", "v" or "a") it is for, the modal spectra are kept for
+        `finish` instead, as in `project_pair` (None returned). Complex `rows` (complex
+        modes): one complex product.
         """
         m, batch, bins = modal.shape
-        n_out = rows.shape[0]
-        if coefficients is not None and not np.iscomplexobj(rows):
-            # real rows of complex modes whose vectors happen to be real (all modes
-            # overdamped): the complex product below adds the shared factors
-            rows = rows.astype(complex)
         if not np.iscomplexobj(rows):
-            if n_out > m and quantity is not None:
+            if rows.shape[0] > m and quantity is not None:
                 self.modal_terms.append((quantity, rows, modal))
                 return None
             return project_real(rows, modal[None])[0]
         term = matmul_new(rows, modal.reshape(m, batch * bins), complex)
-        if coefficients is not None:
-            blocks = coefficients.shape[1]
-            # weights[o, b, (j, k)] = rows[o, k] coefficients[b, j, k]
-            weights = rows[:, None, None, :] * coefficients[None, :, :, :]
-            gemm_into(
-                term.reshape(n_out * batch, bins),
-                weights.reshape(n_out * batch, blocks * m),
-                factors.reshape(blocks * m, bins),
-            )
-        return term.reshape(n_out, batch, bins)
+        return term.reshape(rows.shape[0], batch, bins)
 
     def exact_corrections(self, A, B, gamma0, gamma1, projection):
         """Spectra of (exact d_r - linear d_r) over the intervals that a breakpoint splits.
