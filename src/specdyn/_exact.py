@@ -105,10 +105,11 @@ def foh_coefficients(A: NDArray, B: NDArray, h: NDArray[np.float64], expm=scipy.
     )
 
 
-def oscillator_holds(omega, c, h):
+def oscillator_holds(omega, c, h, phi=None):
     """Gamma0, Gamma1 (each (m, 2)) of the modal blocks ``q'' + c q' + omega^2 q = f`` over a
     step h, in closed form: ``A = [[0, 1], [-omega^2, -c]]``, ``B = [0, 1]^T``, c >= 0 (a
-    negative c: `foh_coefficients` with `expm_stack`).
+    negative c: `foh_coefficients` with `expm_stack`). `phi`: the entries (Phi12, Phi22) of
+    ``Phi = exp(A h)`` (`free_response_matrix`) if the caller has them.
 
     With z1, z2 the eigenvalues of A h, ``phi_k(A h) B = (phi_k[z1, z2] h, ...)``:
     Gamma0 = (h^2 phi1[z1, z2], Phi12) and Gamma1 = (h^2 phi2[z1, z2], h phi1[z1, z2])
@@ -124,27 +125,34 @@ def oscillator_holds(omega, c, h):
       ``omega^2 q = 1 - q'' - c q'`` for the unit step and ramp, from the entries of Phi
       (`free_response_matrix`, stable at critical damping).
     """
-    from specdyn.sam.formulas import free_response_matrix
-
-    omega, c = np.broadcast_arrays(np.asarray(omega, dtype=float), np.asarray(c, dtype=float))
+    omega, c = np.asarray(omega, dtype=float), np.asarray(c, dtype=float)
+    if omega.shape != c.shape:
+        omega, c = np.broadcast_arrays(omega, c)
     h = float(h)
-    if np.any(c < 0):  # negative damping (growing modes): the augmented exponential
+    if (c < 0).any():  # negative damping (growing modes): the augmented exponential
         from specdyn.sam.formulas import second_order_matrices
 
         A, B = second_order_matrices(omega, c)
         _, gamma0, gamma1 = foh_coefficients(A, B, np.array([h]), expm=expm_stack)
         return gamma0[0, ..., 0], gamma1[0, ..., 0]
-    _, p12, _, p22 = free_response_matrix(omega, c, h)
+    if phi is None:
+        from specdyn.sam.formulas import free_response_matrix
+
+        phi = free_response_matrix(omega, c, h)[1::2]
+    p12, p22 = phi
     s, p = -c * h, (omega * h) ** 2
     discriminant = 0.25 * s * s - p
     root = np.sqrt(np.abs(discriminant))
     real = discriminant >= 0
     # |z| of the eigenvalues: the slower one (real pair) or both (complex pair)
     fast = np.where(real, np.abs(0.5 * s) + root, np.sqrt(p))
+    series = fast <= 1.0
+    if series.all():  # the usual case (omega h, c h <= 1): the series alone
+        d1, d2 = _divided_phi_series(s, p)
+        return np.stack([h * h * d1, p12], axis=-1), np.stack([h * h * d2, h * d1], axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         slow = np.where(real, np.where(fast > 0, p / fast, 0.0), np.sqrt(p))
     d1, d2 = np.empty_like(s), np.empty_like(s)  # phi1[z1, z2], phi2[z1, z2]
-    series = fast <= 1.0
     gap = fast - slow  # of a real pair; the motion form below needs only slow >= 1/2
     apart = ~series & real & (gap >= np.maximum(0.5, 0.2 * (fast + slow)))
     motion = ~series & ~apart
@@ -164,18 +172,44 @@ def oscillator_holds(omega, c, h):
     return np.stack([g0u, p12], axis=-1), np.stack([g1u, g1v], axis=-1)
 
 
-def _divided_phi_series(s, p, terms=20):
+#: The terms of `_divided_phi_series`, and from how many oscillators its sums are numpy's
+#: (below, Python's floats: the same operations, cheaper on a few values).
+SERIES_TERMS = 20
+SERIES_ARRAYS = 16
+
+
+def _factorials(terms: int) -> tuple[tuple[float, float], ...]:
+    """(j + 1)! and (j + 1)! (j + 2) for j = 1 .. `terms`, as floats."""
+    out, factorial = [], 1.0
+    for j in range(1, terms + 1):
+        factorial *= j + 1
+        out.append((factorial, factorial * (j + 2)))
+    return tuple(out)
+
+
+_FACTORIALS = _factorials(SERIES_TERMS)
+
+
+def _divided_phi_series(s, p):
     """phi1[z1, z2] and phi2[z1, z2] for |z1|, |z2| <= 1 from s = z1 + z2, p = z1 z2:
     ``phi_k[z1, z2] = sum_{j>=1} h_{j-1} / (j + k)!`` with the complete symmetric sums
     ``h_j = s h_{j-1} - p h_{j-2}`` (h_0 = 1), whose size is at most j + 1 (20 terms: the
     rest below 1e-18, while phi1[z1, z2] > 1/4 and phi2[z1, z2] > 1/10 there)."""
+    if s.size < SERIES_ARRAYS:  # the same sums in Python floats (identical round-off)
+        d1, d2 = np.empty_like(s), np.empty_like(s)
+        for i, (s_i, p_i) in enumerate(zip(s.ravel().tolist(), p.ravel().tolist())):
+            previous, current, e1, e2 = 0.0, 1.0, 0.0, 0.0
+            for first, second in _FACTORIALS:
+                e1 += current / first
+                e2 += current / second
+                previous, current = current, s_i * current - p_i * previous
+            d1.flat[i], d2.flat[i] = e1, e2
+        return d1, d2
     previous, current = np.zeros_like(s), np.ones_like(s)  # h_{-1}, h_0
     d1, d2 = np.zeros_like(s), np.zeros_like(s)
-    factorial = 1.0  # (j + 1)!
-    for j in range(1, terms + 1):
-        factorial *= j + 1
-        d1 += current / factorial
-        d2 += current / (factorial * (j + 2))
+    for first, second in _FACTORIALS:
+        d1 += current / first
+        d2 += current / second
         previous, current = current, s * current - p * previous
     return d1, d2
 

@@ -78,9 +78,15 @@ def initial_state(
 def mass_inverse_products(
     M: NDArray[np.float64], C: NDArray[np.float64], K: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], ...]:
-    """``(M^-1, M^-1 C, M^-1 K)`` by one Cholesky factorisation of M."""
-    factor = scipy.linalg.cho_factor(M)
-    return tuple(scipy.linalg.cho_solve(factor, x) for x in (np.eye(M.shape[0]), C, K))
+    """``(M^-1, M^-1 C, M^-1 K)`` by one Cholesky factorisation of M: LAPACK's potrf and
+    potrs as `scipy.linalg.cho_factor` and `cho_solve` call them, without their checks
+    (a System's matrices are checked; on a few dofs the checks cost more than the solves)."""
+    factor, info = scipy.linalg.lapack.dpotrf(M, lower=0, clean=0)
+    if info != 0:
+        factor = scipy.linalg.cho_factor(M)[0]  # (raises scipy's own error)
+    return tuple(
+        scipy.linalg.lapack.dpotrs(factor, x, lower=0)[0] for x in (np.eye(M.shape[0]), C, K)
+    )
 
 
 def state_products(products: tuple[NDArray[np.float64], ...]):

@@ -17,6 +17,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 from numpy.typing import NDArray
 
+from specdyn._blas import THREAD_FREE_REAL, gemm_into
 from specdyn.matrices import stiffness_shift
 
 #: Damping is classical when the modal damping Phi^T C Phi, in a basis of real modes chosen
@@ -89,8 +90,8 @@ def normal_modes(M, C, K, request: tuple | None = None) -> Modes:
         omega2, shapes = lowest_modes(M, K, *request)
         modal_c = shapes.T @ (C @ shapes)
     else:
-        omega2, shapes = scipy.linalg.eigh(K, M)
-        modal_c = shapes.T @ C @ shapes
+        omega2, shapes = _generalised_eigh(K, M)
+        modal_c = _product(_product(shapes.T, C), shapes)
     omega2[np.abs(omega2) <= rigid_threshold(omega2, M.shape[0])] = 0.0
     shapes, modal_c = _diagonalise_in_repeated_groups(omega2, shapes, modal_c)
     classical = _is_diagonal(modal_c)
@@ -101,6 +102,22 @@ def normal_modes(M, C, K, request: tuple | None = None) -> Modes:
     for array in (omega, shapes, modal_c, zeta):
         array.setflags(write=False)
     return Modes(omega, shapes, modal_c, zeta, classical)
+
+
+def _generalised_eigh(K, M):
+    """``scipy.linalg.eigh(K, M)``: the same LAPACK driver (dsygvd) with the same arguments,
+    called directly for finite float matrices (eigh's checks cost several times the solve
+    on a few dofs); anything else, or a failure, goes to eigh itself (and its errors)."""
+    if (
+        K.dtype == M.dtype == np.float64
+        and K.ndim == M.ndim == 2
+        and np.isfinite(K).all()
+        and np.isfinite(M).all()
+    ):
+        values, vectors, info = scipy.linalg.lapack.dsygvd(K, M, itype=1, jobz="V", uplo="L")
+        if info == 0:
+            return values, vectors
+    return scipy.linalg.eigh(K, M)
 
 
 def rigid_modes_free_of_damping(modes: Modes, C) -> bool:
@@ -152,9 +169,17 @@ def _diagonalise_in_repeated_groups(omega2, shapes, modal_c):
     whether the result is diagonal (skew, gyroscopic parts are not) is `_is_diagonal`'s
     question.
     """
+    floor = rigid_threshold(omega2, omega2.size)
+    # a group starts with two neighbours within the tolerance; with none there is nothing
+    # to rotate (the products with the identity, in one pass: the same numbers, -0 as +0)
+    values = omega2.tolist()
+    if not any(
+        b - a <= max(REPEATED_RTOL * abs(b), floor if a == 0 else 0.0)
+        for a, b in zip(values, values[1:])
+    ):
+        return np.add(shapes, 0.0, order="C"), np.add(modal_c, 0.0, order="C")
     rotation = np.eye(omega2.size)
     start = 0
-    floor = rigid_threshold(omega2, omega2.size)
     while start < omega2.size:
         stop = start + 1
         while stop < omega2.size and omega2[stop] - omega2[start] <= max(
@@ -166,7 +191,25 @@ def _diagonalise_in_repeated_groups(omega2, shapes, modal_c):
             _, rotation[start:stop, start:stop] = np.linalg.eigh((block + block.T) / 2)
             omega2[start:stop] = omega2[start:stop].mean()
         start = stop
-    return shapes @ rotation, rotation.T @ modal_c @ rotation
+    return _product(shapes, rotation), _product(_product(rotation.T, modal_c), rotation)
+
+
+def _product(a, b):
+    """``a @ b`` (dense, real), on the calling thread for a small model: by blocks of whole
+    rows that BLAS does without its threads, which spin on a busy machine (the modal damping
+    of 100 dofs took 2 to 3 ms with two threads, 0.1 ms on one). The blocks hold a multiple
+    of 16 rows, so that each entry is summed as in one single-threaded product (the same
+    groups of rows in the kernels: measured bit for bit). A larger product is numpy's."""
+    rows, inner = a.shape
+    columns = b.shape[1]
+    step = THREAD_FREE_REAL // max(1, inner * columns) // 16 * 16
+    if step == 0 or rows <= step:
+        return a @ b
+    out = np.empty((rows, columns))
+    a, b = np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float)
+    for start in range(0, rows, step):
+        gemm_into(out[start : start + step], a[start : start + step], b, beta=0.0)
+    return out
 
 
 def mode_request(modes, cutoff, n_dof):

@@ -105,7 +105,8 @@ def free_response_matrix(omega, c, tau):
     large (no overflow for heavy over-damping). Under-damped entries take the same formula
     in real arithmetic (cos and sin of the damped frequency), the rest in complex.
     """
-    omega, c, tau = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (omega, c, tau)))
+    # (every entry depends on all three: the ufuncs broadcast them, no views needed)
+    omega, c, tau = (np.asarray(x, dtype=float) for x in (omega, c, tau))
     damped = omega**2 - 0.25 * c**2  # omega_d^2 = -delta^2
     if np.all(damped > 0):
         return _under_damped_response(omega, c, tau, np.sqrt(damped))
@@ -149,7 +150,7 @@ def reduced_exponent(lam, w, dt):
     if lam.ndim == 1:
         lam = lam[:, None]
     alpha = (lam - 1j * w) * dt
-    return alpha - 2j * np.pi * np.round(alpha.imag / (2 * np.pi))
+    return alpha - 2j * np.pi * np.rint(alpha.imag / (2 * np.pi))  # (np.round's ufunc)
 
 
 def unit_circle_factor(lam, w, dt):

@@ -1,4 +1,10 @@
-"""The frozen time grid of a SAM solve: N samples dt apart, and its DFT bins."""
+"""The frozen time grid of a SAM solve: N samples dt apart, and its DFT bins.
+
+A grid depends on (N, dt) only, so a grid of up to `SHARED_SAMPLES` samples is kept by value
+in the plan budget's shared store (`specdyn._plans`): a new model solved on the same samples
+reads it instead of computing its cosines again. A larger one is made for each model (its
+plan store keeps it, and `System.forget` frees it).
+"""
 
 from __future__ import annotations
 
@@ -8,7 +14,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from specdyn._plans import BUDGET
 from specdyn.sam.formulas import bin_frequencies, hermitian_weights
+
+#: Grids of at most this many samples (a few hundred kB) are shared by value between models.
+SHARED_SAMPLES = 2**14
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,6 +51,14 @@ class Grid:
 
     @classmethod
     def build(cls, n: int, dt: float) -> Grid:
+        """The grid of `n` samples `dt` apart (a small one from the shared store)."""
+        if n <= SHARED_SAMPLES:
+            return BUDGET.shared.get(("grid", n, float(dt)), lambda: cls._make(n, dt))
+        return cls._make(n, dt)
+
+    @classmethod
+    def _make(cls, n: int, dt: float) -> Grid:
+        dt = float(dt)
         omega = bin_frequencies(n, dt)
         angle = omega * dt
         cos1, sin1 = np.cos(angle), np.sin(angle)

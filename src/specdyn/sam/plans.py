@@ -128,10 +128,12 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
     A, B = second_order_matrices(omega_k, c)
     # closed forms, no matrix exponential (trig needs them for the slow modes only)
     held = slice(None) if interpolation != "trig" else slow
-    if interpolation == "trig" and not slow.any():  # (no call on empty arrays)
-        gamma0 = gamma1 = np.zeros((0, 2))
-    else:
+    if interpolation != "trig":  # every mode: from the Phi just made
+        gamma0, gamma1 = oscillator_holds(omega_k, c, dt, phi=(p12, p22))
+    elif slow.any():
         gamma0, gamma1 = oscillator_holds(omega_k[held], c[held], dt)
+    else:  # (no call on empty arrays)
+        gamma0 = gamma1 = np.zeros((0, 2))
     slow_gamma0 = gamma0[slow[held]]
     common = dict(
         lam1=lam1,
@@ -157,19 +159,25 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
         return _freeze(SecondOrderPlan(**common, compliance=compliance, harmonic_gains=gains))
     if interpolation == "zoh":
         gamma1 = np.zeros_like(gamma1)
-    adjugate = np.stack([np.stack([p22, -p12], -1), np.stack([-p21, p11], -1)], -2)
+    adjugate = np.empty((m, 2, 2))  # adj(Phi) = [[p22, -p12], [-p21, p11]]
+    adjugate[:, 0, 0], adjugate[:, 0, 1] = p22, -p12
+    adjugate[:, 1, 0], adjugate[:, 1, 1] = -p21, p11
     a0, a1, a2 = hold_polynomial(gamma0, gamma1, adjugate)
     multipliers = np.empty((2, m, w.size), dtype=complex)
-    for component in (0, 1):
-        # (a0 + a1 w + a2 w^2) / den, with w = cos - i sin; 0 at the resonant pairs
-        polynomial = multipliers[component]
-        np.multiply(a1[:, component, None], grid.cos1, out=polynomial.real)
-        polynomial.real += a2[:, component, None] * grid.cos2
-        polynomial.real += a0[:, component, None]
-        np.multiply(a1[:, component, None], grid.sin1, out=polynomial.imag)
-        polynomial.imag += a2[:, component, None] * grid.sin2
-        np.negative(polynomial.imag, out=polynomial.imag)
-        polynomial *= factors
+    a0, a1, a2 = (np.ascontiguousarray(x.T)[:, :, None] for x in (a0, a1, a2))  # (2, m, 1)
+    for rows in _row_blocks(m, 2 * w.size):
+        # (a0 + a1 w + a2 w^2) / den, with w = cos - i sin; 0 at the resonant pairs (the
+        # sums in contiguous arrays, written once into the complex one's parts)
+        polynomial = multipliers[:, rows]
+        part = np.multiply(a1[:, rows], grid.cos1)
+        scratch = np.multiply(a2[:, rows], grid.cos2)
+        part += scratch
+        np.add(part, a0[:, rows], out=polynomial.real)
+        np.multiply(a1[:, rows], grid.sin1, out=part)
+        np.multiply(a2[:, rows], grid.sin2, out=scratch)
+        part += scratch
+        np.negative(part, out=polynomial.imag)
+        polynomial *= factors[rows]
     plan = SecondOrderPlan(
         **common,
         multipliers=multipliers,
@@ -216,55 +224,67 @@ def _inverse_denominator(trace, det, lam1, lam2, grid, skip, out):
     `skip` marks the modes whose bin 0 is handled in the time domain (rigid, slow).
     """
     w, dt = grid.omega, grid.dt
-    shape = (trace.size, w.size)
-    real = np.multiply(trace[:, None], grid.cos1)
-    np.subtract(1.0, real, out=real)
-    scratch = np.multiply(det[:, None], grid.cos2)
-    real += scratch
-    imag = np.multiply(det[:, None], grid.sin2)  # minus the imaginary part of den
-    np.multiply(trace[:, None], grid.sin1, out=scratch)
-    imag -= scratch
-    np.multiply(real, real, out=scratch)
-    size = np.multiply(imag, imag)
-    size += scratch
     with np.errstate(divide="ignore", invalid="ignore"):  # 0/0 only where fixed below
-        np.divide(real, size, out=real)
-        np.divide(imag, size, out=imag)
-    out.real, out.imag = real, imag  # conj(den) / |den|^2
-    del real, imag, size, scratch
-    on_circle = np.zeros(shape, dtype=bool)
+        for rows in _row_blocks(trace.size, w.size):
+            tr, de = trace[rows, None], det[rows, None]
+            real = np.multiply(tr, grid.cos1)
+            np.subtract(1.0, real, out=real)
+            scratch = np.multiply(de, grid.cos2)
+            real += scratch
+            imag = np.multiply(de, grid.sin2)  # minus the imaginary part of den
+            np.multiply(tr, grid.sin1, out=scratch)
+            imag -= scratch
+            np.multiply(real, real, out=scratch)
+            size = np.multiply(imag, imag)
+            size += scratch
+            np.divide(real, size, out=out.real[rows])  # conj(den) / |den|^2
+            np.divide(imag, size, out=out.imag[rows])
     guard = resonance_guard(grid.n)
-    for lam in (lam1, lam2):
-        for k, bins in bins_near(lam, w, dt, max(1e-3, 2 * guard)):
-            if skip[k]:
-                bins = bins[bins != 0]
-            f1 = unit_circle_factor(lam1[k], w[bins], dt)
-            f2 = unit_circle_factor(lam2[k], w[bins], dt)
-            vanishing = np.minimum(np.abs(f1), np.abs(f2)) < guard
-            on_circle[k, bins] |= vanishing
-            with np.errstate(divide="ignore", invalid="ignore"):
-                out[..., k, bins] = np.where(vanishing, 0.0, 1.0 / (f1 * f2))
-    out[..., skip, 0] = 1.0
-    return on_circle if on_circle.any() else None
+    k, bins, f1, f2 = bins_near(lam1, lam2, w, dt, max(1e-3, 2 * guard))
+    keep = ~(skip[k] & (bins == 0))
+    k, bins, f1, f2 = k[keep], bins[keep], f1[keep], f2[keep]
+    vanishing = np.minimum(np.abs(f1), np.abs(f2)) < guard
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out[k, bins] = np.where(vanishing, 0.0, 1.0 / (f1 * f2))
+    out[skip, 0] = 1.0
+    if not vanishing.any():
+        return None
+    on_circle = np.zeros((trace.size, w.size), dtype=bool)
+    on_circle[k[vanishing], bins[vanishing]] = True
+    return on_circle
 
 
-def bins_near(lam, w, dt, radius):
-    """(mode, bins) where |1 - exp((lam - i w_n) dt)| < radius, found without scanning all
-    bins: only a characteristic value within `radius` of the unit circle can come close,
-    and then only at the bins whose angle w_n dt is within about `radius` of its own."""
+def _row_blocks(rows: int, columns: int, size: int = 2**15):
+    """Slices of at most about `size` / `columns` rows (at least one): the temporaries of a
+    (rows, columns) computation made a block at a time stay in the processor's cache and
+    are not fresh pages each time (measured 1.5 against 6 ms for 100 modes on 2049 bins)."""
+    step = max(1, size // max(columns, 1))
+    return [slice(start, min(start + step, rows)) for start in range(0, rows, step)]
+
+
+def bins_near(lam1, lam2, w, dt, radius):
+    """The (mode, bin) pairs where ``|1 - exp((lam - i w_n) dt)| < radius`` for lam = lam1
+    or lam2 of the mode, and those two factors there: (modes, bins, f1, f2), flat arrays.
+
+    Found without scanning all bins: only a characteristic value within `radius` of the
+    unit circle can come close, and then only at the bins whose angle w_n dt is within
+    about `radius` of its own. lam1 and lam2 of a mode are a conjugate pair or both real,
+    so one window of bins around |Im lam| dt serves both."""
     n_bins = w.size
     step = float(w[1] * dt) if n_bins > 1 else math.pi  # 2 pi / N
     half = math.ceil(2 * radius / step) + 2
-    # Python floats for the scalars (numpy's scalar calls cost more than the bins' work)
-    for k in np.flatnonzero(np.abs(lam.real) * dt < radius).tolist():
-        angle = (float(lam[k].imag) * dt + math.pi) % (2 * math.pi) - math.pi  # in (-pi, pi]
-        centre = int(abs(angle) / step)
-        bins = np.arange(max(0, centre - half), min(n_bins, centre + half + 1))
-        if bins.size == 0:
-            continue
-        bins = bins[np.abs(unit_circle_factor(lam[k], w[bins], dt)) < radius]
-        if bins.size:
-            yield k, bins
+    close1, close2 = np.abs(lam1.real) * dt < radius, np.abs(lam2.real) * dt < radius
+    k = np.nonzero(close1 | close2)[0]
+    angle = (lam1.imag[k] * dt + math.pi) % (2 * math.pi) - math.pi  # in (-pi, pi]
+    bins = (np.abs(angle) / step).astype(np.intp)[:, None] + np.arange(-half, half + 1)
+    inside = (bins >= 0) & (bins < n_bins)
+    bins[~inside] = 0
+    # both factors on the windows (2, modes, window) in one go
+    factors = unit_circle_factor(np.stack([lam1[k], lam2[k]])[:, :, None], w[bins], dt)
+    close = np.stack([close1[k], close2[k]])[:, :, None] & (np.abs(factors) < radius)
+    near = inside & (close[0] | close[1])
+    rows = np.nonzero(near)[0]
+    return k[rows], bins[near], factors[0][near], factors[1][near]
 
 
 # ---------------------------------------------------------------------------------------
