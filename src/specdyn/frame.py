@@ -191,10 +191,11 @@ class Frame(FrameParts):
         Raises
         ------
         ValueError
-            If `omega` is not a scalar or 1-D or not finite, `load` has another shape, or
-            the frame is a mechanism: a free direction that nothing carries (across a rod
-            that meets a node alone), its D(s) singular at every s; the message names the
-            node and dof.
+            If `omega` is not a scalar or 1-D or not finite, `load` has another shape, the
+            frame is a mechanism: a free direction that nothing carries (across a rod
+            that meets a node alone), its D(s) singular at every s (the message names the
+            node and dof), or D(i w) is singular at one of `omega` (0 for a frame that can
+            move as a rigid body).
 
         Examples
         --------
@@ -218,16 +219,23 @@ class Frame(FrameParts):
         model = frame_assembly.assembly(self)
         frame_dofs.require_no_mechanism(self)
         s = 1j * np.atleast_1d(w)
-        if load is None:
-            H = np.empty((s.size, model.n, model.n), dtype=complex)
-            step = max(1, frame_assembly.DENSE_BLOCK // max(model.n**2, 1))
-            for first in range(0, s.size, step):
-                H[first : first + step] = np.linalg.inv(model.dense(s[first : first + step]))
-            return squeezed(H, w.ndim, model.n, squeeze)
-        pattern = check.as_finite_array(load, "load")
-        if pattern.shape != (model.n,):
+        pattern = None if load is None else check.as_finite_array(load, "load")
+        if pattern is not None and pattern.shape != (model.n,):
             raise ValueError(f"`load` has shape {pattern.shape}; expected ({model.n},)")
-        response = model.solve(s, pattern[:, None].astype(complex))[..., 0]
+        try:
+            if pattern is None:
+                H = np.empty((s.size, model.n, model.n), dtype=complex)
+                step = max(1, frame_assembly.DENSE_BLOCK // max(model.n**2, 1))
+                for first in range(0, s.size, step):
+                    H[first : first + step] = np.linalg.inv(model.dense(s[first : first + step]))
+                return squeezed(H, w.ndim, model.n, squeeze)
+            response = model.solve(s, pattern[:, None].astype(complex))[..., 0]
+        except np.linalg.LinAlgError:
+            raise ValueError(
+                "`omega`: D(i omega) is singular at one of the frequencies, a natural "
+                "frequency of the undamped frame (0 for a frame that can move as a rigid "
+                "body): its receptance is infinite there"
+            ) from None
         if not squeeze:
             return response
         if model.n == 1:
@@ -251,7 +259,8 @@ class Frame(FrameParts):
         Raises
         ------
         ValueError
-            For a damped frame or one with throw-off members, or `omega` not finite.
+            For a damped frame or one with throw-off members, or `omega` not finite,
+            negative or more than 1-D.
 
         Examples
         --------
@@ -286,7 +295,8 @@ class Frame(FrameParts):
         ------
         ValueError
             For a damped frame or one with throw-off members (no real natural
-            frequencies), a mechanism (see `frf`), or `n` below 1.
+            frequencies), a mechanism (see `frf`), `n` below 1, or `n` above the number
+            of free dofs with mass of a frame of lumped parts only (no members).
 
         Examples
         --------

@@ -24,6 +24,9 @@ Frame = Any
 #: relative width, MULTISECTION points per bracket and round.
 FREQUENCY_RTOL = 1e-14
 MULTISECTION = 16
+#: An eigenvalue of the static stiffness below RIGID_RTOL n_dof times the largest is a
+#: rigid-body mode's (round-off is about eps times the largest).
+RIGID_RTOL = 1e-12
 
 
 def count(frame: Frame, omega: ArrayLike) -> NDArray[np.int64]:
@@ -42,6 +45,10 @@ def count(frame: Frame, omega: ArrayLike) -> NDArray[np.int64]:
     """
     require_undamped(frame)
     w = np.atleast_1d(check.as_finite_array(omega, "omega"))
+    if w.ndim > 1:
+        raise ValueError(f"`omega` must be a scalar or 1-D; got shape {w.shape}")
+    if np.any(w < 0):
+        raise ValueError("`omega` must be >= 0: the count is of the frequencies in [0, omega)")
     total = np.zeros(w.shape, dtype=np.int64)
     for member in frame._members:
         total += member.element.clamped_count(w)
@@ -67,20 +74,27 @@ def natural_frequencies(frame: Frame, n: int) -> NDArray[np.float64]:
     Raises
     ------
     ValueError
-        For a damped frame or one with throw-off members (no real natural frequencies).
+        For a damped frame or one with throw-off members (no real natural frequencies),
+        or `n` above the number of free dofs with mass of a frame without members.
     """
     n = check.whole_number(n, "n", low=1)
     require_undamped(frame)
     frame_dofs.require_no_mechanism(frame)
+    if not frame._members:  # lumped parts only: one frequency per dof with mass
+        layout = frame._layout()
+        with_mass = {layout[key] for key, m in frame._lumped["mass"].items() if m > 0}
+        if n > len(with_mass - {-1}):
+            raise ValueError(
+                f"`n` = {n}: a frame of lumped parts only has one natural frequency per "
+                f"free dof with mass, {len(with_mass - {-1})} here"
+            )
     hi = frequency_scale(frame)
     while count(frame, [hi])[0] < n:
         hi *= 2.0
     orders = np.arange(1, n + 1)
     lo = np.zeros(n)
     high = np.full(n, hi)
-    tiny = hi * 1e-300
-    rigid = count(frame, [tiny])[0]
-    done = orders <= rigid  # rigid-body modes: frequency 0
+    done = orders <= rigid_modes(frame)  # rigid-body modes: frequency 0
     high[done] = 0.0
     fractions = np.arange(1, MULTISECTION) / MULTISECTION
     while True:
@@ -97,6 +111,17 @@ def natural_frequencies(frame: Frame, n: int) -> NDArray[np.float64]:
         inside = first < points.shape[1]
         high[rows[inside]] = points[inside, first[inside]]
     return np.where(done, 0.0, 0.5 * (lo + high))
+
+
+def rigid_modes(frame: Frame) -> int:
+    """The number of rigid-body modes (natural frequency 0): the nullity of the static
+    stiffness D(0), its eigenvalues up to RIGID_RTOL n_dof times the largest. (The count
+    at a tiny frequency w cannot tell them: their eigenvalues -w^2 m of D(i w) drown in
+    D(0)'s round-off below w ~ 1e-8 of the frame's frequencies.)"""
+    if not frame.n_dof:
+        return 0
+    values = np.abs(np.linalg.eigvalsh(frame.dynamic_stiffness(0.0).real))
+    return int((values <= RIGID_RTOL * frame.n_dof * values.max()).sum())
 
 
 def frequency_scale(frame: Frame) -> float:

@@ -103,7 +103,11 @@ class FrameParts:
         (x1, y1, _), (x2, y2, _) = self._nodes[i], self._nodes[j]
         length = float(np.hypot(x2 - x1, y2 - y1))
         if i == j or length == 0.0:
-            raise ValueError(f"nodes {i} and {j} coincide: a member needs a length")
+            # no node ids: a model file numbers its nodes from 1
+            raise ValueError(
+                f"the member's two ends coincide (both at ({x1:g}, {y1:g})): a member needs "
+                "a length"
+            )
         return length, (x2 - x1) / length, (y2 - y1) / length
 
     def rod(self, i: int, j: int, *, E: float, A: float, rho: float, eta_t: float = 0.0) -> int:

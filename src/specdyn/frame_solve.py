@@ -266,6 +266,8 @@ def _ground(frame: Frame, record, direction, times) -> frame_window.Ground | Non
         vector = check.as_finite_array(direction, "direction", copy=True)
         if vector.shape != (2,):
             raise ValueError(f"`direction` has shape {vector.shape}; expected (2,): (x, y)")
+        if not vector.any():
+            raise ValueError("`direction` is (0, 0): the ground would not move")
     frame_window.ground_patterns(frame, vector)  # refuses throw-off members
     return frame_window.Ground(values, vector)
 
