@@ -530,9 +530,31 @@ def test_rod_tip_under_a_step_is_dalembert_and_a_throw_off_end_absorbs(pieces):
             phase = np.mod(t, 4 * L / c)
             exact = F / (A * np.sqrt(E * rho)) * np.minimum(phase, 4 * L / c - phase)
             assert np.isclose(exact.max(), 2 * F * L / (E * A), rtol=1e-2)
-        # not checked against info["error_estimate"]: for this rod (600 samples) the error
-        # is 4.2 times the estimate (see the report on the window's estimate)
-        assert np.abs(tip - exact).max() <= 5e-5 * np.abs(exact).max()
+        error = np.abs(tip - exact).max()
+        assert error <= 5e-5 * np.abs(exact).max()
+        assert error <= res.info["error_estimate"]
+
+
+@pytest.mark.parametrize("samples", [300, 512, 600, 777, 2048])
+def test_the_estimate_bounds_the_rods_error_where_its_echoes_fall_between_samples(samples):
+    """A fixed-free rod under a step, and released from the static shape of that step's
+    force (u0 = F L / EA: u = u0 - the step response): the tip's echoes fall between the
+    samples, the pairs of alias bands swing from one to the next (their sum converges as
+    m^-2): the estimate still bounds the error (and is within 100 times of it)."""
+    E, A, rho, L, F = 4.0, 0.5, 1.0, 2.0, 1.5
+    c = np.sqrt(E / rho)
+    frame = sd.Frame()
+    base = frame.node(0.0, 0.0, fix="ux uy rz")
+    tip = frame.node(L, 0.0, fix="uy rz")
+    frame.rod(base, tip, E=E, A=A, rho=rho)
+    t = np.linspace(0.0, 12.0, samples)
+    phase = np.mod(t, 4 * L / c)
+    step = F / (A * np.sqrt(E * rho)) * np.minimum(phase, 4 * L / c - phase)
+    stepped = quiet_solve(frame, t, np.full((1, samples), F), interpolation="zoh")
+    released = quiet_solve(frame, t, np.zeros((1, samples)), u0=np.array([F * L / (E * A)]))
+    for res, exact in ((stepped, step), (released, F * L / (E * A) - step)):
+        error = np.abs(res.u[0] - exact).max()
+        assert error <= res.info["error_estimate"] <= 100 * error
 
 
 def test_released_from_a_static_deflection_is_the_step_response_turned_over():
@@ -711,3 +733,20 @@ def test_a_free_frame_given_a_rigid_motion_keeps_it():
     bound = res.info["error_estimate"]
     np.testing.assert_allclose(res.u, u0[:, None] + v0[:, None] * t, rtol=0, atol=bound)
     np.testing.assert_allclose(res.v, np.broadcast_to(v0[:, None], res.v.shape), atol=1e-9)
+
+
+@pytest.mark.parametrize("samples", [101, 400, 1601])
+def test_the_estimate_bounds_a_released_cantilevers_error_at_the_start(samples):
+    """A cantilever released from the static deflection of a tip load: at t = 0 the
+    response is u0 exactly; the window's error there (a beam's rotation converges slowest)
+    is within its estimate."""
+    frame = sd.Frame()
+    base = frame.node(0.0, 0.0, fix="ux uy rz")
+    tip = frame.node(1.0, 0.0)
+    frame.beam(base, tip, E=2.0, A=1.0, I=0.05, rho=1.0)
+    load = np.zeros(frame.n_dof)
+    load[frame.dof(tip, "uy")] = 1.0
+    u0 = np.linalg.solve(frame.dynamic_stiffness(0.0).real, load)
+    t = np.linspace(0.0, 10.0, samples)
+    res = quiet_solve(frame, t, np.zeros((frame.n_dof, samples)), u0=u0)
+    assert np.abs(res.u[:, 0] - u0).max() <= res.info["error_estimate"]

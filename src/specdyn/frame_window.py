@@ -29,10 +29,12 @@ The window. The samples w_k e^{-sigma t_k} have the DFT ``(1 / dt) sum_m W(s_n +
 exact transforms of the records as read (zoh or foh; `specdyn.sam.laplace.transforms`),
 whose parts P(s) are the same on every band. Band 0 and the pairs of alias bands +-m are
 solved bin by bin (one LU of D per bin, the load's columns only), pair after pair until a
-pair changes u by less than BAND_TOLERANCE of its size (at most MAX_PAIRS). The error
-estimate: the last pair's size extrapolated over the pairs left out (their fall-off m^-p
-from the last two), times ESTIMATE_SAFETY, plus the wrap-around exp(-sigma T) and the
-round-off eps exp(sigma t_end) of the window, each times u's size.
+pair changes u by less than BAND_TOLERANCE of its size, and the pair before it did too or
+was FALL_OFF times larger (at most MAX_PAIRS). The error
+estimate: the pairs left out (`_tail`: extrapolated from the sums of dyadic blocks of pairs,
+or with few pairs from the upper envelope of the pairs' sizes, which swing from one pair to
+the next when echoes fall between samples), times ESTIMATE_SAFETY, plus the wrap-around
+exp(-sigma T) and the round-off eps exp(sigma t_end) of the window, each times u's size.
 """
 
 from __future__ import annotations
@@ -58,10 +60,19 @@ PAD_FACTOR = 2.0
 MIN_PERIOD = 128
 SPECTRUM_ACCURACY = 1e-15
 #: Pairs of alias bands are added until one changes u by less than BAND_TOLERANCE of its
-#: size, at most MAX_PAIRS.
+#: size and the one before did too or was FALL_OFF times larger, at most MAX_PAIRS.
 BAND_TOLERANCE = 1e-8
+FALL_OFF = 10.0
 MAX_PAIRS = 64
-ESTIMATE_SAFETY = 2.0
+ESTIMATE_SAFETY = 4.0
+#: From this many pairs the tail is estimated from the dyadic blocks of pairs (`_tail`):
+#: their ratio, the larger of the last two, taken from MIN_BLOCK_RATIO to MAX_BLOCK_RATIO
+#: (0.5: pairs falling off no faster than m^-2, as a held load's jumps make them; the ratios
+#: swing from block to block where echoes fall between samples: measured 0.17-1.16 on a rod
+#: under a step).
+DYADIC_PAIRS = 8
+MIN_BLOCK_RATIO = 0.5
+MAX_BLOCK_RATIO = 0.9
 #: A RuntimeWarning when u's estimate is more than this fraction of u's size.
 WARN_RTOL = 1e-6
 
@@ -216,6 +227,8 @@ def respond(
     W, s = band(0)
     totals = [W.copy(), W * s[:, None, None], W * (s * s)[:, None, None]]
     sizes: list[NDArray[np.float64]] = []
+    blocks: list[NDArray[np.float64]] = []  # the sizes of the dyadic blocks' sums
+    block = [np.zeros_like(x) for x in totals]
     first = samples(totals[0])
     scale = np.abs(first).max(initial=0.0) + np.abs(u0).max(initial=0.0)
     scale += np.abs(v0).max(initial=0.0) * (t_end - 0.0)
@@ -228,27 +241,67 @@ def respond(
                 change[q] += W * s[:, None, None] ** q
         for q in range(3):
             totals[q] += change[q]
+            block[q] += change[q]
         sizes.append(np.array([np.abs(samples(x)).max(initial=0.0) for x in change]))
-        if pairs >= 2 and sizes[-1][0] <= BAND_TOLERANCE * scale:
-            break
+        if pairs & (pairs - 1) == 0:  # the end of a dyadic block (2^(k-1), 2^k] of pairs
+            blocks.append(np.array([np.abs(samples(x)).max(initial=0.0) for x in block]))
+            block = [np.zeros_like(x) for x in totals]
+        # the last pair small, and the one before it small too or far larger (sizes may
+        # swing from one pair to the next by a few times: a low point is not convergence)
+        small = BAND_TOLERANCE * scale
+        if pairs >= 2 and sizes[-1][0] <= small:
+            if sizes[-2][0] <= small or sizes[-2][0] >= FALL_OFF * sizes[-1][0]:
+                break
     u, v, a = (samples(x) for x in totals)
     u += u0[:, rows, None] + v0[:, rows, None] * (t - t[0])
     v += v0[:, rows, None]
-    estimates = _estimates(sizes, pairs, sigma, period, t_end, u, v, a)
+    estimates = _estimates(sizes, blocks, pairs, sigma, period, t_end, u, v, a)
     return WindowResult(u, v, a, n_pad, pairs, estimates)
 
 
-def _estimates(sizes, pairs, sigma, period, t_end, u, v, a):
-    """u's, v's and a's error estimates (see the module)."""
-    last = sizes[-1]
-    if len(sizes) >= 2:
+def _envelope(sizes: NDArray[np.float64], first: int, last: int):
+    """(m, size) of the largest pair in pairs first..last (1-based) of `sizes` (pairs, 3)."""
+    window = sizes[first - 1 : last]
+    at = np.argmax(window, axis=0)
+    return first + at, window[at, np.arange(sizes.shape[1])]
+
+
+def _tail(sizes, blocks, pairs: int) -> NDArray[np.float64]:
+    """What the pairs of alias bands beyond the last one add to u, v, a (3,), estimated.
+
+    From `DYADIC_PAIRS` pairs on, from the sums of the dyadic blocks (2^(k-1), 2^k] of pairs
+    (`blocks`: their sizes): the blocks fall off by a ratio r from one to the next (r = 2^(1-p)
+    for pairs falling off as m^-p and adding up in phase; the same ratio where they add up
+    out of phase, which a sum of the pairs' sizes would overstate many times), so that those
+    beyond the last complete block add up to ``B r / (1 - r)``, r from MIN_BLOCK_RATIO to
+    MAX_BLOCK_RATIO.
+    With fewer pairs, from the upper envelope of the pairs' own sizes (`_envelope`) falling
+    off as m^-p."""
+    if pairs >= DYADIC_PAIRS and len(blocks) >= 2:
+        ratios = [
+            np.divide(later, earlier, out=np.zeros(3), where=earlier > 0)
+            for earlier, later in zip(blocks[-3:-1], blocks[-2:])
+        ]
+        r = np.clip(np.max(ratios, axis=0), MIN_BLOCK_RATIO, MAX_BLOCK_RATIO)
+        return blocks[-1] * r / (1.0 - r)
+    sizes = np.asarray(sizes)
+    width = max(1, pairs // 4)
+    m2, last = _envelope(sizes, pairs - width + 1, pairs)
+    if pairs >= 2:
+        m1, earlier = _envelope(sizes, max(1, pairs // 2 - width + 1), max(1, pairs // 2))
         with np.errstate(divide="ignore", invalid="ignore"):
-            p = np.log(sizes[-2] / sizes[-1]) / np.log(pairs / (pairs - 1))
-        p = np.where(np.isfinite(p), p, 8.0)
+            p = np.log(earlier / last) / np.log(m2 / m1)
+        p = np.where(np.isfinite(p) & (m2 > m1), p, 8.0)
     else:
         p = np.full(3, 1.5)
-    exponent = np.clip(p - 1.0, 0.5, 8.0)
-    tail = ESTIMATE_SAFETY * last * pairs / exponent
+    p = np.clip(p, 1.5, 9.0)
+    return last * (m2 / pairs) ** p * pairs / (p - 1.0)
+
+
+def _estimates(sizes, blocks, pairs, sigma, period, t_end, u, v, a):
+    """u's, v's and a's error estimates (see the module): the alias bands left out
+    (`_tail`) times ESTIMATE_SAFETY, plus the window's wrap-around and round-off."""
+    tail = ESTIMATE_SAFETY * _tail(sizes, blocks, pairs)
     sizes_now = np.array([np.abs(x).max(initial=0.0) for x in (u, v, a)])
     eps = np.finfo(float).eps
     window = 3.0 * np.exp(-sigma * period) + 4.0 * eps * np.exp(sigma * t_end) + 1e-13
