@@ -169,6 +169,48 @@ def test_held_resonance_at_an_alias_is_exact():
         np.testing.assert_allclose(res.v, v, rtol=0, atol=1e-9 * np.abs(v).max())
 
 
+@pytest.mark.parametrize("interpolation", ["zoh", "foh", "trig", "exact"])
+def test_lightly_damped_modes_on_bins_in_a_batch_with_initial_conditions(interpolation):
+    """Two lightly damped modes (zeta 1e-4) on bins 3 and 7 and one off the bins: their
+    resonant pairs are solved in the time domain (the plan's response to each pair's
+    harmonic, reused by every case). Each case of a batch, with its own u0, v0, equals the
+    matrix-exponential reference (statespace; the trigonometric reading: the exact response
+    to the interpolant by an augmented matrix exponential), and 'exact' takes a load with breakpoints between the
+    samples (its corrections at the pairs)."""
+    n, dt = 64, 0.05
+    period = n * dt
+    omega = np.array([2 * np.pi * 3 / period, 2 * np.pi * 7 / period, 9.1])
+    mass = np.array([1.0, 2.0, 1.5])
+    rotation = np.linalg.qr(np.random.default_rng(2).standard_normal((3, 3)))[0]
+    root = np.sqrt(mass)[:, None] * rotation  # M^1/2 Q: Phi = M^-1/2 Q is mass-normalised
+    K, C = (root @ np.diag(x) @ root.T for x in (omega**2, 2e-4 * omega))
+    M = np.diag(mass)
+    system = sd.System(M, (C + C.T) / 2, (K + K.T) / 2)
+    assert np.allclose(system.modes.omega, np.sort(omega), rtol=1e-12)
+    rng = np.random.default_rng(7)
+    t = np.arange(n) * dt
+    u0, v0 = rng.standard_normal((2, 3, 3))
+    if interpolation == "exact":
+        knots = np.sort(np.concatenate([t, t[:-1] + 0.37 * dt]))
+        loads = [sd.PiecewiseLinear(knots, rng.standard_normal((3, knots.size))) for _ in u0]
+    else:
+        forces = rng.standard_normal((3, 3, n))
+    for k in range(3):
+        load = loads[k] if interpolation == "exact" else forces[k]
+        res = sd.solve(system, t, load, u0[k], v0[k], interpolation=interpolation)
+        if interpolation == "trig":
+            u = ref.trig_exact_expm(M, system.C, system.K, t, load, u0[k], v0[k])[0]
+        else:
+            u = sd.solve(
+                system, t, load, u0[k], v0[k], method="statespace",
+                interpolation=interpolation,
+            ).u  # fmt: skip
+        np.testing.assert_allclose(res.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
+        if interpolation != "exact":
+            batch = sd.solve(system, t, forces, u0, v0, interpolation=interpolation)
+            np.testing.assert_allclose(batch.u[k], res.u, rtol=0, atol=1e-12 * np.abs(u).max())
+
+
 def relative_error(res, u, v=None):
     err = np.abs(res.u - u).max() / np.abs(u).max()
     if v is not None:

@@ -27,6 +27,7 @@ from specdyn.sam.formulas import (
 )
 from specdyn.sam.grid import Grid
 from specdyn.sam.modes import FirstOrderModes, SecondOrderModes
+from specdyn.sam.resonant import ResonantPairs, resonant_pairs
 
 #: A mode with a characteristic value |lam| T below this is slow for the record: its
 #: response to the mean force and its transient are taken in the time domain (as for a
@@ -89,6 +90,8 @@ class SecondOrderPlan:
     A, B, gamma0, gamma1, adjugate : the hold's one-step matrices (holds), or None.
     harmonic_gains : (pairs, 2) the state that each resonant pair's harmonic drives over a
         step (trig), or None.
+    resonant : ResonantPairs or None: what the resonant pairs need, made once
+        (`specdyn.sam.resonant`).
     """
 
     lam1: NDArray[np.complex128]
@@ -106,6 +109,7 @@ class SecondOrderPlan:
     gamma1: NDArray[np.float64] | None = None
     adjugate: NDArray[np.float64] | None = None
     harmonic_gains: NDArray[np.complex128] | None = None
+    resonant: ResonantPairs | None = None
 
 
 def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
@@ -153,10 +157,15 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
         if on_circle is not None:
             dynamic_stiffness[on_circle] = 1.0
         compliance = np.divide(1.0, dynamic_stiffness, out=dynamic_stiffness)  # 1/D
+        resonant = None
         if on_circle is not None:
             compliance[on_circle] = 0.0  # resonant pairs: time domain
             gains = _harmonic_gains(A, B, on_circle, w, dt)
-        return _freeze(SecondOrderPlan(**common, compliance=compliance, harmonic_gains=gains))
+            resonant = resonant_pairs(on_circle, phi, omega_k, c, grid, gains)
+        plan = SecondOrderPlan(
+            **common, compliance=compliance, harmonic_gains=gains, resonant=resonant
+        )
+        return _freeze(plan)
     if interpolation == "zoh":
         gamma1 = np.zeros_like(gamma1)
     adjugate = np.empty((m, 2, 2))  # adj(Phi) = [[p22, -p12], [-p21, p11]]
@@ -178,8 +187,15 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
         part += scratch
         np.negative(part, out=polynomial.imag)
         polynomial *= factors[rows]
+    resonant = None
+    if on_circle is not None:
+        # the hold's drive of a harmonic z^r over a step: (Gamma0 - Gamma1 + Gamma1 / w_n) p
+        k, bins = np.nonzero(on_circle)
+        hold = (gamma0 - gamma1)[k] + gamma1[k] / grid.back[bins, None]
+        resonant = resonant_pairs(on_circle, phi, omega_k, c, grid, hold)
     plan = SecondOrderPlan(
         **common,
+        resonant=resonant,
         multipliers=multipliers,
         A=A,
         B=B,

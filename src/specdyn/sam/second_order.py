@@ -12,6 +12,7 @@ import numpy as np
 from specdyn.sam.formulas import free_response_matrix, transient_constants, transition_matrices
 from specdyn.sam.modes import SecondOrderModes
 from specdyn.sam.plans import SEPARATION, SecondOrderPlan
+from specdyn.sam.resonant import doubled_states
 from specdyn.sam.spectrum import Spectrum, add_transients
 
 
@@ -29,7 +30,7 @@ def add_second_order(
     """
     shapes, omega_k, c = modes.shapes, modes.omega, modes.c
     dt, n = spectrum.dt, spectrum.n
-    lam1, lam2, phi, on_circle = plan.lam1, plan.lam2, plan.phi, plan.on_circle
+    lam1, lam2, phi = plan.lam1, plan.lam2, plan.phi
     slow = plan.time_domain  # rigid and slow modes: mean force and transient in time
     # Eq. (38)-(39): modal force and modal initial conditions (Phi^-1 = Phi^T M). The
     # periodic displacement and velocity spectra are stacked in one array (one product maps
@@ -48,10 +49,8 @@ def add_second_order(
         mean_drive, resonant = _held_periodic(spectrum, modes, periodic, plan)
     else:
         resonant = None
-        if on_circle is not None:  # the drive of each resonant pair's harmonic over a step
-            k, bins = np.nonzero(on_circle)
-            assert plan.harmonic_gains is not None  # built with the resonant pairs (trig)
-            resonant = plan.harmonic_gains[:, None, :] * p[k, :, bins][:, :, None]
+        if plan.resonant is not None:  # the pairs' force spectra (pairs, batch), a copy
+            resonant = p[plan.resonant.modes, :, plan.resonant.bins], None
         # Eq. (32)-(33) in modal coordinates: P_kn = F_kn / D_k(w_n), D_k as in eq. (10),
         # by the kept 1/D
         assert plan.compliance is not None  # the trigonometric reading's plan
@@ -77,8 +76,8 @@ def add_second_order(
         p = force
         p -= c[:, None, None] * periodic_v
         p -= (omega_k**2)[:, None, None] * periodic_q
-    if on_circle is not None:
-        _transient_on_the_unit_circle(spectrum, on_circle, omega_k, c, phi, x0, x0_dot, periodic, p)
+    if plan.resonant is not None:
+        _transient_on_the_unit_circle(spectrum, plan.resonant, omega_k, c, x0, x0_dot, periodic, p)
     if spectrum.a_needed:
         accel = [-c * num_a_dot - omega_k**2 * num_a, c * num_b_dot + omega_k**2 * num_b]
         add_transients(p, np.stack(accel, axis=1), inverse, spectrum.back)
@@ -86,8 +85,8 @@ def add_second_order(
         spectrum.add_spectra("a", accel_term)
     spectrum.add_spectra("uv", spectrum.project_pair(rows, periodic, coefficients, inverse))
     del periodic, periodic_q, periodic_v
-    if on_circle is not None:
-        _resonant_pairs_in_time(spectrum, shapes, omega_k, c, on_circle, resonant)
+    if plan.resonant is not None:
+        _resonant_pairs_in_time(spectrum, shapes, omega_k, c, plan.resonant, *resonant)
     if slow.any():
         if mean_drive is None:  # trig: the mean force is a constant, held exactly
             mean_drive = spectrum.mean_force(shapes.T[slow])[..., None] * plan.slow_gamma0
@@ -104,30 +103,23 @@ def add_second_order(
         )
 
 
-def _transient_on_the_unit_circle(spectrum, on_circle, omega_k, c, phi, x0, x0_dot, periodic, p):
+def _transient_on_the_unit_circle(spectrum, pairs, omega_k, c, x0, x0_dot, periodic, p):
     """Eq. (45)-(46) at the (mode, bin) pairs the common-denominator form leaves out, added
     to the modal spectra: `periodic` (2, m, batch, bins) for q and q', and `p` (the modal
     acceleration's, when it is needed).
 
     There a characteristic value is (nearly) on the unit circle, mu w_n ~ 1, and the DFT of
     the transient ``sum_r w_n^r Phi^r x_h0`` is taken without dividing by 1 - mu w_n (nor
-    by lam1 - lam2: critical damping too), as the top-right block of
-    ``[[w_n Phi, I], [0, I]]^N``, whose top-right block is ``sum_{r<N} (w_n Phi)^r``.
+    by lam1 - lam2: critical damping too), by the plan's ``sum_{r<N} (w_n Phi)^r``
+    (`specdyn.sam.resonant.ResonantPairs`).
     """
-    back, n = spectrum.back, spectrum.n
-    p11, p12, p21, p22 = phi
-    for k in np.unique(np.nonzero(on_circle)[0]):
-        bins = np.flatnonzero(on_circle[k])
-        block = np.zeros((bins.size, 4, 4), dtype=complex)
-        block[:, :2, :2] = back[bins, None, None] * np.array([[p11[k], p12[k]], [p21[k], p22[k]]])
-        block[:, :2, 2:] = block[:, 2:, 2:] = np.eye(2)
-        total = np.linalg.matrix_power(block, n)[:, :2, 2:]  # (bins, 2, 2)
-        start = np.stack([x0[:, k], x0_dot[:, k]])  # (2, batch)
-        h, h_dot = np.einsum("nij,jb->ibn", total, start.astype(complex))  # (batch, bins)
-        periodic[0, k, :, bins] += h.T
-        periodic[1, k, :, bins] += h_dot.T
-        if spectrum.a_needed:
-            p[k, :, bins] += (-c[k] * h_dot - omega_k[k] ** 2 * h).T
+    k, bins = pairs.modes, pairs.bins
+    start = np.stack([x0[:, k], x0_dot[:, k]], axis=1)  # (batch, 2, pairs)
+    h, h_dot = np.einsum("pij,bjp->ipb", pairs.circle_sums, start)  # (pairs, batch) each
+    periodic[0, k, :, bins] += h
+    periodic[1, k, :, bins] += h_dot
+    if spectrum.a_needed:
+        p[k, :, bins] += -c[k, None] * h_dot - (omega_k[k] ** 2)[:, None] * h
 
 
 def _held_periodic(spectrum, modes, periodic, plan):
@@ -138,19 +130,19 @@ def _held_periodic(spectrum, modes, periodic, plan):
     term d_{N-1} never reaches a sample). With ``(z - Phi)^-1 = w (I - w adj(Phi)) / den``:
     ``X_n = (a0 + a1 w + a2 w^2) p_n / den``, a0 = h, a1 = g - adj(Phi) h, a2 = -adj(Phi) g
     (the plan's multipliers). `periodic` (2, m, batch, bins) holds the modal force in its
-    second half on entry and the displacement and velocity spectra on return; returns the mean drive of each mode (batch, m, 2), and the drive spectra
-    ``(g + h z_n) p_n`` (+ exact corrections) at the resonant pairs (pairs, batch, 2) or None.
+    second half on entry and the displacement and velocity spectra on return; returns the
+    mean drive of each mode (batch, m, 2), and at the resonant pairs their force spectra
+    p_n (pairs, batch) with the exact corrections of their drives (pairs, 2) or None (or
+    None without resonant pairs).
     """
     slow, n, back = plan.time_domain, spectrum.n, spectrum.back
     inverse, gamma0, gamma1 = plan.factors, plan.gamma0, plan.gamma1
     multipliers = plan.multipliers
     periodic_q, periodic_v = periodic
     p = periodic_v  # the modal force is there on entry
-    resonant = None
-    if plan.on_circle is not None:
-        k, bins = np.nonzero(plan.on_circle)
-        hold = (gamma0 - gamma1)[k] + gamma1[k] / back[bins, None]  # (pairs, 2)
-        resonant = hold[:, None, :] * p[k, :, bins][:, :, None]
+    force = None
+    if plan.resonant is not None:  # the pairs' force spectra (pairs, batch), a copy
+        force = p[plan.resonant.modes, :, plan.resonant.bins]
     np.multiply(p, multipliers[0][:, None, :], out=periodic_q)
     periodic_v *= multipliers[1][:, None, :]
     mean_drive = gamma0[None] * spectrum.mean_force(modes.shapes.T)[..., None]  # (batch, m, 2)
@@ -162,10 +154,12 @@ def _held_periodic(spectrum, modes, periodic, plan):
         periodic_v += (back * adjusted[:, 1] * inverse)[:, None, :]
     periodic_q[slow, :, 0] = 0.0  # the mean drive of a rigid or slow mode: time domain
     periodic_v[slow, :, 0] = 0.0
-    if resonant is not None and corrections is not None:
-        k, bins = np.nonzero(plan.on_circle)
-        resonant = resonant + corrections[k, :, bins][:, None, :]
-    return mean_drive, resonant
+    if force is None:
+        return mean_drive, None
+    extra = None
+    if corrections is not None:
+        extra = corrections[plan.resonant.modes, :, plan.resonant.bins]  # (pairs, 2)
+    return mean_drive, (force, extra)
 
 
 def transient_numerators(omega_k, c, lam1, lam2, phi, x0, x0_dot, dt, n, skip):
@@ -223,29 +217,30 @@ def _time_domain_modes(spectrum, shapes_r, omega_r, c_r, x0, x0_dot, mean_drive)
     _add_time_domain_states(spectrum, shapes_r, omega_r, c_r, step, start)
 
 
-def _resonant_pairs_in_time(spectrum, shapes, omega_k, c, on_circle, drives):
+def _resonant_pairs_in_time(spectrum, shapes, omega_k, c, pairs, force, extra=None):
     """The exact response of each resonant (mode k, bin n) pair to the harmonic of bin n.
 
-    The harmonic drives the mode's one-step recurrence with ``Re(D z_n^r)`` (z_n =
-    exp(i w_n dt), D the drive spectrum times w_n / N), from rest: the states of
-    ``s_{r+1} = E s_r`` with ``s = [x, Re G, Im G]``, ``G_r = D z^r`` and
-    ``E = [[Phi, I, 0], [0, cos I, -sin I], [0, sin I, cos I]]``. Near resonance this
-    grows like t, as it should, without the split into a (nearly unbounded) periodic part
-    and a transient that cancels it.
+    The harmonic drives the mode's one-step recurrence with ``Re(G z_n^r)`` (z_n =
+    exp(i w_n dt), ``G = g p_n`` its drive over a step times w_n / N, plus the exact
+    corrections `extra` of an exact load), from rest: the states of ``s_{r+1} = E s_r``
+    with ``s = [x, Re G, Im G]`` and ``E = [[Phi, I, 0], [0, cos I, -sin I], [0, sin I,
+    cos I]]``. Near resonance this grows like t, as it should, without the split into a
+    (nearly unbounded) periodic part and a transient that cancels it. Without corrections
+    it is ``Re(p_n H)``, H the plan's response to g (`specdyn.sam.resonant`).
     """
-    k, bins = np.nonzero(on_circle)
-    angle = spectrum.omega[bins] * spectrum.dt
-    cos, sin = np.cos(angle)[:, None, None], np.sin(angle)[:, None, None]
-    eye = np.eye(2)
-    step = np.zeros((k.size, 6, 6))
-    step[:, :2, :2] = transition_matrices(omega_k[k], c[k], spectrum.dt)
-    step[:, :2, 2:4] = eye
-    step[:, 2:4, 2:4], step[:, 2:4, 4:] = cos * eye, -sin * eye
-    step[:, 4:, 2:4], step[:, 4:, 4:] = sin * eye, cos * eye
-    drives = drives * (spectrum.weights[bins].real / spectrum.n)[:, None, None]
+    k = pairs.modes
+    if extra is None and pairs.series is not None:
+        q, q_dot = (np.real(force[:, :, None] * pairs.series[:, None, j]) for j in (0, 1))
+        q_ddot = -c[k, None, None] * q_dot - (omega_k[k] ** 2)[:, None, None] * q
+        spectrum.extras.append((shapes[:, k][spectrum.out], q, q_dot, q_ddot))
+        return
+    drives = pairs.gains[:, None, :] * force[:, :, None]  # (pairs, batch, 2)
+    if extra is not None:
+        drives = drives + extra[:, None, :]
+    drives = drives * (spectrum.weights[pairs.bins].real / spectrum.n)[:, None, None]
     start = np.zeros((k.size, 6, drives.shape[1]))
     start[:, 2:4], start[:, 4:] = np.moveaxis(drives.real, 1, 2), np.moveaxis(drives.imag, 1, 2)
-    _add_time_domain_states(spectrum, shapes[:, k], omega_k[k], c[k], step, start)
+    _add_time_domain_states(spectrum, shapes[:, k], omega_k[k], c[k], pairs.steps, start)
 
 
 def _add_time_domain_states(spectrum, shapes_r, omega_r, c_r, step, start):
@@ -254,17 +249,7 @@ def _add_time_domain_states(spectrum, shapes_r, omega_r, c_r, step, start):
     ``s_{k..2k-1} = E^k s_{0..k-1}``: log2 N products of the small matrices. `step`
     (r, s, s), `start` (r, s, batch); the first two components are q and q'.
     """
-    n = spectrum.n
-    states = np.empty(start.shape + (n,))
-    states[..., 0] = start
-    filled, power = 1, step
-    while filled < n:
-        count = min(filled, n - filled)
-        states[..., filled : filled + count] = np.einsum(
-            "rij,rjbk->ribk", power, states[..., :count]
-        )
-        filled += count
-        power = power @ power
+    states = doubled_states(step, start, spectrum.n)
     q, q_dot = states[:, 0], states[:, 1]
     # q'' = p - c q' - omega^2 q: the force is in the spectral part, the rest of these terms here
     q_ddot = -c_r[:, None, None] * q_dot - (omega_r**2)[:, None, None] * q
