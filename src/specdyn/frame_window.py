@@ -33,7 +33,7 @@ pair changes u by less than BAND_TOLERANCE of its size, and the pair before it d
 was FALL_OFF times larger (at most MAX_PAIRS). The error
 estimate: the pairs left out (`_tail`: extrapolated from the sums of dyadic blocks of pairs,
 or with few pairs from the upper envelope of the pairs' sizes, which swing from one pair to
-the next when echoes fall between samples), times ESTIMATE_SAFETY, plus the wrap-around
+the next when echoes fall between samples), times a safety factor, plus the wrap-around
 exp(-sigma T) and the round-off eps exp(sigma t_end) of the window, each times u's size.
 """
 
@@ -64,15 +64,16 @@ SPECTRUM_ACCURACY = 1e-15
 BAND_TOLERANCE = 1e-8
 FALL_OFF = 10.0
 MAX_PAIRS = 64
-ESTIMATE_SAFETY = 4.0
-#: From this many pairs the tail is estimated from the dyadic blocks of pairs (`_tail`):
-#: their ratio, the larger of the last two, taken from MIN_BLOCK_RATIO to MAX_BLOCK_RATIO
-#: (0.5: pairs falling off no faster than m^-2, as a held load's jumps make them; the ratios
-#: swing from block to block where echoes fall between samples: measured 0.17-1.16 on a rod
-#: under a step).
-DYADIC_PAIRS = 8
+ESTIMATE_SAFETY = 2.0
+#: When MAX_PAIRS were summed without converging, the tail is estimated from the dyadic
+#: blocks of pairs (`_tail`): their ratio, the larger of the last two, from MIN_BLOCK_RATIO
+#: (0.5: pairs falling off no faster than m^-2, as a load's jumps make them; the ratios
+#: swing from block to block where echoes fall between samples: measured 0.17-1.16 on a
+#: rod under a step) to MAX_BLOCK_RATIO.
 MIN_BLOCK_RATIO = 0.5
 MAX_BLOCK_RATIO = 0.9
+#: ... times BLOCK_SAFETY (the pairs' own envelope, converged: ESTIMATE_SAFETY).
+BLOCK_SAFETY = 4.0
 #: A RuntimeWarning when u's estimate is more than this fraction of u's size.
 WARN_RTOL = 1e-6
 
@@ -269,23 +270,23 @@ def _envelope(sizes: NDArray[np.float64], first: int, last: int):
 def _tail(sizes, blocks, pairs: int) -> NDArray[np.float64]:
     """What the pairs of alias bands beyond the last one add to u, v, a (3,), estimated.
 
-    From `DYADIC_PAIRS` pairs on, from the sums of the dyadic blocks (2^(k-1), 2^k] of pairs
-    (`blocks`: their sizes): the blocks fall off by a ratio r from one to the next (r = 2^(1-p)
-    for pairs falling off as m^-p and adding up in phase; the same ratio where they add up
-    out of phase, which a sum of the pairs' sizes would overstate many times), so that those
-    beyond the last complete block add up to ``B r / (1 - r)``, r from MIN_BLOCK_RATIO to
-    MAX_BLOCK_RATIO.
-    With fewer pairs, from the upper envelope of the pairs' own sizes (`_envelope`) falling
-    off as m^-p."""
-    if pairs >= DYADIC_PAIRS and len(blocks) >= 2:
+    After MAX_PAIRS pairs (not converged), from the sums of the dyadic blocks (2^(k-1), 2^k]
+    of pairs (`blocks`: their sizes): the blocks fall off by a ratio r from one to the next
+    (r = 2^(1-p) for pairs falling off as m^-p and adding up in phase; the same ratio where
+    they add up out of phase, which a sum of the pairs' sizes would overstate many times),
+    so that those beyond the last complete block add up to ``B r / (1 - r)`` (r bounded as
+    the module's constants say). Converged before, from the upper envelope of the pairs'
+    own sizes (`_envelope`: the largest of the last two pairs, against the largest of the
+    two at the middle) falling off as m^-p."""
+    if pairs >= MAX_PAIRS and len(blocks) >= 2:
         ratios = [
             np.divide(later, earlier, out=np.zeros(3), where=earlier > 0)
             for earlier, later in zip(blocks[-3:-1], blocks[-2:])
         ]
         r = np.clip(np.max(ratios, axis=0), MIN_BLOCK_RATIO, MAX_BLOCK_RATIO)
-        return blocks[-1] * r / (1.0 - r)
+        return BLOCK_SAFETY * blocks[-1] * r / (1.0 - r)
     sizes = np.asarray(sizes)
-    width = max(1, pairs // 4)
+    width = min(2, pairs // 2) or 1
     m2, last = _envelope(sizes, pairs - width + 1, pairs)
     if pairs >= 2:
         m1, earlier = _envelope(sizes, max(1, pairs // 2 - width + 1), max(1, pairs // 2))
@@ -295,13 +296,13 @@ def _tail(sizes, blocks, pairs: int) -> NDArray[np.float64]:
     else:
         p = np.full(3, 1.5)
     p = np.clip(p, 1.5, 9.0)
-    return last * (m2 / pairs) ** p * pairs / (p - 1.0)
+    return ESTIMATE_SAFETY * last * (m2 / pairs) ** p * pairs / (p - 1.0)
 
 
 def _estimates(sizes, blocks, pairs, sigma, period, t_end, u, v, a):
     """u's, v's and a's error estimates (see the module): the alias bands left out
-    (`_tail`) times ESTIMATE_SAFETY, plus the window's wrap-around and round-off."""
-    tail = ESTIMATE_SAFETY * _tail(sizes, blocks, pairs)
+    (`_tail`, with its safety factor), plus the window's wrap-around and round-off."""
+    tail = _tail(sizes, blocks, pairs)
     sizes_now = np.array([np.abs(x).max(initial=0.0) for x in (u, v, a)])
     eps = np.finfo(float).eps
     window = 3.0 * np.exp(-sigma * period) + 4.0 * eps * np.exp(sigma * t_end) + 1e-13
