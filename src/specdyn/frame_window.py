@@ -64,7 +64,9 @@ SPECTRUM_ACCURACY = 1e-15
 BAND_TOLERANCE = 1e-8
 FALL_OFF = 10.0
 MAX_PAIRS = 64
-ESTIMATE_SAFETY = 2.0
+#: The estimated tail is taken ESTIMATE_SAFETY times (on 132 random frames, against the same
+#: problem summed to 1024 pairs: converged series' errors at most 0.75 of the estimate).
+ESTIMATE_SAFETY = 4.0
 #: When MAX_PAIRS were summed without converging, the tail is estimated from the dyadic
 #: blocks of pairs (`_tail`): their ratio, the larger of the last two, from MIN_BLOCK_RATIO
 #: (0.5: pairs falling off no faster than m^-2, as a load's jumps make them; the ratios
@@ -72,8 +74,6 @@ ESTIMATE_SAFETY = 2.0
 #: rod under a step) to MAX_BLOCK_RATIO.
 MIN_BLOCK_RATIO = 0.5
 MAX_BLOCK_RATIO = 0.9
-#: ... times BLOCK_SAFETY (the pairs' own envelope, converged: ESTIMATE_SAFETY).
-BLOCK_SAFETY = 4.0
 #: A RuntimeWarning when u's estimate is more than this fraction of u's size.
 WARN_RTOL = 1e-6
 
@@ -284,7 +284,7 @@ def _tail(sizes, blocks, pairs: int) -> NDArray[np.float64]:
             for earlier, later in zip(blocks[-3:-1], blocks[-2:])
         ]
         r = np.clip(np.max(ratios, axis=0), MIN_BLOCK_RATIO, MAX_BLOCK_RATIO)
-        return BLOCK_SAFETY * blocks[-1] * r / (1.0 - r)
+        return ESTIMATE_SAFETY * blocks[-1] * r / (1.0 - r)
     sizes = np.asarray(sizes)
     width = min(2, pairs // 2) or 1
     m2, last = _envelope(sizes, pairs - width + 1, pairs)
