@@ -295,15 +295,14 @@ def static_correction(K: Any, modes: Modes):
         every = rows is None or len(rows) == f.shape[-2]
         if every:
             out = np.stack([solve(np.ascontiguousarray(case)) for case in flat])
-            phi_rows = shapes
+            out -= shapes @ (inverse_w2[:, None] * (shapes.T @ flat))
         else:
-            # rows of K^-1 only (K symmetric: K^-1[rows] = (K^-1 e_rows)^T)
+            # the correction's rows (K symmetric: K^-1[rows] = (K^-1 e_rows)^T), then one
+            # product with the force (no product of every mode with it)
             unit = np.zeros((f.shape[-2], len(rows)))
             unit[rows, np.arange(len(rows))] = 1.0
-            inverse_rows = solve(unit).T
-            out = np.matmul(inverse_rows, flat)
-            phi_rows = shapes[rows]
-        out -= phi_rows @ (inverse_w2[:, None] * (shapes.T @ flat))
+            correction_rows = solve(unit).T - shapes[rows] @ (inverse_w2[:, None] * shapes.T)
+            out = np.matmul(correction_rows, flat)
         return out.reshape(f.shape[:-2] + out.shape[-2:])
 
     return correction

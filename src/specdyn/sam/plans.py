@@ -88,8 +88,6 @@ class SecondOrderPlan:
     compliance : (m, bins) 1/D(w_n) (trig), or None.
     multipliers : (2, m, bins) the hold's periodic factors (zoh, foh, exact), or None.
     A, B, gamma0, gamma1, adjugate : the hold's one-step matrices (holds), or None.
-    harmonic_gains : (pairs, 2) the state that each resonant pair's harmonic drives over a
-        step (trig), or None.
     resonant : ResonantPairs or None: what the resonant pairs need, made once
         (`specdyn.sam.resonant`).
     """
@@ -108,7 +106,6 @@ class SecondOrderPlan:
     gamma0: NDArray[np.float64] | None = None
     gamma1: NDArray[np.float64] | None = None
     adjugate: NDArray[np.float64] | None = None
-    harmonic_gains: NDArray[np.complex128] | None = None
     resonant: ResonantPairs | None = None
 
 
@@ -153,7 +150,6 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
         np.subtract(omega_k[:, None] ** 2, w**2, out=dynamic_stiffness.real)
         np.multiply(c[:, None], w, out=dynamic_stiffness.imag)
         dynamic_stiffness[slow, 0] = 1.0  # the mean force on a slow mode: time domain
-        gains = None
         if on_circle is not None:
             dynamic_stiffness[on_circle] = 1.0
         compliance = np.divide(1.0, dynamic_stiffness, out=dynamic_stiffness)  # 1/D
@@ -162,10 +158,7 @@ def second_order_plan(modes: SecondOrderModes, grid: Grid, interpolation: str):
             compliance[on_circle] = 0.0  # resonant pairs: time domain
             gains = _harmonic_gains(A, B, on_circle, w, dt)
             resonant = resonant_pairs(on_circle, phi, omega_k, c, grid, gains)
-        plan = SecondOrderPlan(
-            **common, compliance=compliance, harmonic_gains=gains, resonant=resonant
-        )
-        return _freeze(plan)
+        return _freeze(SecondOrderPlan(**common, compliance=compliance, resonant=resonant))
     if interpolation == "zoh":
         gamma1 = np.zeros_like(gamma1)
     adjugate = np.empty((m, 2, 2))  # adj(Phi) = [[p22, -p12], [-p21, p11]]

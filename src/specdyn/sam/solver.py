@@ -350,19 +350,6 @@ def _static_correction(system: System, f, out, loaded=None):
         loaded = np.flatnonzero(np.any(f, axis=(0, 2)))
     if loaded.size == 0:
         return np.zeros((f.shape[0], out.size, f.shape[2]))
-    if loaded.size > STATIC_CORRECTION_COLUMNS and out.size <= STATIC_CORRECTION_COLUMNS:
-        # a few rows of a force on many dofs: the correction's rows at them (S symmetric:
-        # S[out] = (S e_out)^T, built once per model and set of rows), one product
-        def build_rows():
-            unit = np.zeros((system.n_dof, out.size))
-            unit[out, np.arange(out.size)] = 1.0
-            rows = np.ascontiguousarray(system.static_correction(unit).T)  # (out, n_dof)
-            rows.setflags(write=False)
-            return rows
-
-        key = ("static correction rows", np.asarray(out, dtype=np.int64).tobytes())
-        rows = plans_of(system).get(key, build_rows)
-        return np.matmul(rows, f)
     if loaded.size > STATIC_CORRECTION_COLUMNS:
         return system.static_correction(f, out)
 
