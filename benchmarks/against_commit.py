@@ -22,7 +22,6 @@ import argparse
 import inspect
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
@@ -35,6 +34,7 @@ import scipy
 import scipy.fft
 import scipy.signal
 import scipy.sparse
+from machine import machine_line
 
 ROOT = Path(__file__).resolve().parent.parent
 WORKTREE = Path("/tmp/rec2cf")
@@ -301,20 +301,6 @@ def accuracy(old: dict, new: dict) -> dict[str, str]:
             f"new {error(new[top], new[every]):.1e}; old vs new {error(old[top], new[top]):.1e}"
         )
     return cells
-
-
-def machine_line() -> str:
-    cpu = platform.processor() or "unknown CPU"
-    try:
-        with open("/proc/cpuinfo") as handle:
-            cpu = next(line.split(":", 1)[1].strip() for line in handle if "model name" in line)
-    except (OSError, StopIteration):
-        pass
-    return (
-        f"machine: {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}; "
-        f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}; "
-        f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE', 'unset')}"
-    )
 
 
 def run_tree(src: Path, out: Path, keep: bool) -> dict[str, float]:

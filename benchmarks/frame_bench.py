@@ -22,8 +22,6 @@ System (an independent computation of the same exact response).
 Run: ``python benchmarks/frame_bench.py [storeys bays]`` (default 10 x 9: 300 dofs).
 """
 
-import os
-import platform
 import sys
 import time
 import warnings
@@ -31,6 +29,7 @@ import warnings
 import numpy as np
 import scipy
 import scipy.linalg
+from machine import machine_line
 
 import specdyn as sd
 
@@ -55,20 +54,6 @@ def build(storeys: int, bays: int) -> sd.Frame:
         for k in range(bays):
             frame.beam(grid[level, k], grid[level, k + 1], **beam)
     return frame
-
-
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as info:
-            names = [line.split(":", 1)[1].strip() for line in info if "model name" in line]
-        cpu = names[0] if names else cpu
-    except OSError:
-        pass
-    return (
-        f"machine: {cpu}, {os.cpu_count()} cores; Python {platform.python_version()}, "
-        f"numpy {np.__version__}, scipy {scipy.__version__}"
-    )
 
 
 def record(n_dof: int, index: int, n_t: int, dt: float):
@@ -123,7 +108,7 @@ def main() -> None:
         res = respond()
         solve_time = min(solve_time, time.perf_counter() - start)
         solve_cpu = min(solve_cpu, time.process_time() - cpu)
-    print(machine())
+    print(machine_line())
     print(f"frame: {STOREYS} storeys x {BAYS} bays, {n} dofs, {BINS} frequencies")
     print(
         f"FRF {fast:.3f} s, per-frequency dense loop {slow:.3f} s (timed on {some.size} "

@@ -16,8 +16,6 @@ from __future__ import annotations
 import argparse
 import concurrent.futures
 import multiprocessing
-import os
-import platform
 import statistics
 import sys
 import time
@@ -33,6 +31,8 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "src"))
+from machine import machine_line as machine_line_of  # noqa: E402
+
 import specdyn as sd  # noqa: E402
 from specdyn import paper  # noqa: E402
 from specdyn._exact import foh_coefficients  # noqa: E402
@@ -88,18 +88,8 @@ def error(u, reference) -> float:
 
 
 def machine_line() -> str:
-    cpu = platform.processor() or "unknown CPU"
-    try:
-        with open("/proc/cpuinfo") as handle:
-            cpu = next(line.split(":", 1)[1].strip() for line in handle if "model name" in line)
-    except (OSError, StopIteration):
-        pass
-    return (
-        f"machine: {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}; "
-        f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
-        f"python-control {control.__version__ if control else 'not installed'}; "
-        f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE', 'unset')}"
-    )
+    """The machine line, with python-control's version (a peer here)."""
+    return machine_line_of(f"python-control {control.__version__ if control else 'not installed'}")
 
 
 def state_space(system):
