@@ -44,6 +44,26 @@ def test_suddenly_loaded_rod_is_dalembert():
     assert res.info["error_estimate"] >= error
 
 
+@pytest.mark.parametrize("n, dt", [(1274, 0.0021), (300, 0.0249), (2049, 0.0030)])
+def test_rod_on_the_general_path_is_dalembert_within_its_estimate(n, dt):
+    """The same rod as a System (its exact tip stiffness a FrequencyDependent term) on the
+    SAM's general path: d'Alembert's tip within the estimate. On the first record (2 L / c
+    close to half the padded period) the rod's G ripples with the middles of the alias grid's
+    segments in one phase: checked there only, cubic on every 8th bin missed 7.5e-5 of the
+    peak against an estimate of 4.8e-6."""
+    frame = sd.Frame()  # E = A = rho = L = 1: c = 1, the tip's peak 2
+    root = frame.node(0.0, 0.0, fix="ux uy rz")
+    tip = frame.node(1.0, 0.0, fix="uy")
+    frame.rod(root, tip, E=1.0, A=1.0, rho=1.0)
+    t = np.arange(n) * dt
+    res = quiet_solve(frame.system(), t, np.ones((1, n)), interpolation="zoh")
+    phase = np.mod(t, 4.0)
+    exact = np.where(phase < 2.0, phase, 4.0 - phase)
+    error = np.abs(res.u[frame.dof(tip, "ux")] - exact).max()
+    assert error <= 1e-4 * 2.0
+    assert res.info["error_estimate"] >= error
+
+
 def test_throw_off_end_makes_a_semi_infinite_rod():
     """A rod ending in a throw-off member of its own properties: u = F t / (rho A c)."""
     frame = sd.Frame()

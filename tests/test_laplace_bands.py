@@ -64,3 +64,36 @@ def test_alias_grid_combine_against_entrywise_interpolation(stride, bins, steady
     assert np.allclose(grid.combined(sums, parts, orders=3, run=3), ours)
     cubic = 1.0 + grid.omega * (0.5 - 0.1j) - 0.2 * grid.omega**3
     assert np.allclose(grid.interpolate(cubic), 1.0 + omega * (0.5 - 0.1j) - 0.2 * omega**3)
+
+
+@pytest.mark.parametrize("x", [0.5, (3.0 - 5.0**0.5) / 2.0, 0.1, 0.9])
+def test_alias_grid_at_a_fraction_reproduces_a_cubic(x):
+    """`_AliasGrid.at` interpolates to a fraction of each segment: exact for a cubic in w
+    (what four-point Lagrange interpolation must be), and the middle's formula at x = 1/2."""
+    grid = _AliasGrid(8, 100, period=3.0)
+    coefficients = np.array([0.3 - 1j, -2.0, 0.5j, 1.5])
+
+    def cubic(w):
+        return np.polyval(coefficients, w / 10.0)
+
+    assert np.allclose(grid.at(cubic(grid.omega), x), cubic(grid.inside(x)), rtol=1e-12)
+    values = np.random.default_rng(1).standard_normal(grid.omega.size)
+    assert np.allclose(grid.at(values, 0.5), grid.at_middle(values), rtol=0, atol=1e-15)
+
+
+def test_a_ripple_in_phase_with_the_middles_is_seen_at_the_other_fraction():
+    """A ripple of G whose period divides half a segment is the same at every grid point and
+    middle (cubic interpolation looks exact there) but not at the golden-section point of
+    CHECK_FRACTIONS, where the interpolation misses it by its full size."""
+    from specdyn.sam.laplace.bands import CHECK_FRACTIONS
+
+    grid = _AliasGrid(8, 200, period=2.0)
+    step = grid.omega[1] - grid.omega[0]  # 8 bins
+
+    def ripple(w):
+        return 1.0 + 1e-4 * np.cos(2 * np.pi * w / (step / 4))  # period: 2 bins
+
+    middle, other = CHECK_FRACTIONS
+    assert np.abs(grid.at(ripple(grid.omega), middle) - ripple(grid.inside(middle))).max() < 1e-12
+    missed = np.abs(grid.at(ripple(grid.omega), other) - ripple(grid.inside(other))).max()
+    assert missed > 1e-5

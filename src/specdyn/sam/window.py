@@ -58,7 +58,12 @@ import numpy as np
 import scipy.fft
 
 from specdyn._plans import plans_of
-from specdyn.sam.laplace.bands import INTERPOLATION_RTOL, _AliasGrid, _padded_bins
+from specdyn.sam.laplace.bands import (
+    CHECK_FRACTIONS,
+    INTERPOLATION_RTOL,
+    _AliasGrid,
+    _padded_bins,
+)
 from specdyn.sam.laplace.estimate import (
     CHECK_SIGMA,
     CHECK_STRIDE_DIVISOR,
@@ -279,26 +284,32 @@ class _Window:
         None if no segment takes them), the segments (bool, segments) on which band 0 is
         evaluated exactly instead, and (if `whole`) G at every bin `omega` of those (zero
         elsewhere; else None: it is made block by block as it is applied). Exactly where
-        cubic interpolation of an S_p misses its value halfway through by more than
+        cubic interpolation of an S_p misses its value at one of CHECK_FRACTIONS (the
+        middle, and a point that a ripple commensurate with the middles cannot hide from,
+        `specdyn.sam.laplace.bands`) of a segment by more than
         INTERPOLATION_RTOL of its largest on the band over the growth exp(sigma t_end) (an
         error in band 0, where the remainder is, reaches the last samples grown by that much) plus G's round-off there (ROUNDOFF |D_s^-1| |s|^p:
         where D and D_s agree, G is that round-off), and the segments next to those (a
         narrow peak between two middles)."""
-        s, s_mid = sigma + 1j * grid.omega, sigma + 1j * grid.middle
-        G_mid, compliance = self.model.transfer_and_compliance(s_mid)
+        s = sigma + 1j * grid.omega
         G = self.model.transfer(s)
-        noise = ROUNDOFF * np.abs(compliance).max(axis=(0, 1))
+        inside = []  # (x, s, G, G's round-off) at each of CHECK_FRACTIONS of the segments
+        for x in CHECK_FRACTIONS:
+            s_x = sigma + 1j * grid.inside(x)
+            G_x, compliance = self.model.transfer_and_compliance(s_x)
+            inside.append((x, s_x, G_x, ROUNDOFF * np.abs(compliance).max(axis=(0, 1))))
         growth = np.exp(sigma * self.dt * (self.n_out - 1))
         powers = np.empty((5,) + G.shape, dtype=complex)
         exact = np.zeros(grid.segments, dtype=bool)
         sums: np.ndarray | None = None
         for power in (-2, 2, -1, 1, 0):  # the extremes first: most often the first to fail
             powers[power + 2] = G * s**power
-            error = np.abs(grid.at_middle(powers[power + 2]) - G_mid * s_mid**power)
             size = np.abs(powers[power + 2]).max(initial=0.0)
-            exact |= error.max(axis=(0, 1)) > (
-                INTERPOLATION_RTOL * size / growth + noise * np.abs(s_mid) ** power
-            )
+            for x, s_x, G_x, noise in inside:
+                error = np.abs(grid.at(powers[power + 2], x) - G_x * s_x**power)
+                exact |= error.max(axis=(0, 1)) > (
+                    INTERPOLATION_RTOL * size / growth + noise * np.abs(s_x) ** power
+                )
             if exact.all():
                 break
         else:  # some segments take the sums: those next to the exact ones are exact too

@@ -8,9 +8,14 @@ import numpy as np
 from specdyn._blas import matmul_new
 
 #: Alias bands: G exact on every INTERPOLATION_STRIDE-th bin (at most), cubic between, if
-#: that matches G at the segments' middles to INTERPOLATION_RTOL of its size.
+#: that matches G to INTERPOLATION_RTOL of its size at CHECK_FRACTIONS of every segment:
+#: its middle, and a point that no ripple of G commensurate with the middle can hide from
+#: (a golden-section fraction: an undamped rod's G ripples with period pi c / L in w, which
+#: on a rod of 2 L / c close to half the period falls on every middle in the same phase:
+#: cubic then missed 7e-5 of the peak that the middles did not show).
 INTERPOLATION_STRIDE = 128
 INTERPOLATION_RTOL = 1e-8
+CHECK_FRACTIONS = (0.5, (3.0 - 5.0**0.5) / 2.0)
 
 
 def _resonant_bands(resonances, omega_s, max_bands):
@@ -56,7 +61,11 @@ class _AliasGrid:
     @property
     def middle(self):
         """The frequencies halfway through each segment."""
-        return self.omega[1:-2] + 0.5 * (self.omega[1] - self.omega[0])
+        return self.inside(0.5)
+
+    def inside(self, x: float):
+        """The frequencies at the fraction `x` (0 < x < 1) of each segment."""
+        return self.omega[1:-2] + x * (self.omega[1] - self.omega[0])
 
     def at_middle(self, values):
         """values (..., grid) interpolated halfway through each segment (..., segments)."""
@@ -64,6 +73,20 @@ class _AliasGrid:
         inner = values[..., 1 : end + 1] + values[..., 2 : end + 2]
         outer = values[..., 0:end] + values[..., 3 : end + 3]
         return (9.0 * inner - outer) / 16.0
+
+    def at(self, values, x: float):
+        """values (..., grid) interpolated to the fraction `x` of each segment (..., segments):
+        the four-point Lagrange weights of the bins, at x."""
+        if x == 0.5:
+            return self.at_middle(values)
+        end = self.segments
+        weights = (
+            -x * (x - 1) * (x - 2) / 6,
+            (x + 1) * (x - 1) * (x - 2) / 2,
+            -(x + 1) * x * (x - 2) / 2,
+            (x + 1) * x * (x - 1) / 6,
+        )
+        return sum(w * values[..., k : k + end] for k, w in enumerate(weights))
 
     def joined(self, values):
         """values (..., segments, stride) as (..., segments * stride)."""

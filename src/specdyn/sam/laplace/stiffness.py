@@ -9,6 +9,7 @@ import scipy.linalg
 from specdyn._blas import matmul_new
 from specdyn.memory import evaluate_terms
 from specdyn.sam.laplace.bands import (
+    CHECK_FRACTIONS,
     INTERPOLATION_RTOL,
     INTERPOLATION_STRIDE,
     _AliasGrid,
@@ -105,33 +106,32 @@ class _Model:
     def alias_grid(self, sigma, period, bins, omega_s, max_bands) -> _AliasGrid:
         """The coarse grid on which G of the alias bands is evaluated: every stride-th bin,
         the stride (a power of two) halved from INTERPOLATION_STRIDE until cubic
-        interpolation matches G halfway through every segment to INTERPOLATION_RTOL of its
-        size, on the bands of `_resonant_bands` (+1, -1 and those near a natural frequency
+        interpolation matches G inside every segment (`_interpolates`), on the bands of `_resonant_bands` (+1, -1 and those near a natural frequency
         of D or D_s: a mode above the Nyquist frequency), up to `max_bands` pairs."""
         # at least 16 coarse points on a band (a short record has few bins)
         stride = 1 << max(min(INTERPOLATION_STRIDE, bins // 16), 1).bit_length() - 1
         bands = _resonant_bands(self.resonances, omega_s, max_bands)
         while stride > 1:
             grid = _AliasGrid(stride, bins, period)
-            good = True
-            for m in bands:
-                exact = self.transfer(sigma + 1j * (grid.omega + m * omega_s))
-                check, compliance = self.transfer_and_compliance(
-                    sigma + 1j * (grid.middle + m * omega_s)
-                )
-                # G's size, and its round-off (eps |D^-1|: where D and D_s agree, G is that
-                # round-off only, which no grid resolves and which does not count)
-                size = np.abs(exact).max(initial=0.0)
-                noise = ROUNDOFF * np.abs(compliance).max(initial=0.0)
-                allowed = INTERPOLATION_RTOL * size + noise
-                error = np.abs(grid.at_middle(exact) - check).max(initial=0.0)
-                good = bool(error <= allowed)
-                if not good:
-                    break
-            if good:
+            if all(self._interpolates(grid, sigma + 1j * m * omega_s) for m in bands):
                 return grid
             stride //= 2
         return _AliasGrid(1, bins, period)
+
+    def _interpolates(self, grid: _AliasGrid, shift) -> bool:
+        """Whether cubic interpolation on `grid` matches G(s), s = shift + i w, at each of
+        CHECK_FRACTIONS of every segment to INTERPOLATION_RTOL of G's size there (plus G's
+        round-off: eps |D^-1|, where D and D_s agree G is that only, which no grid resolves
+        and which does not count)."""
+        exact = self.transfer(shift + 1j * grid.omega)
+        size = np.abs(exact).max(initial=0.0)
+        for x in CHECK_FRACTIONS:
+            check, compliance = self.transfer_and_compliance(shift + 1j * grid.inside(x))
+            noise = ROUNDOFF * np.abs(compliance).max(initial=0.0)
+            error = np.abs(grid.at(exact, x) - check).max(initial=0.0)
+            if not error <= INTERPOLATION_RTOL * size + noise:
+                return False
+        return True
 
     def stiffnesses(self, s):
         """D(s) and D_s(s), (2, n, n, bins) with the bins last; for symmetric ones their
