@@ -47,6 +47,13 @@ MIN_BLOCK = 64
 #: Tiles are at least this wide where they can be (BLAS is faster on wide tiles than on
 #: tall ones: measured 180 against 260 us for a 160 x 5 x 1602 product).
 WIDE = 256
+#: A real product with no accumulation, of at most 3 rows and `EINSUM_WEIGHTS` weights
+#: (rows x inner) or of one row and at most `EINSUM_ROW`, is made by numpy's own loops
+#: (`numpy.einsum`, never threaded): faster than BLAS on so few rows (measured on 65538
+#: columns: 3 x 3 weights 0.19 against 0.22 ms alone, 0.25 against 0.32 in a solve;
+#: 1 x 3 0.07 against 0.27, 1 x 64 1.6 against 4.8; 3 x 6 and 4 x 2 even).
+EINSUM_WEIGHTS = 9
+EINSUM_ROW = 64
 
 
 def gemm_into(out, weights, x, alpha=1.0, beta=1.0):
@@ -55,7 +62,7 @@ def gemm_into(out, weights, x, alpha=1.0, beta=1.0):
     `weights` are real and `out` complex.
 
     A tall and thin product goes in blocks of columns (or of rows) that BLAS does on the
-    calling thread (see the module).
+    calling thread (see the module); a real one of very few rows, by `numpy.einsum`.
     """
     if np.iscomplexobj(out) and not np.iscomplexobj(weights) and x.dtype == np.complex128:
         # real weights on complex data: one real product on the interleaved (re, im) pairs
@@ -71,6 +78,8 @@ def gemm_into(out, weights, x, alpha=1.0, beta=1.0):
     weights = np.ascontiguousarray(weights, dtype=dtype)
     x = np.ascontiguousarray(x, dtype=dtype)
     rows, inner = weights.shape
+    if beta == 0.0 and dtype is float and _einsum_pays(rows, inner):
+        return np.einsum("ij,jk->ik", weights if alpha == 1.0 else alpha * weights, x, out=out)
     columns = x.shape[1]
     if rows == 1:
         size = THREAD_FREE_VECTOR
@@ -87,6 +96,13 @@ def gemm_into(out, weights, x, alpha=1.0, beta=1.0):
         return _gemm(out, weights, x, alpha, beta)
     _tiled(out, weights, x, alpha, beta, height, width)
     return out
+
+
+def _einsum_pays(rows: int, inner: int) -> bool:
+    """Whether a real product of `rows` x `inner` weights goes faster by `numpy.einsum`."""
+    if rows == 1:
+        return inner <= EINSUM_ROW
+    return rows <= 3 and rows * inner <= EINSUM_WEIGHTS
 
 
 def matmul_new(weights, x, dtype):

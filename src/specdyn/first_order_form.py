@@ -90,9 +90,14 @@ def mass_inverse_products(
 
 
 def state_products(products: tuple[NDArray[np.float64], ...]):
-    """``(M^-1, [M^-1 K, M^-1 C])`` from `mass_inverse_products`."""
+    """``(M^-1, [M^-1 K, M^-1 C], d)`` from `mass_inverse_products`: d the diagonal of M^-1
+    when M^-1 is diagonal (lumped masses: M^-1 f is then a scaling of f's rows), else None."""
     minv, minv_c, minv_k = products
-    return minv, np.hstack([minv_k, minv_c])
+    diagonal = np.diag(minv).copy()
+    lumped = diagonal if np.count_nonzero(minv) == np.count_nonzero(diagonal) else None
+    if lumped is not None:
+        lumped.setflags(write=False)
+    return minv, np.hstack([minv_k, minv_c]), lumped
 
 
 def acceleration(
@@ -112,9 +117,11 @@ def acceleration(
 def acceleration_from_state(
     products, f: NDArray[np.float64], state: NDArray[np.float64]
 ) -> NDArray[np.float64]:
-    """``a = M^-1 f - [M^-1 K, M^-1 C] [u; v]`` with the `state_products`: two products."""
-    minv, stiffness_and_damping = products
-    a = matmul_new(minv, f, float)
+    """``a = M^-1 f - [M^-1 K, M^-1 C] [u; v]`` with the `state_products`: two products,
+    or a scaling and a product for lumped masses (the same numbers: the product's other
+    terms are exact zeros)."""
+    minv, stiffness_and_damping, lumped = products
+    a = matmul_new(minv, f, float) if lumped is None else np.multiply(f, lumped[:, None])
     gemm_into(a, stiffness_and_damping, state, alpha=-1.0)
     return a
 

@@ -19,6 +19,8 @@ from specdyn.sam.grid import Grid
 
 #: Elements of the temporaries of `add_transients`: small enough to stay in cache.
 PROJECTION_BLOCK = 2**15
+#: The rows that carry a force are found from this many first samples where they can.
+FIRST_SAMPLES = 64
 #: From this many load cases the transients of a mode are added by one product over its
 #: cases (measured: 2.5 times faster for 21 cases, slower for one or two).
 BATCHED_TRANSIENTS = 4
@@ -44,7 +46,7 @@ class Spectrum:
         self.workers = workers
         # Eq. (31a): spectra of the force, of the dofs that carry one
         by_dof = np.moveaxis(f, 0, 1)  # (n_dof, batch, n_t), a view
-        carries = np.any(by_dof, axis=(1, 2))
+        carries = _carries_force(by_dof)
         self.loaded = np.flatnonzero(carries)
         self.batch = f.shape[0]
         self.basis = None
@@ -303,6 +305,17 @@ class Spectrum:
     def _inverse(self, spectra):
         """irfft over the last axis, in the spectra's memory where it can."""
         return scipy.fft.irfft(spectra, n=self.n, axis=-1, workers=self.workers, overwrite_x=True)
+
+
+def _carries_force(by_dof):
+    """Which rows of `by_dof` (n_dof, batch, n_t) are not all zero: a look at the first
+    `FIRST_SAMPLES` samples of each row settles most of them (a record that starts with a
+    force); only the others are read in full."""
+    carries = np.any(by_dof[:, :, :FIRST_SAMPLES], axis=(1, 2))
+    if not carries.all():
+        rest = np.flatnonzero(~carries)
+        carries[rest] = np.any(by_dof[rest], axis=(1, 2))
+    return carries
 
 
 def add_modes(out, rows, modal):
