@@ -64,6 +64,39 @@ def test_rod_on_the_general_path_is_dalembert_within_its_estimate(n, dt):
     assert res.info["error_estimate"] >= error
 
 
+@pytest.mark.parametrize("theta", [0.0, 2.659955071471572])
+def test_beam_released_on_the_general_path_is_dalembert_within_its_estimate(theta):
+    """A cantilever at an angle released from its static axial tip displacement under a step
+    along its axis (the tip's axial motion is d'Alembert's; bending stays at rest), solved
+    as a System on the general path. Its pairs of alias bands fall off as m^-2 and swing:
+    measured from the last two they looked far steeper, and the estimate was 0.91-1.03
+    times the error (now the fall-off of an unconverged series is taken as m^-2)."""
+    E_, A_, rho = 0.742194584610002, 0.5966477709907005, 0.9609295267466742
+    I_, L = 0.04342212120615577, 2.4926551679705886
+    n_t, dt, F, u_tip = 68, 0.17657773451722905, 1.0, 1.1921661041016585
+    c, (co, si) = np.sqrt(E_ / rho), (np.cos(theta), np.sin(theta))
+    frame = sd.Frame()
+    root = frame.node(0.0, 0.0, fix="ux uy rz")
+    tip = frame.node(L * co, L * si)
+    frame.beam(root, tip, E=E_, A=A_, I=I_, rho=rho)
+    t = np.arange(n_t) * dt
+    ux, uy = frame.dof(tip, "ux"), frame.dof(tip, "uy")
+    force, u0 = np.zeros((frame.n_dof, n_t)), np.zeros(frame.n_dof)
+    force[ux], force[uy], u0[ux], u0[uy] = F * co, F * si, u_tip * co, u_tip * si
+    res = quiet_solve(frame.system(), t, force, u0, interpolation="foh")
+
+    def ramp(x):
+        return (F - E_ * A_ / L * u_tip) * np.maximum(x, 0.0)
+
+    axial = ramp(t)
+    for k in range(1, int(t[-1] * c / (2 * L)) + 2):
+        axial += 2 * (-1) ** k * ramp(t - 2 * k * L / c)
+    axial = u_tip + axial / (rho * A_ * c)
+    error = max(np.abs(res.u[ux] - co * axial).max(), np.abs(res.u[uy] - si * axial).max())
+    assert error <= 1e-3 * np.abs(axial).max()
+    assert res.info["error_estimate"] >= 1.5 * error
+
+
 def test_throw_off_end_makes_a_semi_infinite_rod():
     """A rod ending in a throw-off member of its own properties: u = F t / (rho A c)."""
     frame = sd.Frame()

@@ -159,6 +159,7 @@ def solve_window(
         check=check[:, :, out],
         decay=decay,
         bands=bands,
+        converged=bands < MAX_BANDS,
         growth=np.exp(sigma * dt * (n_out - 1)),
         scale=scale,
     )

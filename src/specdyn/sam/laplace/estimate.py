@@ -46,11 +46,20 @@ def _decay(sizes):
     return np.where(np.isfinite(p), p, np.inf)
 
 
-def error_estimate(*, first, check, decay, bands, growth, scale):
+#: When the first evaluation stopped at its most pairs without converging, the pairs left
+#: out are taken to fall off no faster than m^-SLOW_DECAY: a response with kinks (a rod's
+#: echoes) has pairs falling as m^-2 whose last two swing by a few times from one to the
+#: next; their fall-off measured from those two overstated it, and an undamped rod's
+#: estimate came out at 0.91-1.03 times its error (now about half of that).
+SLOW_DECAY = 2.0
+
+
+def error_estimate(*, first, check, decay, bands, growth, scale, converged=True):
     """u's, v's and a's error estimates (3,) from the first evaluation's remainder `first`
     and the check's `check` (each (3, batch, n_out_dofs, n_t)), the exponents `decay` of the
-    first's pairs' fall-off (`_decay`), its number of pairs `bands`, the window's round-off
-    growth exp(sigma t_end) `growth` and the sizes `scale` of u, v, a (see the module
+    first's pairs' fall-off (`_decay`), its number of pairs `bands` and whether they
+    `converged` (else the fall-off is at most SLOW_DECAY), the window's round-off growth
+    exp(sigma t_end) `growth` and the sizes `scale` of u, v, a (see the module
     `specdyn.sam.window`)."""
     sigma_error = np.abs(first - check).max(axis=(1, 2, 3), initial=0.0)
     # The check's wrap-around is larger (exp(-CHECK_SIGMA sigma T), about three times the
@@ -59,7 +68,7 @@ def error_estimate(*, first, check, decay, bands, growth, scale):
     # the bands between; the bands beyond fall off as
     # m^-p (p from the last pairs), so the whole tail is the difference over
     # 1 - (B / (B + extra))^(p - 1) (Richardson's extrapolation)
-    exponent = np.clip(decay - 1.0, 0.5, 8.0)
+    exponent = np.clip(decay - 1.0, 0.5, 8.0 if converged else SLOW_DECAY - 1.0)
     part = (bands / (bands + _extra(bands))) ** exponent if bands else np.zeros(3)
     # plus the round-off of the window itself: eps |u| grown by exp(sigma t) to the end
     roundoff = (ROUNDOFF_GROWTH * np.finfo(float).eps * growth + ROUNDOFF_FLOOR) * scale
