@@ -97,6 +97,30 @@ def test_beam_released_on_the_general_path_is_dalembert_within_its_estimate(thet
     assert res.info["error_estimate"] >= 1.5 * error
 
 
+@pytest.mark.parametrize("n, dt", [(64, 13.3), (300, 37.1)])
+def test_rod_released_with_a_velocity_on_a_long_record_within_its_estimate(n, dt):
+    """A fixed-free rod (c = L = 1) whose tip moves at v0 = 1 with the interior in its
+    static shape (velocity x / L), no force, sampled far more coarsely than its transit
+    time: u = v0 t + w, and w nearly cancels v0 t (u stays below 1/2 while v0 t reaches
+    10^4). Exactly (d'Alembert on w, driven by the tip force -E A v0 t / L from rest)
+    u = t - sum_k c_k x_k^2 / 2, x_k = max(t - 2 k, 0), c_0 = 1, c_k = 2 (-1)^k. Measured
+    against w's size the pairs' tolerance left 3.5-19 times the estimate (found by an
+    outside fuzz); now it is u's size (band 0's w + u0 + v0 t)."""
+    frame = sd.Frame()
+    root = frame.node(0.0, 0.0, fix="ux uy rz")
+    tip = frame.node(1.0, 0.0, fix="uy")
+    frame.rod(root, tip, E=1.0, A=1.0, rho=1.0)
+    t = np.arange(n) * dt
+    res = quiet_solve(frame, t, np.zeros((1, n)), None, [1.0], interpolation="foh")
+    exact = t.copy()
+    for k in range(int(t[-1] / 2) + 2):
+        x = np.maximum(t - 2 * k, 0.0)
+        exact -= (1 if k == 0 else 2 * (-1) ** k) * x * x / 2
+    error = np.abs(res.u[frame.dof(tip, "ux")] - exact).max()
+    assert error <= 1e-2 * np.abs(exact).max()
+    assert res.info["error_estimate"] >= error
+
+
 def test_throw_off_end_makes_a_semi_infinite_rod():
     """A rod ending in a throw-off member of its own properties: u = F t / (rho A c)."""
     frame = sd.Frame()

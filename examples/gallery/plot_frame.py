@@ -39,7 +39,7 @@ print("natural frequencies [Hz]:", (omega / (2 * np.pi)).round(3).tolist())
 push = np.zeros(frame.n_dof)
 push[frame.dof(b, "ux")] = 10e3
 u0 = np.linalg.solve(frame.dynamic_stiffness(0.0).real, push)
-t = np.arange(1024) * 4e-4  # 0.41 s
+t = np.arange(2048) * 2e-4  # 0.41 s
 force = np.zeros((frame.n_dof, t.size))
 force[frame.dof(c, "ux")] = 5e3 * np.sin(np.pi * t / 0.05) ** 2 * (t < 0.05)
 res = sd.solve(frame, t, force, u0=u0)

@@ -230,9 +230,12 @@ def respond(
     sizes: list[NDArray[np.float64]] = []
     blocks: list[NDArray[np.float64]] = []  # the sizes of the dyadic blocks' sums
     block = [np.zeros_like(x) for x in totals]
+    # u's size from band 0 (w + u0 + v0 t: with v0 on a long record w nearly cancels
+    # v0 t, and a tolerance on w's size would leave far more than BAND_TOLERANCE of u)
     first = samples(totals[0])
-    scale = np.abs(first).max(initial=0.0) + np.abs(u0).max(initial=0.0)
-    scale += np.abs(v0).max(initial=0.0) * (t_end - 0.0)
+    ramp = u0[:, rows, None] + v0[:, rows, None] * (t - t[0])
+    scale = max(np.abs(first + ramp).max(initial=0.0), np.finfo(float).tiny)
+    size_w = np.abs(first).max(initial=0.0)
     pairs = 0
     for pairs in range(1, MAX_PAIRS + 1):
         change = [np.zeros_like(x) for x in totals]
@@ -256,7 +259,7 @@ def respond(
     u, v, a = (samples(x) for x in totals)
     u += u0[:, rows, None] + v0[:, rows, None] * (t - t[0])
     v += v0[:, rows, None]
-    estimates = _estimates(sizes, blocks, pairs, sigma, period, t_end, u, v, a)
+    estimates = _estimates(sizes, blocks, pairs, sigma, period, t_end, u, v, a, size_w)
     return WindowResult(u, v, a, n_pad, pairs, estimates)
 
 
@@ -299,14 +302,18 @@ def _tail(sizes, blocks, pairs: int) -> NDArray[np.float64]:
     return ESTIMATE_SAFETY * last * (m2 / pairs) ** p * pairs / (p - 1.0)
 
 
-def _estimates(sizes, blocks, pairs, sigma, period, t_end, u, v, a):
+def _estimates(sizes, blocks, pairs, sigma, period, t_end, u, v, a, size_w=0.0):
     """u's, v's and a's error estimates (see the module): the alias bands left out
-    (`_tail`, with its safety factor), plus the window's wrap-around and round-off."""
+    (`_tail`, with its safety factor), plus the window's wrap-around and round-off, of u, v,
+    a and (for u) of w (`size_w`, band 0's: larger than u's where v0 t cancels it)."""
     tail = _tail(sizes, blocks, pairs)
     sizes_now = np.array([np.abs(x).max(initial=0.0) for x in (u, v, a)])
     eps = np.finfo(float).eps
-    window = 3.0 * np.exp(-sigma * period) + 4.0 * eps * np.exp(sigma * t_end) + 1e-13
-    return tail + window * sizes_now
+    roundoff = 4.0 * eps * np.exp(sigma * t_end) + 1e-13
+    window = 3.0 * np.exp(-sigma * period) + roundoff
+    estimates = tail + window * sizes_now
+    estimates[0] += roundoff * size_w
+    return estimates
 
 
 def ground_motion(record: NDArray[np.float64], t: NDArray[np.float64], interpolation: str):
