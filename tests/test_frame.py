@@ -2,6 +2,8 @@
 assembled dynamic stiffness against textbook matrices and closed-form receptances, and the
 checks of the builder's inputs."""
 
+import warnings
+
 import mpmath as mp
 import numpy as np
 import pytest
@@ -210,6 +212,32 @@ def test_input_checks():
     frame.spring(b, "uy", 1.0)  # uy now carried, but it has no mass
     with pytest.raises(ValueError, match="dof 'uy' of node 1 has no mass"):
         frame.system()
+
+
+@pytest.mark.parametrize("y", [0.6846153846153846, 0.7, 1.0])
+def test_a_direction_without_mass_is_refused_by_name(y):
+    """A rod at an angle whose end is held across it by a spring only: each diagonal of
+    M is positive (the rod's mass along it has both components), but the direction across
+    the rod has none. frame.system() names the node (it once passed M, singular to
+    round-off, to the general path, whose answer was 3.4 off the frame's with an estimate
+    of 3e-5); a System given that M refuses it; the frame itself still solves."""
+    frame = sd.Frame()
+    a = frame.node(0.0, 0.0, fix="ux uy rz")
+    b = frame.node(1.0, y)
+    frame.rod(a, b, E=1.0, A=1.0, rho=1.0)
+    frame.spring(b, "uy", 0.3)
+    with pytest.raises(ValueError, match="mass is singular at node 1"):
+        frame.system()
+    along = np.array([1.0, y]) / np.hypot(1.0, y)
+    M = np.outer(along, along) / 3.0  # the rod's consistent mass at its free end
+    with pytest.raises(ValueError, match="`M` is (singular to round-off|not positive definite)"):
+        sd.System(M, np.zeros((2, 2)), np.eye(2))
+    t = np.arange(64) * 0.05
+    force = np.zeros((2, 64))
+    force[frame.dof(b, "ux")] = np.sin(t)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        assert np.isfinite(sd.solve(frame, t, force).u).all()
 
 
 def test_simply_supported_timoshenko_frequencies():

@@ -78,14 +78,41 @@ def check_symmetric(matrix: NDArray[np.float64], name: str) -> None:
         )
 
 
+#: A symmetric matrix is singular to round-off where a Cholesky pivot keeps at most this
+#: fraction of its row's diagonal (`independent_shares`).
+SINGULAR_RTOL = 1e-12
+
+
+def independent_shares(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Each row's Cholesky pivot over its diagonal: the share of A[k, k] that the rows
+    before it leave (1 for a diagonal matrix; about 0 at the row where a direction of A's
+    null space ends: A's leading k x k block is singular there). LinAlgError if A is not
+    positive definite."""
+    factor = np.linalg.cholesky(matrix)
+    diagonal = np.diag(matrix)
+    return np.divide(
+        np.diag(factor) ** 2, diagonal, out=np.zeros(diagonal.size), where=diagonal > 0
+    )
+
+
 def check_positive_definite(matrix: NDArray[np.float64], name: str) -> None:
+    """ValueError unless the symmetric `matrix` is positive definite, and not singular to
+    round-off (a pivot below SINGULAR_RTOL of its diagonal: Cholesky can pass a matrix
+    whose smallest eigenvalue is 1e-29 of its largest)."""
     try:
-        np.linalg.cholesky(matrix)
+        shares = independent_shares(matrix)
     except np.linalg.LinAlgError:
         smallest = np.linalg.eigvalsh(matrix).min()
         raise ValueError(
             f"`{name}` is not positive definite (smallest eigenvalue {smallest:.3g})"
         ) from None
+    if shares.size and shares.min() <= SINGULAR_RTOL:
+        row = int(np.argmin(shares))
+        raise ValueError(
+            f"`{name}` is singular to round-off: row {row} keeps {shares[row]:.1e} of its "
+            f"diagonal once the rows before it are taken out (smallest eigenvalue "
+            f"{np.linalg.eigvalsh(matrix).min():.3g})"
+        )
 
 
 def check_positive_semidefinite(matrix: NDArray[np.float64], name: str) -> None:

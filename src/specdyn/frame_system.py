@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from specdyn import _validation as check
 from specdyn.memory import FrequencyDependent
 from specdyn.system import System
 
@@ -91,12 +92,32 @@ def system(frame: Frame) -> System:
             f"dof {DOF_NAMES[d]!r} of node {node} has no mass: the SAM needs M positive "
             "definite (add frame.mass there, or fix the dof)"
         )
+    _require_mass_in_every_direction(layout, (M + M.T) / 2)
     shared = {element: _Remainders(element) for element, _ in groups}
     terms = [
         FrequencyDependent((matrix + matrix.T) / 2, _Remainder(shared[element], k), 0.0)
         for (element, k), matrix in groups.items()
     ]
     return System((M + M.T) / 2, C, (K + K.T) / 2, memory=terms)
+
+
+def _require_mass_in_every_direction(layout, M) -> None:
+    """ValueError naming a node and dof where M, each diagonal positive, is still singular:
+    a direction that moves with no mass (a rod's end held across the rod by a spring only:
+    the rod's mass is along it)."""
+    try:
+        shares = check.independent_shares(M)
+    except np.linalg.LinAlgError:
+        shares = np.zeros(M.shape[0])
+    if not shares.size or shares.min() > check.SINGULAR_RTOL:
+        return
+    node, d = np.argwhere(layout == int(np.argmin(shares)))[0]
+    raise ValueError(
+        f"the frame's mass is singular at node {node} (dof {DOF_NAMES[d]!r} and those "
+        "before it): a direction there moves with stiffness but no mass (a rod's end held "
+        "across the rod by a spring only?), which a System cannot take: add frame.mass "
+        "there, or solve the frame itself (sd.solve(frame, ...))"
+    )
 
 
 def _scatter(target, blocks, index) -> None:
