@@ -121,6 +121,27 @@ def test_rod_released_with_a_velocity_on_a_long_record_within_its_estimate(n, dt
     assert res.info["error_estimate"] >= error
 
 
+@pytest.mark.parametrize("n, dt", [(300, 13.3), (1000, 13.3)])
+def test_rod_under_a_ramp_on_a_coarse_record_within_its_estimate(n, dt):
+    """A fixed-free rod (c = L = 1) from rest under a tip force f = -t, sampled far more
+    coarsely than its transit time: u = -sum_k c_k x_k^2 / 2 (as above). Its pairs swing,
+    and a fit over the last ones found a fall-off far steeper than their m^-2: the
+    estimate was a third of the error (outside fuzz); the fall-off is now at most m^-2."""
+    frame = sd.Frame()
+    root = frame.node(0.0, 0.0, fix="ux uy rz")
+    tip = frame.node(1.0, 0.0, fix="uy")
+    frame.rod(root, tip, E=1.0, A=1.0, rho=1.0)
+    t = np.arange(n) * dt
+    res = quiet_solve(frame, t, -t[None], interpolation="foh")
+    exact = np.zeros(n)
+    for k in range(int(t[-1] / 2) + 2):
+        x = np.maximum(t - 2 * k, 0.0)
+        exact -= (1 if k == 0 else 2 * (-1) ** k) * x * x / 2
+    error = np.abs(res.u[frame.dof(tip, "ux")] - exact).max()
+    assert error <= 1e-5 * np.abs(exact).max()
+    assert res.info["error_estimate"] >= error
+
+
 def test_throw_off_end_makes_a_semi_infinite_rod():
     """A rod ending in a throw-off member of its own properties: u = F t / (rho A c)."""
     frame = sd.Frame()

@@ -74,6 +74,13 @@ ESTIMATE_SAFETY = 4.0
 #: rod under a step) to MAX_BLOCK_RATIO.
 MIN_BLOCK_RATIO = 0.5
 MAX_BLOCK_RATIO = 0.9
+#: The pairs left out of a converged series are taken to fall off no faster than
+#: m^-CONVERGED_DECAY (a response with kinks, as a continuous member's echoes make, has
+#: pairs falling as m^-2 whose sizes swing so that a fit over the last pairs can find a far
+#: steeper fall-off: a rod under a ramp sampled far more coarsely than its transit time
+#: had 3.4 times the estimate left with the fit; an outside fuzz of 165 random frames had
+#: its converged cases at up to 0.75 of the estimate).
+CONVERGED_DECAY = 2.0
 #: A RuntimeWarning when u's estimate is more than this fraction of u's size.
 WARN_RTOL = 1e-6
 
@@ -280,7 +287,7 @@ def _tail(sizes, blocks, pairs: int) -> NDArray[np.float64]:
     so that those beyond the last complete block add up to ``B r / (1 - r)`` (r bounded as
     the module's constants say). Converged before, from the upper envelope of the pairs'
     own sizes (`_envelope`: the largest of the last two pairs, against the largest of the
-    two at the middle) falling off as m^-p."""
+    two at the middle) falling off as m^-p, p at most CONVERGED_DECAY."""
     if pairs >= MAX_PAIRS and len(blocks) >= 2:
         ratios = [
             np.divide(later, earlier, out=np.zeros(3), where=earlier > 0)
@@ -295,10 +302,10 @@ def _tail(sizes, blocks, pairs: int) -> NDArray[np.float64]:
         m1, earlier = _envelope(sizes, max(1, pairs // 2 - width + 1), max(1, pairs // 2))
         with np.errstate(divide="ignore", invalid="ignore"):
             p = np.log(earlier / last) / np.log(m2 / m1)
-        p = np.where(np.isfinite(p) & (m2 > m1), p, 8.0)
+        p = np.where(np.isfinite(p) & (m2 > m1), p, CONVERGED_DECAY)
     else:
         p = np.full(3, 1.5)
-    p = np.clip(p, 1.5, 9.0)
+    p = np.clip(p, 1.5, CONVERGED_DECAY)
     return ESTIMATE_SAFETY * last * (m2 / pairs) ** p * pairs / (p - 1.0)
 
 
