@@ -69,8 +69,8 @@ def test_beam_released_on_the_general_path_is_dalembert_within_its_estimate(thet
     """A cantilever at an angle released from its static axial tip displacement under a step
     along its axis (the tip's axial motion is d'Alembert's; bending stays at rest), solved
     as a System on the general path. Its pairs of alias bands fall off as m^-2 and swing:
-    measured from the last two they looked far steeper, and the estimate was 0.91-1.03
-    times the error (now the fall-off of an unconverged series is taken as m^-2)."""
+    measured from the last two they looked far steeper, and the estimate was 1.1 times the
+    error, per dof (now the fall-off of an unconverged series is taken as m^-2: 2.2 times)."""
     E_, A_, rho = 0.742194584610002, 0.5966477709907005, 0.9609295267466742
     I_, L = 0.04342212120615577, 2.4926551679705886
     n_t, dt, F, u_tip = 68, 0.17657773451722905, 1.0, 1.1921661041016585
@@ -140,6 +140,30 @@ def test_rod_under_a_ramp_on_a_coarse_record_within_its_estimate(n, dt):
     error = np.abs(res.u[frame.dof(tip, "ux")] - exact).max()
     assert error <= 1e-5 * np.abs(exact).max()
     assert res.info["error_estimate"] >= error
+
+
+def test_a_nearly_defective_surrogate_is_solved_by_matrix_exponentials():
+    """A rod with lumped masses (J too) ending in a throw-off member nearly parallel to it
+    (a free rigid rotation, almost nothing across the rod): the general path's rational
+    surrogate has a nearly defective first-order form. It was refused with advice to use
+    method 'statespace', which refuses the memory terms (outside fuzz); now the surrogate
+    goes to matrix exponentials, and the System agrees with the frame's own window."""
+    frame = sd.Frame()
+    a = frame.node(-0.19498083604953598, 1.8269919169607576, fix="ux uy rz")
+    b = frame.node(0.043646323281384625, -0.20245217316097053)
+    rod = dict(E=2.7099643601072225, A=0.440198383076233, rho=2.194220432828093)
+    frame.rod(a, b, **rod)
+    frame.mass(a, 0.8329012391419781, 0.1888533170440727)
+    frame.mass(b, 1.9402873208929423, 0.07240860465209946)
+    frame.semi_infinite(b, angle=-1.458438116865209, **rod)
+    t = np.arange(100) * 0.05
+    force = np.zeros((frame.n_dof, t.size))
+    force[0] = 1.0
+    window = quiet_solve(frame, t, force)
+    general = quiet_solve(frame.system(), t, force)
+    gap = np.abs(window.u - general.u).max()
+    assert gap <= window.info["error_estimate"] + general.info["error_estimate"]
+    assert gap <= 1e-6 * np.abs(window.u).max()
 
 
 def test_throw_off_end_makes_a_semi_infinite_rod():

@@ -25,6 +25,7 @@ from specdyn.sam.plans import first_order_plan, second_order_plan
 from specdyn.sam.second_order import add_second_order
 from specdyn.sam.spectrum import Spectrum
 from specdyn.sam.window import solve_window
+from specdyn.statespace import solve_statespace
 from specdyn.system import System
 
 INTERPOLATIONS = method_options.SAM_INTERPOLATIONS
@@ -301,9 +302,14 @@ def _solve_non_rational(system, t, dt, load, u0, v0, dofs, interpolation, fft_wo
     complex-frequency SAM (`specdyn.sam.window`)."""
 
     def solve_surrogate(base):
-        return solve_sam(
-            base, t, dt, load, u0, v0, interpolation=interpolation, fft_workers=fft_workers
-        )
+        try:
+            return solve_sam(
+                base, t, dt, load, u0, v0, interpolation=interpolation, fft_workers=fft_workers
+            )
+        except ValueError as exc:  # a nearly defective surrogate: rational, so exactly by
+            if "defective" not in str(exc) or np.ndim(u0) != 1:  # matrix exponentials
+                raise
+            return solve_statespace(base, t, dt, load, u0, v0, interpolation=interpolation)
 
     u, v, a, info = solve_window(
         system,
