@@ -27,6 +27,25 @@ def quiet_solve(*args, **kwargs):
         return sd.solve(*args, **kwargs)
 
 
+def unit_rod():
+    """A fixed-free rod with E = A = rho = L = 1 (c = 1), and its tip node."""
+    frame = sd.Frame()
+    root = frame.node(0.0, 0.0, fix="ux uy rz")
+    tip = frame.node(1.0, 0.0, fix="uy")
+    frame.rod(root, tip, E=1.0, A=1.0, rho=1.0)
+    return frame, tip
+
+
+def echoes(t):
+    """sum_k c_k x_k^2 / 2, x_k = max(t - 2 k, 0), c_0 = 1, c_k = 2 (-1)^k: the unit rod's
+    tip under the force -t from rest, with its sign changed (d'Alembert)."""
+    out = np.zeros_like(t)
+    for k in range(int(t[-1] / 2) + 2):
+        x = np.maximum(t - 2 * k, 0.0)
+        out += (1 if k == 0 else 2 * (-1) ** k) * x * x / 2
+    return out
+
+
 def test_suddenly_loaded_rod_is_dalembert():
     """Tip of a fixed-free rod under a step force F: a triangle wave of period 4 L / c
     between 0 and 2 F L / (E A)."""
@@ -51,10 +70,7 @@ def test_rod_on_the_general_path_is_dalembert_within_its_estimate(n, dt):
     close to half the padded period) the rod's G ripples with the middles of the alias grid's
     segments in one phase: checked there only, cubic on every 8th bin missed 7.5e-5 of the
     peak against an estimate of 4.8e-6."""
-    frame = sd.Frame()  # E = A = rho = L = 1: c = 1, the tip's peak 2
-    root = frame.node(0.0, 0.0, fix="ux uy rz")
-    tip = frame.node(1.0, 0.0, fix="uy")
-    frame.rod(root, tip, E=1.0, A=1.0, rho=1.0)
+    frame, tip = unit_rod()  # c = 1, the tip's peak 2
     t = np.arange(n) * dt
     res = quiet_solve(frame.system(), t, np.ones((1, n)), interpolation="zoh")
     phase = np.mod(t, 4.0)
@@ -106,16 +122,10 @@ def test_rod_released_with_a_velocity_on_a_long_record_within_its_estimate(n, dt
     u = t - sum_k c_k x_k^2 / 2, x_k = max(t - 2 k, 0), c_0 = 1, c_k = 2 (-1)^k. Measured
     against w's size the pairs' tolerance left 3.5-19 times the estimate (found by an
     outside fuzz); now it is u's size (band 0's w + u0 + v0 t)."""
-    frame = sd.Frame()
-    root = frame.node(0.0, 0.0, fix="ux uy rz")
-    tip = frame.node(1.0, 0.0, fix="uy")
-    frame.rod(root, tip, E=1.0, A=1.0, rho=1.0)
+    frame, tip = unit_rod()
     t = np.arange(n) * dt
     res = quiet_solve(frame, t, np.zeros((1, n)), None, [1.0], interpolation="foh")
-    exact = t.copy()
-    for k in range(int(t[-1] / 2) + 2):
-        x = np.maximum(t - 2 * k, 0.0)
-        exact -= (1 if k == 0 else 2 * (-1) ** k) * x * x / 2
+    exact = t - echoes(t)
     error = np.abs(res.u[frame.dof(tip, "ux")] - exact).max()
     assert error <= 1e-2 * np.abs(exact).max()
     assert res.info["error_estimate"] >= error
@@ -127,16 +137,10 @@ def test_rod_under_a_ramp_on_a_coarse_record_within_its_estimate(n, dt):
     coarsely than its transit time: u = -sum_k c_k x_k^2 / 2 (as above). Its pairs swing,
     and a fit over the last ones found a fall-off far steeper than their m^-2: the
     estimate was a third of the error (outside fuzz); the fall-off is now at most m^-2."""
-    frame = sd.Frame()
-    root = frame.node(0.0, 0.0, fix="ux uy rz")
-    tip = frame.node(1.0, 0.0, fix="uy")
-    frame.rod(root, tip, E=1.0, A=1.0, rho=1.0)
+    frame, tip = unit_rod()
     t = np.arange(n) * dt
     res = quiet_solve(frame, t, -t[None], interpolation="foh")
-    exact = np.zeros(n)
-    for k in range(int(t[-1] / 2) + 2):
-        x = np.maximum(t - 2 * k, 0.0)
-        exact -= (1 if k == 0 else 2 * (-1) ** k) * x * x / 2
+    exact = -echoes(t)
     error = np.abs(res.u[frame.dof(tip, "ux")] - exact).max()
     assert error <= 1e-5 * np.abs(exact).max()
     assert res.info["error_estimate"] >= error
