@@ -426,8 +426,15 @@ class Frame(FrameParts):
         Raises
         ------
         ValueError
-            If a free dof has no mass (M must be positive definite), or the frame has no
-            nodes.
+            If the frame is a mechanism, a free dof or a direction has no mass (M must be
+            positive definite), or the frame has no nodes.
+
+        Notes
+        -----
+        Its initial conditions are the System's: ``sd.solve(system, t, f, u0, v0)`` starts
+        the members' interiors where the System's shape functions put them, not in the
+        static shape of the nodal values that ``sd.solve(frame, ...)`` takes (with any
+        method: there v0 enters by an exact split).
 
         Examples
         --------

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from specdyn import _validation as check
+from specdyn import frame_dofs
 from specdyn.memory import FrequencyDependent
 from specdyn.system import System
 
@@ -58,6 +59,7 @@ class _Remainder:
 def system(frame: Frame) -> System:
     """The System of `frame` (see the module); ValueError if a free dof has no mass."""
     layout = frame._require_dofs()
+    frame_dofs.require_no_mechanism(frame)
     n = int((layout >= 0).sum())
     M, C, K = (np.zeros((n, n)) for _ in range(3))
     groups: dict[tuple, np.ndarray] = {}
