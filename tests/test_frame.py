@@ -240,21 +240,6 @@ def test_a_direction_without_mass_is_refused_by_name(y):
         assert np.isfinite(sd.solve(frame, t, force).u).all()
 
 
-def test_a_mechanism_is_named_as_one_by_system_too():
-    """Two collinear rods at 45 degrees, their middle node free across them: frame.system()
-    says what sd.solve(frame) says (it said that the mass was singular)."""
-    frame = sd.Frame()
-    a = frame.node(0.0, 0.0, fix="ux uy rz")
-    b = frame.node(1.0, 1.0)
-    c = frame.node(2.0, 2.0, fix="ux uy")
-    frame.rod(a, b, E=1.0, A=1.0, rho=1.0)
-    frame.rod(b, c, E=1.0, A=1.0, rho=1.0)
-    with pytest.raises(ValueError, match="mechanism.*node 1"):
-        frame.system()
-    with pytest.raises(ValueError, match="mechanism.*node 1"):
-        sd.solve(frame, np.arange(8) * 0.1, np.zeros((frame.n_dof, 8)))
-
-
 def test_simply_supported_timoshenko_frequencies():
     """Modes sin(n pi x / L): rho A rho I w^4 - (kGA rho I + rho A EI) k^2 w^2 - rho A kGA
     w^2 + kGA EI k^4 = 0 for each k = n pi / L (both roots; n = 0: the uniform shear

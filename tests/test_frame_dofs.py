@@ -31,6 +31,8 @@ def test_entry_points_name_the_loose_dof():
         sd.solve(frame, t, np.zeros((2, t.size)), method="newmark")
     with pytest.raises(ValueError, match=message):
         frame.natural_frequencies(1)
+    with pytest.raises(ValueError, match=message):  # not as a singular mass
+        frame.system()
     # a mass at the node carries both directions
     frame.mass(b, 1.0)
     assert loose_dof(frame) is None
