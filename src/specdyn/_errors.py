@@ -5,6 +5,11 @@ class InputError(ValueError):
     """A problem with an input file, named in the message."""
 
 
+class DefectiveFormError(ValueError):
+    """A system whose first-order form is (nearly) defective: its complex modes do not
+    serve (the SAM's modal closed forms), matrix exponentials do."""
+
+
 class LongStepWarning(UserWarning):
     """A record's step longer than every period of interest (a time column in
     milliseconds read as seconds?)."""

@@ -94,31 +94,34 @@ def system(frame: Frame) -> System:
             f"dof {DOF_NAMES[d]!r} of node {node} has no mass: the SAM needs M positive "
             "definite (add frame.mass there, or fix the dof)"
         )
-    _require_mass_in_every_direction(layout, (M + M.T) / 2)
+    M = (M + M.T) / 2
+    _require_mass_in_every_direction(layout, M)
     shared = {element: _Remainders(element) for element, _ in groups}
     terms = [
         FrequencyDependent((matrix + matrix.T) / 2, _Remainder(shared[element], k), 0.0)
         for (element, k), matrix in groups.items()
     ]
-    return System((M + M.T) / 2, C, (K + K.T) / 2, memory=terms)
+    return System(M, C, (K + K.T) / 2, memory=terms)
 
 
 def _require_mass_in_every_direction(layout, M) -> None:
-    """ValueError naming a node and dof where M, each diagonal positive, is still singular:
-    a direction that moves with no mass (a rod's end held across the rod by a spring only:
-    the rod's mass is along it)."""
+    """ValueError naming a node and dof where M, each diagonal positive, is still singular
+    (`_validation.independent_shares`): a direction that moves with no mass (a rod's end
+    held across the rod by a spring only: the rod's mass is along it), named by the dof that
+    takes most of it (M's eigenvector of its smallest eigenvalue)."""
     try:
         shares = check.independent_shares(M)
     except np.linalg.LinAlgError:
         shares = np.zeros(M.shape[0])
     if not shares.size or shares.min() > check.SINGULAR_RTOL:
         return
-    node, d = np.argwhere(layout == int(np.argmin(shares)))[0]
+    direction = np.linalg.eigh(M)[1][:, 0]
+    node, d = np.argwhere(layout == int(np.argmax(np.abs(direction))))[0]
     raise ValueError(
-        f"the frame's mass is singular at node {node} (dof {DOF_NAMES[d]!r} and those "
-        "before it): a direction there moves with stiffness but no mass (a rod's end held "
-        "across the rod by a spring only?), which a System cannot take: add frame.mass "
-        "there, or solve the frame itself (sd.solve(frame, ...))"
+        f"the frame's mass is singular at node {node}: a direction there (mostly its dof "
+        f"{DOF_NAMES[d]!r}) moves with stiffness but no mass (a rod's end held across the "
+        "rod by a spring only?), which a System cannot take: add frame.mass there, or solve "
+        "the frame itself (sd.solve(frame, ...))"
     )
 
 

@@ -12,6 +12,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from specdyn._errors import DefectiveFormError
 from specdyn.memory import rational_branches
 from specdyn.system import System
 
@@ -143,7 +144,7 @@ def _complex_modes(phi, omega, restoring, internal, rates, internal_scale):
     lam, balanced = scipy.linalg.eig(A)
     condition = np.linalg.cond(balanced)
     if not condition <= MAX_EIGENVECTOR_CONDITION:
-        raise ValueError(
+        raise DefectiveFormError(
             "`system` has a (nearly) defective first-order form (eigenvector condition number "
             f"{condition:.3g}: two characteristic values nearly coincide, e.g. a critically "
             "damped mode under non-classical damping); use method 'statespace'"

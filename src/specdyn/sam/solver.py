@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 
 from specdyn import method_options
 from specdyn._blas import matmul_new
+from specdyn._errors import DefectiveFormError
 from specdyn._plans import plans_of
 from specdyn.loads import PiecewiseLinear, default_reading, padded_samples
 from specdyn.refined_peaks import ReducedForce
@@ -306,8 +307,8 @@ def _solve_non_rational(system, t, dt, load, u0, v0, dofs, interpolation, fft_wo
             return solve_sam(
                 base, t, dt, load, u0, v0, interpolation=interpolation, fft_workers=fft_workers
             )
-        except ValueError as exc:  # a nearly defective surrogate: rational, so exactly by
-            if "defective" not in str(exc) or np.ndim(u0) != 1:  # matrix exponentials
+        except DefectiveFormError:  # a nearly defective surrogate: rational, so exactly
+            if np.ndim(u0) != 1:  # by matrix exponentials (one case at a time)
                 raise
             return solve_statespace(base, t, dt, load, u0, v0, interpolation=interpolation)
 

@@ -58,11 +58,6 @@ class _AliasGrid:
             for part in range(2):
                 self.pair_weights[2 * point + part, part::2] = self.weights[point]
 
-    @property
-    def middle(self):
-        """The frequencies halfway through each segment."""
-        return self.inside(0.5)
-
     def inside(self, x: float):
         """The frequencies at the fraction `x` (0 < x < 1) of each segment."""
         return self.omega[1:-2] + x * (self.omega[1] - self.omega[0])

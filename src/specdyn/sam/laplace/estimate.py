@@ -50,7 +50,7 @@ def _decay(sizes):
 #: out are taken to fall off no faster than m^-SLOW_DECAY: a response with kinks (a rod's
 #: echoes) has pairs falling as m^-2 whose last two swing by a few times from one to the
 #: next; their fall-off measured from those two overstated it, and an undamped rod's
-#: estimate came out at 0.91-1.03 times its error (now about half of that).
+#: estimate came out at 0.91 times its error (now about half of that).
 SLOW_DECAY = 2.0
 
 
